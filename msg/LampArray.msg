@@ -1,0 +1,3 @@
+# All lamps measured in one image; header is the image's header.
+std_msgs/Header header
+Lamp[] lamps

@@ -1,0 +1,2 @@
+<library path="lib/libceiling_lamp_nav_nodelets">
+</library>
