@@ -1,0 +1,100 @@
+#pragma once
+//! @file lamp_detector.h
+//! @brief The paper's lamp recognition chain (section III-B) on one luminance frame, ROS-free.
+//! Owner: vision core. The ROS layer (VisionRos) and detect_lamps use exactly this API; it may be
+//! extended, not renamed.
+
+#include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/vision/camera_model.h"
+#include "ceiling_lamp_nav/vision/lamp_detection.h"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace ceiling_lamp_nav
+{
+
+//! @brief Tunables of the recognition chain. Areas are given for a reference image width
+//! (paper: 352 px) and scaled by (width / reference_width)^2 for other resolutions.
+struct LampDetectorParams
+{
+  int threshold = 160;              //!< fixed luminance threshold (grey level, 0..255)
+  bool adaptive_threshold = true;   //!< threshold = background + adaptive_offset, clamped to [min,max]
+  double adaptive_offset = 70.0;    //!< (grey levels) above the measured background
+  int adaptive_min = 60;            //!< (grey level)
+  int adaptive_max = 230;           //!< (grey level)
+  double reference_width = 352.0;   //!< (px) image width the areas below are given for
+  double min_area = 3500.0;         //!< (px at reference width) smaller components are reflections
+  double max_area = 40000.0;        //!< (px at reference width) larger components are not lamps
+  double recovery_min_area = 4000.0;  //!< (px at reference width) partial lamps above this are recovered
+  int morphology_radius = 1;        //!< (px) erosion then dilation radius (0 = off)
+  double border_margin = 1.0;       //!< (px) a component this close to the border/valid edge is partial
+};
+
+//! @brief Known lamp rectangle in the rectified image (needed for partial-lamp recovery).
+struct LampShape
+{
+  double length_px = 0.0;  //!< long side (px, rectified)
+  double width_px = 0.0;   //!< short side (px, rectified)
+};
+
+//! @brief What happened in the last detect() call (for diagnostics).
+struct DetectorStats
+{
+  int threshold_used = 0;     //!< grey level
+  double background = 0.0;    //!< measured background brightness (grey level)
+  int components = 0;         //!< connected components above threshold
+  int rejected_small = 0;     //!< below min_area (reflections)
+  int rejected_large = 0;     //!< above max_area
+  int lamps = 0;              //!< lamps reported
+  int partial = 0;            //!< of which partial
+  int recovered = 0;          //!< of which recovered
+};
+
+class LampDetectorImpl;
+
+//! @brief The threshold detect() uses on `image`: params.threshold, or (adaptive) the median of a
+//! sparse grid of ~2000 samples (the ceiling; lamps cover far less than half a frame) plus
+//! params.adaptive_offset, clamped. `background` receives that median (grey level) when given.
+//! Uses `histogram` (256 bins) as scratch so that it allocates nothing.
+int chooseThreshold(const GrayView& image, const LampDetectorParams& params, uint32_t* histogram,
+                    double* background = nullptr);
+
+//! @brief Detects lamps in luminance frames of one camera. Tables (undistortion, valid region)
+//! are built in setCamera() only when the model changes; detect() allocates nothing once warm.
+class LampDetector
+{
+public:
+  LampDetector();
+  ~LampDetector();
+  LampDetector(const LampDetector&) = delete;
+  LampDetector& operator=(const LampDetector&) = delete;
+
+  void setParams(const LampDetectorParams& params);
+  const LampDetectorParams& params() const;
+
+  //! @brief Sets the camera; rebuilds tables only when `camera` differs from the current one.
+  //! Throws std::invalid_argument with the reason when camera.validate() fails.
+  void setCamera(const CameraModel& camera);
+  bool hasCamera() const;
+  const CameraModel& camera() const;
+
+  //! @brief Known lamp rectangle for partial-lamp recovery; nullopt disables recovery.
+  void setLampShape(const std::optional<LampShape>& shape);
+
+  //! @brief Lamps in `image` (its size must equal the camera's). `lamps` is cleared and filled;
+  //! its capacity is reused across calls.
+  void detect(const GrayView& image, std::vector<LampDetection>& lamps);
+  const DetectorStats& lastStats() const;
+
+  //! @brief Rectified (undistorted) image of `image` into out (camera size, rows `out_step`
+  //! apart), with tables built once (debug image).
+  void rectify(const GrayView& image, uint8_t* out, size_t out_step) const;
+
+private:
+  std::unique_ptr<LampDetectorImpl> impl_;
+};
+
+}  // namespace ceiling_lamp_nav

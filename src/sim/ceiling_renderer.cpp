@@ -1,0 +1,690 @@
+#include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace ceiling_lamp_nav
+{
+
+namespace
+{
+
+constexpr int kMaxSupersample = 8;
+constexpr int kGaussSegments = 65536;
+
+//! Integer hash (a murmur3 finaliser) of a tile or texture cell: deterministic texture without
+//! tables, identical on every platform.
+inline uint32_t hashCell(int32_t i, int32_t j, uint32_t salt)
+{
+  uint32_t h = static_cast<uint32_t>(i) * 0x8da6b343u ^ static_cast<uint32_t>(j) * 0xd8163841u ^ salt;
+  h ^= h >> 16;
+  h *= 0x85ebca6bu;
+  h ^= h >> 13;
+  h *= 0xc2b2ae35u;
+  h ^= h >> 16;
+  return h;
+}
+
+//! Uniform in [-1, 1] from a hash.
+inline float hashToSigned(uint32_t h)
+{
+  return static_cast<float>(h >> 8) * (2.0f / 16777215.0f) - 1.0f;
+}
+
+//! Precomputed ceiling parameters of one frame.
+struct CeilingParams
+{
+  bool visible = false;  //!< ceiling plane above the camera
+  float dz = 0.0f;       //!< ceiling z - camera z (m)
+  bool textured = false;
+  float inv_tile = 0.0f;
+  float seam_half = 0.0f;  //!< seam half width in tile units
+  float seam_gain = 1.0f;
+  float albedo = 0.0f;
+  float tile_var = 0.0f;
+  float fine_var = 0.0f;
+};
+
+//! Texture cell of the fine variation inside a tile (m): acoustic-tile-like speckle.
+constexpr float kFineCell = 0.05f;
+
+//! Albedo of the ceiling at a point, without seams: tile-to-tile variation and a fine speckle.
+//! Evaluated once per pixel (the variation is mild and its cells span several pixels), while the
+//! seams, which are thin and high-contrast, are evaluated per sub-sample (seamGain()).
+inline float ceilingAlbedo(const CeilingParams& c, float x, float y)
+{
+  if (!c.textured || c.tile_var <= 0.0f)
+    return c.albedo;
+  const int32_t i = static_cast<int32_t>(std::floor(x * c.inv_tile));
+  const int32_t j = static_cast<int32_t>(std::floor(y * c.inv_tile));
+  float a = c.albedo * (1.0f + c.tile_var * hashToSigned(hashCell(i, j, 0x9e3779b9u)));
+  const int32_t ci = static_cast<int32_t>(std::floor(x * (1.0f / kFineCell)));
+  const int32_t cj = static_cast<int32_t>(std::floor(y * (1.0f / kFineCell)));
+  a *= 1.0f + c.fine_var * hashToSigned(hashCell(ci, cj, 0x7f4a7c15u));
+  return a;
+}
+
+constexpr float kTileOffset = 4096.0f;
+
+//! 1 on a tile, seam_gain on a seam.
+inline float seamGain(const CeilingParams& c, float x, float y)
+{
+  if (!c.textured)
+    return 1.0f;
+  // A whole number of tiles added keeps the coordinate positive, so truncation is floor (std::floor
+  // on float is a library call without SSE4.1, which the build does not assume); at 4096 tiles
+  // the float step is 1/2048 of a tile, 0.3 mm for 0.6 m tiles.
+  const float tx = x * c.inv_tile + kTileOffset, ty = y * c.inv_tile + kTileOffset;
+  const float fx = tx - static_cast<float>(static_cast<int32_t>(tx));
+  const float fy = ty - static_cast<float>(static_cast<int32_t>(ty));
+  return (fx < c.seam_half || fx > 1.0f - c.seam_half || fy < c.seam_half || fy > 1.0f - c.seam_half) ? c.seam_gain
+                                                                                                      : 1.0f;
+}
+
+//! splitmix64: a small, fast generator seeded from the caller's engine once per frame, so that the
+//! per-pixel noise costs a few cycles while a seed still gives the same frame on any platform.
+class SplitMix64
+{
+public:
+  explicit SplitMix64(uint64_t seed) : state_(seed) {}
+  uint64_t next()
+  {
+    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+
+private:
+  uint64_t state_;
+};
+
+//! Inverse of the standard normal CDF by Newton iterations on erfc, from a starting guess `x`
+//! (table building only: successive quantiles warm-start each other).
+double inverseNormalCdf(double p, double x)
+{
+  for (int it = 0; it < 100; ++it)
+  {
+    const double cdf = 0.5 * std::erfc(-x / std::sqrt(2.0));
+    const double pdf = std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI);
+    const double step = (cdf - p) / std::max(pdf, 1e-300);
+    x -= std::clamp(step, -1.0, 1.0);
+    if (std::abs(step) < 1e-10)
+      break;
+  }
+  return x;
+}
+
+double normalizeHalfTurn(double a)
+{
+  // to (-pi/2, pi/2]: a line's direction is defined modulo pi
+  a = std::fmod(a, M_PI);
+  if (a <= -M_PI / 2.0)
+    a += M_PI;
+  else if (a > M_PI / 2.0)
+    a -= M_PI;
+  return a;
+}
+
+//! Projects a camera-frame point into the raw image; false when behind the camera or outside the
+//! domain where the lens model is invertible (the round trip raw -> normalized fails there).
+bool projectRaw(const CameraModel& cam, const Eigen::Vector3d& pc, Point2d& raw)
+{
+  if (!(pc.z() > 1e-9))
+    return false;
+  const Point2d n{ pc.x() / pc.z(), pc.y() / pc.z() };
+  raw = cam.normalizedToRaw(n);
+  if (cam.isDistortionFree())
+    return true;
+  const Point2d back = cam.rawToNormalized(raw);
+  const double err = std::hypot(back.x - n.x, back.y - n.y);
+  return err < 1e-6 * (1.0 + std::hypot(n.x, n.y));
+}
+
+}  // namespace
+
+CeilingRenderer::CeilingRenderer(const CameraModel& camera, int supersample) : camera_(camera)
+{
+  const std::string err = camera.validate();
+  if (!err.empty())
+    throw std::invalid_argument("CeilingRenderer: camera model: " + err);
+  if (supersample < 1 || supersample > kMaxSupersample)
+    throw std::invalid_argument("CeilingRenderer: supersample " + std::to_string(supersample) + " not in 1.." +
+                                std::to_string(kMaxSupersample));
+  const size_t npix = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
+  buffer_.assign(2 * npix, 0.0f);
+  vignette_shape_.assign(npix, 0.0f);
+  active_.reserve(64);
+
+  // Gaussian quantiles at 2^16 + 1 equally spaced probabilities: a 32-bit uniform picks a segment
+  // (high 16 bits) and a point inside it (low 16 bits), i.e. inverse-CDF sampling of a piecewise
+  // linear approximation of the normal distribution (tails cut at 4.3 sigma, variance 0.9999).
+  gauss_table_.resize(kGaussSegments + 1);
+  double x = 0.0;
+  for (int i = kGaussSegments / 2; i <= kGaussSegments; ++i)  // upper half; the lower is symmetric
+  {
+    const double p = std::min(static_cast<double>(i) / kGaussSegments, 1.0 - 0.5 / kGaussSegments);
+    x = inverseNormalCdf(p, x);
+    gauss_table_[static_cast<size_t>(i)] = static_cast<float>(x);
+    gauss_table_[static_cast<size_t>(kGaussSegments - i)] = static_cast<float>(-x);
+  }
+
+  // Vignetting shape from the field angle of each pixel centre: relative cos^4 fall-off, scaled so
+  // that the widest pixel of the image gets 1 (render() multiplies by options.vignetting).
+  double max_falloff = 0.0;
+  for (int v = 0; v < camera_.height; ++v)
+    for (int u = 0; u < camera_.width; ++u)
+    {
+      const Point2d n = camera_.rawToNormalized({ static_cast<double>(u), static_cast<double>(v) });
+      const double c2 = 1.0 / (1.0 + n.x * n.x + n.y * n.y);  // cos^2 of the field angle
+      const double falloff = 1.0 - c2 * c2;
+      vignette_shape_[static_cast<size_t>(v) * camera_.width + u] = static_cast<float>(falloff);
+      max_falloff = std::max(max_falloff, falloff);
+    }
+  if (max_falloff > 0.0)
+    for (float& s : vignette_shape_)
+      s = static_cast<float>(s / max_falloff);
+
+  buildRays(supersample);
+}
+
+void CeilingRenderer::buildRays(int supersample)
+{
+  supersample_ = supersample;
+  const int n = supersample;
+  const size_t npix = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
+  rays_.resize(npix * static_cast<size_t>(n * n));
+  double max_tan2 = 0.0;
+  double max_spread2 = 0.0;
+  size_t k = 0;
+  for (int v = 0; v < camera_.height; ++v)
+    for (int u = 0; u < camera_.width; ++u)
+    {
+      const size_t first = k;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+        {
+          // sub-sample centres of an n x n box; pixel centres at integer coordinates
+          const Point2d raw{ u + (i + 0.5) / n - 0.5, v + (j + 0.5) / n - 0.5 };
+          const Point2d p = camera_.rawToNormalized(raw);
+          rays_[k] = Ray{ static_cast<float>(p.x), static_cast<float>(p.y) };
+          max_tan2 = std::max(max_tan2, p.x * p.x + p.y * p.y);
+          const double ex = rays_[k].x - rays_[first].x, ey = rays_[k].y - rays_[first].y;
+          max_spread2 = std::max(max_spread2, ex * ex + ey * ey);
+          ++k;
+        }
+    }
+  max_half_angle_ = std::atan(std::sqrt(max_tan2));
+  max_pixel_spread_ = static_cast<float>(std::sqrt(max_spread2) * 1.01 + 1e-6);
+}
+
+void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const Eigen::Isometry3d& world_T_camera,
+                                   const RenderOptions& options)
+{
+  const Eigen::Vector3d o = world_T_camera.translation();
+  const Eigen::Vector3d axis = world_T_camera.linear().col(2);
+  for (const CeilingLamp& l : lamps)
+  {
+    const double radiance = lampRadianceAt(l, options.time);
+    if (!(radiance > 0.0) || !(l.length > 0.0) || !(l.width > 0.0))
+      continue;  // switched off (looks like the ceiling) or degenerate
+    const double dz = l.z - o.z();
+    if (!(dz > 0.0))
+      continue;  // rays going up never reach a plane below the camera
+    const bool halo = l.halo && options.halo_strength > 0.0 && options.halo_radius > 0.0;
+    const double margin = halo ? options.halo_radius : 0.0;
+    // Cull with the bounding sphere against the camera's widest ray cone.
+    const double rho = 0.5 * std::hypot(l.length, l.width) + margin;
+    const Eigen::Vector3d w = Eigen::Vector3d(l.x, l.y, l.z) - o;
+    const double dist = w.norm();
+    if (dist > rho)
+    {
+      const double ang = std::acos(std::clamp(axis.dot(w) / dist, -1.0, 1.0));
+      if (ang - std::asin(rho / dist) > max_half_angle_ + 1e-3)
+        continue;
+    }
+    ActiveLamp a;
+    a.cx = static_cast<float>(l.x);
+    a.cy = static_cast<float>(l.y);
+    a.c = static_cast<float>(std::cos(l.yaw));
+    a.s = static_cast<float>(std::sin(l.yaw));
+    a.hl = static_cast<float>(0.5 * l.length);
+    a.hw = static_cast<float>(0.5 * l.width);
+    a.dz = static_cast<float>(dz);
+    a.radiance = static_cast<float>(radiance);
+    a.bars = std::max(0, l.louvre_bars);
+    a.bar_level = static_cast<float>(std::clamp(l.louvre_level, 0.0, 1.0));
+    a.bar_spacing = a.bars > 0 ? static_cast<float>(l.length / (a.bars + 1)) : 0.0f;
+    a.bar_half_width = static_cast<float>(0.5 * std::clamp(l.louvre_bar_fraction, 0.0, 1.0)) * a.bar_spacing;
+    a.halo_r2 = halo ? static_cast<float>(options.halo_radius * options.halo_radius) : 0.0f;
+    a.halo_gain = halo ? static_cast<float>(options.halo_strength * radiance) : 0.0f;
+    // world-axis box of the rotated rectangle plus halo
+    const double ex = std::abs(a.c) * a.hl + std::abs(a.s) * a.hw + margin;
+    const double ey = std::abs(a.s) * a.hl + std::abs(a.c) * a.hw + margin;
+    a.xmin = static_cast<float>(l.x - ex);
+    a.xmax = static_cast<float>(l.x + ex);
+    a.ymin = static_cast<float>(l.y - ey);
+    a.ymax = static_cast<float>(l.y + ey);
+    active_.push_back(a);
+  }
+}
+
+void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
+                             const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step)
+{
+  const int width = camera_.width, height = camera_.height;
+  if (out == nullptr)
+    throw std::invalid_argument("CeilingRenderer::render: output buffer is null");
+  if (step < static_cast<size_t>(width))
+    throw std::invalid_argument("CeilingRenderer::render: step " + std::to_string(step) +
+                                " is smaller than the image width " + std::to_string(width));
+  if (options.supersample < 1 || options.supersample > kMaxSupersample)
+    throw std::invalid_argument("CeilingRenderer::render: options.supersample " +
+                                std::to_string(options.supersample) + " not in 1.." + std::to_string(kMaxSupersample));
+  const double checks[] = { options.exposure, options.brightness, options.contrast, options.vignetting,
+                            options.halo_strength, options.halo_radius, options.noise_sigma,
+                            options.motion_blur_px.x(), options.motion_blur_px.y() };
+  for (double c : checks)
+    if (!std::isfinite(c))
+      throw std::invalid_argument("CeilingRenderer::render: an option is not finite");
+  if (!std::isfinite(options.shot_noise) || !std::isfinite(options.time))
+    throw std::invalid_argument("CeilingRenderer::render: shot_noise or time is not finite");
+  if (options.exposure < 0.0 || options.noise_sigma < 0.0 || options.shot_noise < 0.0 || options.halo_radius < 0.0)
+    throw std::invalid_argument(
+        "CeilingRenderer::render: exposure, noise_sigma, shot_noise and halo_radius must be >= 0");
+  if (!world_T_camera.matrix().allFinite())
+    throw std::invalid_argument("CeilingRenderer::render: world_T_camera is not finite");
+  if (options.supersample != supersample_)
+    buildRays(options.supersample);  // allocation only when the sampling changes
+
+  active_.clear();
+  prepareLamps(scene.lamps, world_T_camera, options);
+  prepareLamps(scene.extras, world_T_camera, options);
+
+  const Eigen::Matrix3f r = world_T_camera.linear().cast<float>();
+  const Eigen::Vector3f o = world_T_camera.translation().cast<float>();
+  const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2);
+  const float r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
+  const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2);
+  const float ox = o.x(), oy = o.y();
+
+  CeilingParams ceil;
+  ceil.dz = static_cast<float>(scene.ceiling_z - world_T_camera.translation().z());
+  ceil.visible = ceil.dz > 0.0f;
+  ceil.albedo = static_cast<float>(std::max(0.0, scene.ceiling_albedo));
+  ceil.textured = scene.tile_size > 0.0;
+  if (ceil.textured)
+  {
+    ceil.inv_tile = static_cast<float>(1.0 / scene.tile_size);
+    ceil.seam_half = static_cast<float>(std::clamp(0.5 * scene.seam_width / scene.tile_size, 0.0, 0.5));
+    ceil.seam_gain = static_cast<float>(std::clamp(1.0 - scene.seam_darkening, 0.0, 1.0));
+    ceil.tile_var = static_cast<float>(std::clamp(scene.texture_variation, 0.0, 1.0));
+    ceil.fine_var = 0.5f * ceil.tile_var;
+  }
+
+  const int n = supersample_;
+  const int nsub = n * n;
+  const float inv_nsub = 1.0f / static_cast<float>(nsub);
+  const size_t npix = static_cast<size_t>(width) * static_cast<size_t>(height);
+  float* const rad = buffer_.data();
+  const Ray* ray = rays_.data();
+  const ActiveLamp* const lamps_begin = active_.data();
+  const ActiveLamp* const lamps_end = lamps_begin + active_.size();
+
+  // Upright camera (the usual case on a flat floor): every ray has the same world z component.
+  const bool upright = r20 == 0.0f && r21 == 0.0f && r22 > 0.0f;
+  const float upright_inv = upright ? 1.0f / r22 : 0.0f;
+  const float spread_q = max_pixel_spread_ * upright_inv;
+
+  for (size_t p = 0; p < npix; ++p)
+  {
+    float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
+    float seam_sum = 0.0f;   // sum of seam gains of sub-samples on the ceiling
+    float halo_sum = 0.0f;   // glare on the ceiling
+    float cqx = 0.0f, cqy = 0.0f;  // mean direction of the ceiling sub-samples (for the albedo)
+    int nceil = 0;
+    // Upright: all sub-samples of this pixel lie within max_pixel_spread_ (normalized units, which
+    // a rotation about z preserves) of the first one, so lamps whose box (grown by that footprint)
+    // misses the first sub-sample are skipped for the whole pixel.
+    const ActiveLamp* lamps_stop = lamps_end;
+    if (upright && lamps_begin != lamps_end)
+    {
+      const float qx0 = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
+      const float qy0 = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      bool near = false;
+      for (const ActiveLamp* l = lamps_begin; l != lamps_end && !near; ++l)
+      {
+        const float m = l->dz * spread_q + 1e-4f;
+        const float px = ox + l->dz * qx0, py = oy + l->dz * qy0;
+        near = px >= l->xmin - m && px <= l->xmax + m && py >= l->ymin - m && py <= l->ymax + m;
+      }
+      if (!near)
+        lamps_stop = lamps_begin;
+    }
+    for (int s = 0; s < nsub; ++s, ++ray)
+    {
+      // ray (x, y, 1) in the optical frame, rotated into the world
+      float inv = upright_inv;
+      if (!upright)
+      {
+        const float dzw = r20 * ray->x + r21 * ray->y + r22;
+        if (!(dzw > 1e-6f))
+          continue;  // horizontal or pointing down: black
+        inv = 1.0f / dzw;
+      }
+      const float qx = (r00 * ray->x + r01 * ray->y + r02) * inv;  // plane point = o + dz * q
+      const float qy = (r10 * ray->x + r11 * ray->y + r12) * inv;
+      float tube = -1.0f;
+      float halo = 0.0f;
+      for (const ActiveLamp* l = lamps_begin; l != lamps_stop; ++l)
+      {
+        const float px = ox + l->dz * qx, py = oy + l->dz * qy;
+        if (px < l->xmin || px > l->xmax || py < l->ymin || py > l->ymax)
+          continue;
+        const float dx = px - l->cx, dy = py - l->cy;
+        const float a = l->c * dx + l->s * dy;   // along the long axis
+        const float b = -l->s * dx + l->c * dy;  // across
+        const float aa = std::abs(a), ab = std::abs(b);
+        if (aa <= l->hl && ab <= l->hw)
+        {
+          float t = l->radiance;
+          if (l->bars > 0)
+          {
+            // bar k (1..bars) centred at -hl + k * spacing
+            const float pos = (a + l->hl) / l->bar_spacing;
+            const float k = std::nearbyint(pos);
+            if (k >= 1.0f && k <= static_cast<float>(l->bars) &&
+                std::abs(pos - k) * l->bar_spacing <= l->bar_half_width)
+              t *= l->bar_level;
+          }
+          tube = std::max(tube, t);
+        }
+        else if (l->halo_r2 > 0.0f)
+        {
+          const float ea = std::max(aa - l->hl, 0.0f), eb = std::max(ab - l->hw, 0.0f);
+          const float d2 = ea * ea + eb * eb;
+          if (d2 < l->halo_r2)
+          {
+            const float f = 1.0f - d2 / l->halo_r2;
+            halo += l->halo_gain * f * f;
+          }
+        }
+      }
+      if (tube >= 0.0f)
+        tube_sum += tube;
+      else
+      {
+        halo_sum += halo;
+        if (ceil.visible)
+        {
+          seam_sum += seamGain(ceil, ox + ceil.dz * qx, oy + ceil.dz * qy);
+          cqx += qx;
+          cqy += qy;
+          ++nceil;
+        }
+      }
+    }
+    float acc = tube_sum + halo_sum;
+    if (nceil > 0)
+    {
+      const float k = ceil.dz / static_cast<float>(nceil);
+      acc += seam_sum * ceilingAlbedo(ceil, ox + k * cqx, oy + k * cqy);
+    }
+    rad[p] = acc * inv_nsub;
+  }
+
+  // Motion blur: average of sub-exposures shifted along the displacement, centred on the pose.
+  const float* src = rad;
+  const double blur_len = options.motion_blur_px.norm();
+  if (blur_len > 1e-3)
+  {
+    float* const dst = rad + npix;
+    const int k = std::min(64, std::max(2, static_cast<int>(std::ceil(blur_len / 0.5)) + 1));
+    const float bx = static_cast<float>(options.motion_blur_px.x());
+    const float by = static_cast<float>(options.motion_blur_px.y());
+    const float wk = 1.0f / static_cast<float>(k);
+    std::fill(dst, dst + npix, 0.0f);
+    for (int e = 0; e < k; ++e)
+    {
+      // the scene point seen at pixel u during sub-exposure e was at u - shift at the pose's instant
+      const float t = static_cast<float>(e) / static_cast<float>(k - 1) - 0.5f;
+      const float sx = -bx * t, sy = -by * t;
+      const float fsx = std::floor(sx), fsy = std::floor(sy);
+      const int ix = static_cast<int>(fsx), iy = static_cast<int>(fsy);
+      const float ax = sx - fsx, ay = sy - fsy;
+      const float w00 = (1 - ax) * (1 - ay) * wk, w10 = ax * (1 - ay) * wk, w01 = (1 - ax) * ay * wk,
+                  w11 = ax * ay * wk;
+      for (int v = 0; v < height; ++v)
+      {
+        const int v0 = std::clamp(v + iy, 0, height - 1), v1 = std::clamp(v + iy + 1, 0, height - 1);
+        const float* row0 = rad + static_cast<size_t>(v0) * width;
+        const float* row1 = rad + static_cast<size_t>(v1) * width;
+        float* drow = dst + static_cast<size_t>(v) * width;
+        for (int u = 0; u < width; ++u)
+        {
+          const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
+          drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+        }
+      }
+    }
+    src = dst;
+  }
+
+  // Vignetting, response curve, noise, quantisation.
+  const float gain = static_cast<float>(options.exposure * kGreyPerRadiance * options.contrast);
+  const float offset = static_cast<float>(128.0 + options.brightness - 128.0 * options.contrast);
+  const float vig = static_cast<float>(options.vignetting);
+  const float sigma = static_cast<float>(options.noise_sigma);
+  const float var0 = sigma * sigma;
+  const float shot = static_cast<float>(options.shot_noise);
+  // one 64-bit seed from the caller's engine per frame (consumed even without noise, so that a
+  // sequence of frames draws the same numbers whatever the noise setting)
+  const uint64_t seed_hi = static_cast<uint64_t>(rng() & 0xffffffffu);  // two statements: evaluation order
+  const uint64_t seed_lo = static_cast<uint64_t>(rng() & 0xffffffffu);
+  SplitMix64 noise((seed_hi << 32) | seed_lo);
+  const float* const gt = gauss_table_.data();
+  constexpr float kFrac = 1.0f / 65536.0f;
+  for (int v = 0; v < height; ++v)
+  {
+    const float* srow = src + static_cast<size_t>(v) * width;
+    const float* vrow = vignette_shape_.data() + static_cast<size_t>(v) * width;
+    uint8_t* orow = out + static_cast<size_t>(v) * step;
+    for (int u = 0; u < width; ++u)
+    {
+      const float vg = std::max(0.0f, 1.0f - vig * vrow[u]);
+      float g = offset + gain * vg * srow[u];
+      if (sigma > 0.0f || shot > 0.0f)
+      {
+        const uint32_t r32 = static_cast<uint32_t>(noise.next() >> 32);
+        const uint32_t seg = r32 >> 16;
+        const float f = static_cast<float>(r32 & 0xffffu) * kFrac;
+        const float sd = shot > 0.0f ? std::sqrt(var0 + shot * std::max(g, 0.0f)) : sigma;
+        g += sd * (gt[seg] + f * (gt[seg + 1] - gt[seg]));
+      }
+      g = std::clamp(g, 0.0f, 255.0f);
+      orow[u] = static_cast<uint8_t>(g + 0.5f);
+    }
+  }
+}
+
+LampTruth projectLamp(const CameraModel& camera, const Eigen::Isometry3d& world_T_camera, const CeilingLamp& lamp)
+{
+  LampTruth t;
+  const Eigen::Isometry3d camera_T_world = world_T_camera.inverse();
+  const Eigen::Vector3d centre = camera_T_world * Eigen::Vector3d(lamp.x, lamp.y, lamp.z);
+  const Eigen::Vector3d along = camera_T_world.linear() * Eigen::Vector3d(std::cos(lamp.yaw), std::sin(lamp.yaw), 0.0);
+  const Eigen::Vector3d across =
+      camera_T_world.linear() * Eigen::Vector3d(-std::sin(lamp.yaw), std::cos(lamp.yaw), 0.0);
+  if (!(centre.z() > 1e-9))
+    return t;  // behind the camera: nothing is seen
+  const Point2d n{ centre.x() / centre.z(), centre.y() / centre.z() };
+  const Point2d r = camera.normalizedToRectified(n);
+  t.u = r.x;
+  t.v = r.y;
+  // Direction of the projected axis at the centre: derivative of the perspective projection of
+  // centre + s * along (exact; the image of a line is a line in the rectified frame).
+  const double z = centre.z();
+  const double du = camera.pfx * (along.x() * z - centre.x() * along.z()) / (z * z);
+  const double dv = camera.pfy * (along.y() * z - centre.y() * along.z()) / (z * z);
+  t.theta = normalizeHalfTurn(std::atan2(dv, du));
+
+  auto rectified = [&](const Eigen::Vector3d& pc, Point2d& out) {
+    if (!(pc.z() > 1e-9))
+      return false;
+    out = camera.normalizedToRectified({ pc.x() / pc.z(), pc.y() / pc.z() });
+    return true;
+  };
+  Point2d a0, a1, b0, b1;
+  if (rectified(centre - 0.5 * lamp.length * along, a0) && rectified(centre + 0.5 * lamp.length * along, a1))
+    t.length_px = std::hypot(a1.x - a0.x, a1.y - a0.y);
+  if (rectified(centre - 0.5 * lamp.width * across, b0) && rectified(centre + 0.5 * lamp.width * across, b1))
+    t.width_px = std::hypot(b1.x - b0.x, b1.y - b0.y);
+
+  Point2d raw;
+  const double w = camera.width, h = camera.height;
+  if (projectRaw(camera, centre, raw))
+  {
+    t.raw_u = raw.x;
+    t.raw_v = raw.y;
+    t.in_view = raw.x >= -0.5 && raw.x < w - 0.5 && raw.y >= -0.5 && raw.y < h - 0.5;
+  }
+  // Outline: corners and points along each edge (barrel distortion bows edges outward, so the
+  // middle of an edge can leave the image while its corners are inside).
+  constexpr double kMargin = 1.5;
+  constexpr int kPerEdge = 16;
+  bool all_in = t.in_view;
+  const double sa[4][2] = { { -1, -1 }, { 1, -1 }, { 1, 1 }, { -1, 1 } };
+  for (int e = 0; e < 4 && all_in; ++e)
+  {
+    const double* c0 = sa[e];
+    const double* c1 = sa[(e + 1) % 4];
+    for (int i = 0; i < kPerEdge && all_in; ++i)
+    {
+      const double f = static_cast<double>(i) / kPerEdge;
+      const double ka = 0.5 * lamp.length * (c0[0] + f * (c1[0] - c0[0]));
+      const double kb = 0.5 * lamp.width * (c0[1] + f * (c1[1] - c0[1]));
+      const Eigen::Vector3d pc = centre + ka * along + kb * across;
+      if (!projectRaw(camera, pc, raw) || raw.x < kMargin || raw.x > w - 1.0 - kMargin || raw.y < kMargin ||
+          raw.y > h - 1.0 - kMargin)
+        all_in = false;
+    }
+  }
+  t.fully_visible = all_in;
+  return t;
+}
+
+double lampRadianceAt(const CeilingLamp& lamp, double time)
+{
+  const double depth = std::clamp(lamp.flicker, 0.0, 1.0);
+  if (depth <= 0.0 || !(lamp.flicker_rate > 0.0) || !std::isfinite(time))
+    return lamp.radiance;
+  const double slot = std::floor(time * lamp.flicker_rate);
+  // lamp identity from its position (mm), so that neighbouring lamps flicker independently
+  const auto mm = [](double v) { return static_cast<int32_t>(std::lround(std::fmod(v * 1000.0, 2.0e9))); };
+  const uint32_t h = hashCell(mm(lamp.x) ^ static_cast<int32_t>(slot), mm(lamp.y),
+                              static_cast<uint32_t>(static_cast<int64_t>(slot)) * 0x27d4eb2du);
+  const double r = static_cast<double>(h >> 8) / 16777215.0;  // 0..1
+  return lamp.radiance * (1.0 - depth * r);
+}
+
+CeilingLamp exitSign(double x, double y, double z, double yaw)
+{
+  CeilingLamp l;
+  l.x = x;
+  l.y = y;
+  l.z = z;
+  l.yaw = yaw;
+  l.length = 0.36;
+  l.width = 0.15;
+  l.radiance = 0.9;
+  l.louvre_bars = 0;
+  return l;
+}
+
+CeilingLamp skylight(double x, double y, double z, double yaw, double length, double width)
+{
+  CeilingLamp l;
+  l.x = x;
+  l.y = y;
+  l.z = z;
+  l.yaw = yaw;
+  l.length = length;
+  l.width = width;
+  l.radiance = 1.6;
+  l.louvre_bars = 0;
+  return l;
+}
+
+Eigen::Vector2d motionBlurPx(const CameraModel& camera, const Eigen::Isometry3d& camera_start,
+                             const Eigen::Isometry3d& camera_end, double plane_z)
+{
+  // the ceiling point on the start pose's ray through the principal point
+  const Eigen::Vector3d o = camera_start.translation();
+  const Eigen::Vector3d d = camera_start.linear() * Eigen::Vector3d(0.0, 0.0, 1.0);
+  if (!(d.z() > 1e-9) || !(plane_z > o.z()))
+    return Eigen::Vector2d::Zero();
+  const Eigen::Vector3d w = o + ((plane_z - o.z()) / d.z()) * d;
+  const Eigen::Vector3d pc = camera_end.inverse() * w;
+  Point2d raw;
+  if (!projectRaw(camera, pc, raw))
+    return Eigen::Vector2d::Zero();
+  return Eigen::Vector2d(raw.x - camera.cx, raw.y - camera.cy);
+}
+
+Eigen::Isometry3d upwardCameraMount(double height, double forward_offset, double left_offset)
+{
+  Eigen::Matrix3d rot;
+  // columns: optical x = robot left, optical y = robot backward, optical z = up
+  rot << 0.0, -1.0, 0.0,  //
+      1.0, 0.0, 0.0,      //
+      0.0, 0.0, 1.0;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = rot;
+  t.translation() = Eigen::Vector3d(forward_offset, left_offset, height);
+  return t;
+}
+
+Eigen::Isometry3d upwardCameraPose(double x, double y, double yaw, double camera_z)
+{
+  Eigen::Isometry3d world_T_base = Eigen::Isometry3d::Identity();
+  world_T_base.translation() = Eigen::Vector3d(x, y, 0.0);
+  world_T_base.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return world_T_base * upwardCameraMount(camera_z);
+}
+
+CameraModel referenceSimCamera()
+{
+  CameraModel m;
+  m.width = 352;
+  m.height = 288;
+  m.fx = m.fy = 330.0;
+  m.cx = 175.5;
+  m.cy = 143.5;
+  m.k1 = -0.28;
+  m.k2 = 0.07;
+  m.pfx = m.pfy = 285.0;
+  m.pcx = 175.5;
+  m.pcy = 143.5;
+  return m;
+}
+
+CameraModel referenceSimCamera(int width, int height)
+{
+  if (width <= 0 || height <= 0)
+    throw std::invalid_argument("referenceSimCamera: image size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is not positive");
+  CameraModel m = referenceSimCamera();
+  const double s = static_cast<double>(width) / m.width;
+  m.width = width;
+  m.height = height;
+  m.fx = m.fy = 330.0 * s;
+  m.pfx = m.pfy = 285.0 * s;
+  m.cx = m.pcx = 0.5 * (width - 1);
+  m.cy = m.pcy = 0.5 * (height - 1);
+  return m;
+}
+
+}  // namespace ceiling_lamp_nav

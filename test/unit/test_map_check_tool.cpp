@@ -1,0 +1,229 @@
+// check_map: exit codes and output, in-process (checkMapMain) and as the built binary.
+
+#include "ceiling_lamp_nav/map/check_map.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace ceiling_lamp_nav;
+
+namespace
+{
+
+struct ToolRun
+{
+  int status;
+  std::string out, err;
+};
+
+ToolRun run(const std::vector<std::string>& args)
+{
+  std::vector<const char*> argv = { "check_map" };
+  for (const auto& a : args)
+    argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  const int status = checkMapMain(static_cast<int>(argv.size()), argv.data(), out, err);
+  return { status, out.str(), err.str() };
+}
+
+std::vector<std::string> lines(const std::string& s)
+{
+  std::vector<std::string> v;
+  std::istringstream in(s);
+  std::string l;
+  while (std::getline(in, l))
+    v.push_back(l);
+  return v;
+}
+
+//! Files in a fresh temporary directory, removed at the end.
+class TempFiles
+{
+public:
+  TempFiles()
+  {
+    char tmpl[] = "/tmp/test_map_check_tool_XXXXXX";
+    const char* d = mkdtemp(tmpl);
+    dir_ = d ? d : "/tmp";
+  }
+  ~TempFiles()
+  {
+    for (const auto& f : files_)
+      std::remove(f.c_str());
+    ::rmdir(dir_.c_str());
+  }
+  std::string write(const std::string& name, const std::string& text)
+  {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    files_.push_back(path);
+    return path;
+  }
+
+private:
+  std::string dir_;
+  std::vector<std::string> files_;
+};
+
+const std::string kFaculty = std::string(CLN_SOURCE_DIR) + "/maps/faculty.yaml";
+const std::string kL = std::string(CLN_SOURCE_DIR) + "/maps/l_corridor.yaml";
+
+}  // namespace
+
+TEST(CheckMap, ValidMapsExitZeroWithOneSummaryLineEach)
+{
+  const ToolRun r = run({ kFaculty, kL });
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, kFaculty + ": 22 lamps, 10 nodes, 9 edges\n" + kL + ": 9 lamps, 3 nodes, 2 edges\n");
+  EXPECT_EQ(r.err, "");
+}
+
+TEST(CheckMap, InvalidMapExitsOneWithEveryProblemOnStderr)
+{
+  TempFiles t;
+  const std::string bad = t.write("bad.yaml", "ceiling_height: 2.9\nlamp_size: {length: 1.2, width: 0.3}\n"
+                                              "lamps:\n  - {id: L01, x: 1, y: 0}\n  - {id: L01, x: 2, y: 0, yaw: 0}\n"
+                                              "nodes:\n  - {id: a, type: hall, x: 0, y: 0}\nedges: []\n");
+  const ToolRun r = run({ bad });
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, "");
+  const std::vector<std::string> expected = {
+    bad + ": lamps[0] (L01): yaw: missing required key (line 4)",
+    bad + ": lamps[1] (L01): id: duplicate id \"L01\", already used by lamps[0] (L01) (line 5)",
+    bad + ": nodes[0] (a): type: unknown node type \"hall\" (expected one of corridor, t_junction, corner, "
+          "end_corridor, door, room) (line 7)",
+  };
+  EXPECT_EQ(lines(r.err), expected);
+}
+
+TEST(CheckMap, EmptyNotYamlMissingAndMixed)
+{
+  TempFiles t;
+  const std::string empty = t.write("empty.yaml", "");
+  const std::string notyaml = t.write("notyaml.yaml", "lamps: [1,\n");
+  const ToolRun r = run({ kL, empty, notyaml, "/nonexistent/map.yaml" });
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, kL + ": 9 lamps, 3 nodes, 2 edges\n");
+  const std::vector<std::string> expected = {
+    empty + ": file is empty",
+    notyaml + ": not valid YAML: end of sequence flow not found at line 2, column 1",
+    "/nonexistent/map.yaml: cannot open: No such file or directory",
+  };
+  EXPECT_EQ(lines(r.err), expected);
+}
+
+TEST(CheckMap, WarningsDoNotFail)
+{
+  TempFiles t;
+  const std::string w = t.write("w.yaml", "ceiling_height: 2.9\nlamp_size: {length: 1.2, width: 0.3}\n"
+                                          "lamps:\n  - {id: A, x: 5, y: 0, yaw: 0}\n  - {id: B, x: 1, y: 0, yaw: 0}\n"
+                                          "nodes:\n  - {id: a, type: corridor, x: 0, y: 0}\n"
+                                          "  - {id: b, type: corridor, x: 10, y: 0}\n"
+                                          "edges:\n  - {from: a, to: b, lamps: [A, B]}\n");
+  const ToolRun r = run({ w });
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, w + ": 2 lamps, 2 nodes, 1 edges\n");
+  ASSERT_EQ(lines(r.err).size(), 1u) << r.err;
+  EXPECT_EQ(lines(r.err)[0].rfind(w + ": warning: edges[0] (a -> b): lamps[1]: lamp \"B\"", 0), 0u) << r.err;
+  const ToolRun quiet = run({ "-q", w });
+  EXPECT_EQ(quiet.status, 0);
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST(CheckMap, VerbosePrintsDerivedTags)
+{
+  const ToolRun r = run({ "-v", kL });
+  EXPECT_EQ(r.status, 0);
+  const auto l = lines(r.out);
+  ASSERT_EQ(l.size(), 3u) << r.out;
+  EXPECT_EQ(l[1], "  start -> corner: 12.00 m, 5 lamps, mean spacing 2.40 m, doors left -, right -, lamps "
+                  "L01,L02,L03,L04,L05");
+}
+
+TEST(CheckMap, UsageErrors)
+{
+  const ToolRun none = run({});
+  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.out, "");
+  EXPECT_NE(none.err.find("usage: check_map"), std::string::npos);
+  const ToolRun bad_opt = run({ "--frobnicate", kL });
+  EXPECT_EQ(bad_opt.status, 2);
+  EXPECT_NE(bad_opt.err.find("unknown option \"--frobnicate\""), std::string::npos);
+  const ToolRun help = run({ "--help" });
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("usage: check_map"), std::string::npos);
+  // "--" ends the options: a file named like an option.
+  const ToolRun dash = run({ "--", "-v" });
+  EXPECT_EQ(dash.status, 1);
+  EXPECT_EQ(dash.err, "-v: cannot open: No such file or directory\n");
+}
+
+// The installed tool itself: built next to this test (devel/lib/ceiling_lamp_nav).
+TEST(CheckMap, BinarySmoke)
+{
+  char self[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+  ASSERT_GT(n, 0);
+  self[n] = '\0';
+  std::string dir(self);
+  dir = dir.substr(0, dir.rfind('/'));
+  const std::string bin = dir + "/check_map";
+  struct stat st;
+  if (::stat(bin.c_str(), &st) != 0)
+    GTEST_SKIP() << bin << " is not built (build the check_map target)";
+  TempFiles t;
+  const std::string errf = t.write("stderr.txt", "");
+  const std::string outf = t.write("stdout.txt", "");
+  auto sh = [&](const std::string& args) {
+    const int rc = std::system((bin + " " + args + " >" + outf + " 2>" + errf).c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  EXPECT_EQ(sh(kL), 0);
+  EXPECT_EQ(slurp(outf), kL + ": 9 lamps, 3 nodes, 2 edges\n");
+  const std::string empty = t.write("empty.yaml", "");
+  EXPECT_EQ(sh(empty), 1);
+  EXPECT_EQ(slurp(errf), empty + ": file is empty\n");
+  EXPECT_EQ(sh(""), 2);
+  EXPECT_NE(slurp(errf).find("usage: check_map"), std::string::npos);
+}
+
+// The invalid maps shipped in test/data/maps (also used by ROS-level tests).
+TEST(CheckMap, ShippedInvalidMaps)
+{
+  const std::string dir = std::string(CLN_TEST_DATA_DIR) + "/maps/";
+  const ToolRun r = run({ dir + "empty.yaml", dir + "not_yaml.yaml", dir + "many_errors.yaml" });
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, "");
+  const std::string f = dir + "many_errors.yaml";
+  const std::vector<std::string> expected = {
+    dir + "empty.yaml: file is empty",
+    dir + "not_yaml.yaml: not valid YAML: end of sequence flow not found at line 3, column 1",
+    f + ": lamp_size: width: must be positive, got \"0\" (line 3)",
+    f + ": lamps[1] (L01): id: duplicate id \"L01\", already used by lamps[0] (L01) (line 6)",
+    f + ": lamps[2] (L03): x: expected a number, got \"six\" (line 7)",
+    f + ": lamps[3] (L04): y: not a finite number: \".nan\" (line 8)",
+    f + ": lamps[4] (L05): yaw: missing required key (line 9)",
+    f + ": ceiling_height: missing required key (lamps[0] (L01) has no z)",
+    f + ": nodes[1] (hall): type: unknown node type \"lobby\" (expected one of corridor, t_junction, corner, "
+        "end_corridor, door, room) (line 12)",
+    f + ": edges[0] (home -> corner): to: unknown node \"corner\" (line 14)",
+    f + ": edges[0] (home -> corner): lamps[1]: unknown lamp \"L99\" (line 14)",
+  };
+  EXPECT_EQ(lines(r.err), expected) << r.err;
+}
