@@ -32,7 +32,7 @@ struct WheelOdometryParams
   double wheel_radius_right = 0.05;  //!< (m)
   double wheel_base = 0.40;          //!< distance between the wheel contact points (m)
   double encoder_wrap = 0.0;         //!< (rad) angle at which the encoder reading wraps (0 = never)
-  double max_wheel_speed = 20.0;     //!< (rad/s) a larger step between readings is a jump, rejected
+  double max_wheel_speed = 60.0;     //!< (rad/s) a larger step between readings is a jump, rejected (3 m/s on 5 cm wheels)
   double stale_timeout = 0.5;        //!< (s) no reading for longer than this: odometry is stale
   double k_distance = 0.01;          //!< x,y variance growth k_distance^2 * |ds| (m^2 per m travelled)
   double k_rotation = 0.02;          //!< yaw variance growth k_rotation^2 * |dyaw| (rad^2 per rad turned)

@@ -15,7 +15,10 @@ struct LampDetection
   double theta = 0.0;        //!< long axis from +u toward +v (rad), in (-pi/2, pi/2]
   double cog_u = 0.0, cog_v = 0.0;  //!< paper eq. 6 luminance-weighted centre of gravity (px)
   uint32_t area = 0;         //!< pixels of the visible component in the raw image
-  bool partial = false;      //!< cut by the image border or the valid undistorted region
+  //! cut by the raw image border or by the edge of the lens model's valid domain. Lamps are
+  //! measured from raw pixels, so a lamp inside the raw image but partly outside the rectified
+  //! image's frame is not partial (its u, v may then lie outside [0, width)).
+  bool partial = false;
   bool recovered = false;    //!< partial lamp completed from its known rectangle
   double length = 0.0;       //!< measured long side (px, rectified)
   double width = 0.0;        //!< measured short side (px, rectified)

@@ -85,7 +85,11 @@ public:
   void setLampShape(const std::optional<LampShape>& shape);
 
   //! @brief Lamps in `image` (its size must equal the camera's). `lamps` is cleared and filled;
-  //! its capacity is reused across calls.
+  //! its capacity is reused across calls. u, v are the geometric centre of the lamp rectangle
+  //! (area-weighted region moments in the rectified frame with sub-pixel edge coverage), not the
+  //! luminance-weighted eq. 6 CoG, which is in cog_u, cog_v. Throws std::logic_error without a
+  //! camera and std::invalid_argument when the size or step does not fit the camera (callers
+  //! check first; nothing is read out of bounds).
   void detect(const GrayView& image, std::vector<LampDetection>& lamps);
   const DetectorStats& lastStats() const;
 

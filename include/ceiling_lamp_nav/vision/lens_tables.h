@@ -1,0 +1,57 @@
+#pragma once
+//! @file lens_tables.h
+//! @brief Per-raw-pixel lookup tables of the raw -> rectified mapping, built once per camera.
+//!
+//! The detector never rectifies a frame: it labels the raw frame and maps only the pixels of
+//! lamp components through these tables. For each raw pixel (x, y) they hold its rectified
+//! position (P frame, px), the area Jacobian |det d(rect)/d(raw)| (rectified px^2 per raw px^2)
+//! so that region moments can be taken in the rectified frame, and flags for the valid domain.
+
+#include "ceiling_lamp_nav/vision/camera_model.h"
+
+#include <visp3/core/vpCameraParameters.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace ceiling_lamp_nav
+{
+
+//! @brief Flags of one raw pixel (bit set).
+enum LensPixelFlag : uint8_t
+{
+  kLensValid = 1,          //!< the lens model maps this raw pixel to a unique rectified point
+  kLensInRectified = 2,    //!< that point lies inside the rectified image [-0.5, w-0.5] x [-0.5, h-0.5]
+  kLensNearEdge = 4,       //!< within the border margin of the raw image or next to an invalid pixel
+};
+
+//! @brief Raw -> rectified tables of one camera (row-major, width * height entries).
+struct LensTables
+{
+  int width = 0;   //!< (px)
+  int height = 0;  //!< (px)
+  std::vector<float> rect_u;  //!< rectified u of each raw pixel centre (px)
+  std::vector<float> rect_v;  //!< rectified v of each raw pixel centre (px)
+  std::vector<float> jacobian;  //!< area Jacobian of raw -> rectified (px^2 / px^2)
+  std::vector<float> jac_u_x, jac_u_y, jac_v_x, jac_v_y;  //!< the 2x2 Jacobian itself (px / px)
+  std::vector<uint8_t> flags;  //!< LensPixelFlag bits
+
+  //! @brief Builds the tables for `camera`; `border_margin` (px) sets kLensNearEdge.
+  void build(const CameraModel& camera, double border_margin);
+
+  size_t index(int x, int y) const { return static_cast<size_t>(y) * static_cast<size_t>(width) + x; }
+
+  //! @brief Rectified position of a sub-pixel raw point (bilinear in the tables, px). Points
+  //! outside the table are clamped to its border cell and extrapolated with the Jacobian.
+  Point2d rawToRectified(double x, double y) const;
+};
+
+//! @brief The rectified frame (camera_info's P) as a distortion-free ViSP camera, for
+//! pixel <-> metre conversions of lamp measurements (vpPixelMeterConversion / vpMeterPixelConversion).
+//! ViSP's own distortion model has one radial coefficient, so the raw frame stays with LensTables.
+vpCameraParameters rectifiedCameraParameters(const CameraModel& camera);
+
+//! @brief Rectified pixel (px) -> normalized image plane point x = X/Z, y = Y/Z through ViSP.
+Point2d rectifiedPixelToMeter(const vpCameraParameters& rectified, const Point2d& pixel);
+
+}  // namespace ceiling_lamp_nav

@@ -1,0 +1,771 @@
+#include "ceiling_lamp_nav/vision/lamp_detector.h"
+
+#include "ceiling_lamp_nav/vision/lens_tables.h"
+#include "ceiling_lamp_nav/vision/run_components.h"
+#include "ceiling_lamp_nav/vision/shape_recovery.h"
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace ceiling_lamp_nav
+{
+
+namespace
+{
+//! Pixels a .. b (inclusive) of one row; empty when a > b.
+struct Span
+{
+  int a = 1;
+  int b = 0;
+  bool empty() const { return a > b; }
+  bool contains(int x) const { return x >= a && x <= b; }
+};
+
+//! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi).
+void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
+{
+  for (int y = lo; y <= hi; ++y)
+  {
+    Span out;
+    int a = std::numeric_limits<int>::min(), b = std::numeric_limits<int>::max();
+    bool empty = false;
+    for (int dy = -r; dy <= r && !empty; ++dy)
+    {
+      const int yy = y + dy;
+      if (yy < lo || yy > hi || src[yy].empty())
+        empty = true;
+      else
+      {
+        a = std::max(a, src[yy].a);
+        b = std::min(b, src[yy].b);
+      }
+    }
+    if (!empty)
+    {
+      out.a = a + r;
+      out.b = b - r;
+    }
+    dst[y] = out;
+  }
+}
+
+//! Chessboard dilation (as the row-wise hull) of a span set, clipped to [0, width).
+void dilateSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi, int width)
+{
+  for (int y = lo; y <= hi; ++y)
+  {
+    int a = std::numeric_limits<int>::max(), b = std::numeric_limits<int>::min();
+    for (int dy = -r; dy <= r; ++dy)
+    {
+      const int yy = y + dy;
+      if (yy < lo || yy > hi || src[yy].empty())
+        continue;
+      a = std::min(a, src[yy].a);
+      b = std::max(b, src[yy].b);
+    }
+    Span out;
+    if (a <= b)
+    {
+      out.a = std::max(0, a - r);
+      out.b = std::min(width - 1, b + r);
+    }
+    dst[y] = out;
+  }
+}
+
+//! Least-squares plane I = p0 + p1 x + p2 y over samples (x, y relative to a reference); plain
+//! sums, this runs for every ring pixel.
+struct PlaneFit
+{
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, sxv = 0, syv = 0;
+  void add(double x, double y, double v)
+  {
+    n += 1.0;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+    syy += y * y;
+    sv += v;
+    sxv += x * v;
+    syv += y * v;
+  }
+  Eigen::Vector3d solve() const
+  {
+    if (n < 1.0)
+      return Eigen::Vector3d::Zero();
+    const double mean = sv / n;
+    Eigen::Matrix3d A;
+    A << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+    const Eigen::Vector3d b(sv, sxv, syv);
+    if (n < 12.0 || std::abs(A.determinant()) < 1e-9 * n * n * n)
+      return Eigen::Vector3d(mean, 0.0, 0.0);
+    const Eigen::Vector3d p = A.inverse() * b;
+    return p.allFinite() ? p : Eigen::Vector3d(mean, 0.0, 0.0);
+  }
+};
+
+struct RingSample
+{
+  int16_t x, y;
+  uint8_t value;
+  uint8_t outside;  //!< 1: background ring, 0: lamp ring
+};
+
+}  // namespace
+
+int chooseThreshold(const GrayView& img, const LampDetectorParams& params, uint32_t* histogram, double* background)
+{
+  if (!params.adaptive_threshold)
+  {
+    if (background)
+      *background = 0.0;
+    return std::clamp(params.threshold, 0, 255);
+  }
+  // Background brightness: median of a sparse grid of ~2000 samples; costs ~2 us.
+  std::fill(histogram, histogram + 256, 0u);
+  const int step = std::max(1, static_cast<int>(std::sqrt(double(img.width) * img.height / 2048.0)));
+  uint32_t n = 0;
+  for (int y = step / 2; y < img.height; y += step)
+  {
+    const uint8_t* row = img.row(y);
+    for (int x = step / 2; x < img.width; x += step)
+    {
+      ++histogram[row[x]];
+      ++n;
+    }
+  }
+  uint32_t acc = 0;
+  int median = 0;
+  for (int i = 0; i < 256; ++i)
+  {
+    acc += histogram[i];
+    if (2 * acc >= n)
+    {
+      median = i;
+      break;
+    }
+  }
+  if (background)
+    *background = median;
+  const int t = static_cast<int>(std::lround(median + params.adaptive_offset));
+  return std::clamp(t, params.adaptive_min, params.adaptive_max);
+}
+
+class LampDetectorImpl
+{
+public:
+  LampDetectorParams params;
+  CameraModel camera;
+  bool has_camera = false;
+  std::optional<LampShape> shape;
+  LensTables tables;
+  RunLabeler labeler;
+  cv::Mat rect_map1, rect_map2;  //!< rectified pixel -> raw source (CV_16SC2 + CV_16UC1)
+  DetectorStats stats;
+  std::array<uint32_t, 256> histogram{};
+
+  // per-component scratch, sized in setCamera()
+  std::vector<Span> hull, opened, refined, tmp, e1, e2, e3, e4, d1, d2, d3;
+  std::vector<float> coverage;        //!< window-sized coverage (0..1)
+  std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
+  std::vector<EdgePoint> edges;
+  std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
+  std::vector<RingSample> ring;
+
+  void build()
+  {
+    tables.build(camera, params.border_margin);
+    labeler.reserve(camera.width, camera.height);
+    const size_t h = static_cast<size_t>(camera.height), w = static_cast<size_t>(camera.width);
+    for (auto* v : { &hull, &opened, &refined, &tmp, &e1, &e2, &e3, &e4, &d1, &d2, &d3 })
+      v->assign(h, Span());
+    coverage.assign(w * h, 0.0f);
+    for (auto* v : { &col_in_top, &col_in_bot, &col_band_top, &col_band_bot })
+      v->assign(w, 0);
+    edges.clear();
+    edges.reserve(4 * (w + h) + 16);
+    cut_points.clear();
+    cut_points.reserve(4 * (w + h) + 16);
+    ring.clear();
+    ring.reserve(16 * (w + h) + 64);
+    // Debug rectification maps from our own full plumb_bob model.
+    cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
+    for (int v = 0; v < camera.height; ++v)
+      for (int u = 0; u < camera.width; ++u)
+      {
+        const Point2d r = camera.rectifiedToRaw({ double(u), double(v) });
+        mx.at<float>(v, u) = static_cast<float>(r.x);
+        my.at<float>(v, u) = static_cast<float>(r.y);
+      }
+    cv::convertMaps(mx, my, rect_map1, rect_map2, CV_16SC2);
+  }
+
+  double areaScale() const
+  {
+    const double s = camera.width / std::max(1.0, params.reference_width);
+    return s * s;
+  }
+
+  bool measure(const GrayView& img, const RunComponent& comp, LampDetection& out);
+  void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
+                 const std::vector<Span>& out, const std::vector<Span>& out_core, int lo, int hi, double xc, double yc,
+                 Eigen::Vector3d& plane_l, Eigen::Vector3d& plane_b, int passes);
+};
+
+void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
+                                 const std::vector<Span>& out, const std::vector<Span>& out_core, int lo, int hi,
+                                 double xc, double yc, Eigen::Vector3d& plane_l, Eigen::Vector3d& plane_b,
+                                 int passes)
+{
+  ring.clear();
+  auto push = [&](int x, int y, uint8_t value, uint8_t outside) {
+    if (ring.size() < ring.capacity())
+      ring.push_back(RingSample{ static_cast<int16_t>(x), static_cast<int16_t>(y), value, outside });
+  };
+  for (int y = lo; y <= hi; ++y)
+  {
+    const uint8_t* row = img.row(y);
+    for (int x = in[y].a; x <= in[y].b; ++x)
+      if (!in_core[y].contains(x))
+        push(x, y, row[x], 0);
+    for (int x = out[y].a; x <= out[y].b; ++x)
+      if (!out_core[y].contains(x))
+        push(x, y, row[x], 1);
+  }
+  // Robust start: the lamp level is a high quantile of the inner ring (louvre bars and a halo
+  // rim inside the detection mask are darker), the background the median of the outer ring.
+  std::array<uint32_t, 256>& hin = histogram;
+  std::array<uint32_t, 256> hout{};
+  hin.fill(0);
+  uint32_t nin = 0, nout = 0;
+  for (const RingSample& r : ring)
+  {
+    if (r.outside)
+    {
+      ++hout[r.value];
+      ++nout;
+    }
+    else
+    {
+      ++hin[r.value];
+      ++nin;
+    }
+  }
+  auto quantile = [](const std::array<uint32_t, 256>& h, uint32_t n, double q) {
+    const uint32_t target = static_cast<uint32_t>(q * n);
+    uint32_t acc = 0;
+    for (int i = 0; i < 256; ++i)
+    {
+      acc += h[i];
+      if (acc > target)
+        return i;
+    }
+    return 255;
+  };
+  if (nin > 0)
+    plane_l = Eigen::Vector3d(quantile(hin, nin, 0.9), 0.0, 0.0);
+  if (nout > 0)
+    plane_b = Eigen::Vector3d(quantile(hout, nout, 0.5), 0.0, 0.0);
+  for (int pass = 0; pass < passes; ++pass)
+  {
+    PlaneFit fl, fb;
+    const double contrast = std::max(10.0, plane_l(0) - plane_b(0));
+    const double tol = 0.15 * contrast;
+    for (const RingSample& r : ring)
+    {
+      const double x = r.x - xc, y = r.y - yc;
+      if (r.outside)
+      {
+        if (std::abs(r.value - (plane_b(0) + plane_b(1) * x + plane_b(2) * y)) > tol)
+          continue;
+        fb.add(x, y, r.value);
+      }
+      else
+      {
+        if (std::abs(r.value - (plane_l(0) + plane_l(1) * x + plane_l(2) * y)) > tol)
+          continue;
+        fl.add(x, y, r.value);
+      }
+    }
+    if (fl.n > 0)
+      plane_l = fl.solve();
+    if (fb.n > 0)
+      plane_b = fb.solve();
+  }
+}
+
+bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, LampDetection& out)
+{
+  const int W = img.width, H = img.height;
+  const int pad = 4;
+  const int lo = std::max(0, comp.y_min - pad), hi = std::min(H - 1, comp.y_max + pad);
+  const int wx0 = std::max(0, comp.x_min - pad), wx1 = std::min(W - 1, comp.x_max + pad);
+  const int ww = wx1 - wx0 + 1;
+
+  // 1. Row hull of the component, then the paper's erosion + dilation (an opening, which
+  //    removes fringes thinner than 2r+1 px), on spans: O(rows).
+  for (int y = lo; y <= hi; ++y)
+    hull[y] = Span();
+  for (int32_t r = comp.first_run; r >= 0; r = labeler.runs()[r].next)
+  {
+    const PixelRun& run = labeler.runs()[r];
+    Span& s = hull[run.y];
+    if (s.empty())
+      s = Span{ run.x0, run.x1 - 1 };
+    else
+    {
+      s.a = std::min(s.a, run.x0);
+      s.b = std::max(s.b, run.x1 - 1);
+    }
+  }
+  const int mr = std::max(0, params.morphology_radius);
+  if (mr > 0)
+  {
+    erodeSpans(hull, tmp, mr, lo, hi);
+    dilateSpans(tmp, opened, mr, lo, hi, W);
+    for (int y = lo; y <= hi; ++y)
+    {
+      Span& s = opened[y];
+      if (!s.empty())
+      {
+        s.a = std::max(s.a, hull[y].a);
+        s.b = std::min(s.b, hull[y].b);
+      }
+    }
+  }
+  else
+    for (int y = lo; y <= hi; ++y)
+      opened[y] = hull[y];
+  bool any = false;
+  for (int y = lo; y <= hi && !any; ++y)
+    any = !opened[y].empty();
+  if (!any)
+    return false;
+
+  // 2. Local lamp level L and background level B as planes over the component (vignetting
+  //    varies across a lamp). L from a ring 2..3 px inside, B from a ring 3 px outside; each
+  //    fitted twice, the second time without samples far from the first plane (louvre bars and
+  //    the halo rim inside the detection mask for L; tile seams and reflections for B).
+  erodeSpans(opened, e2, 2, lo, hi);
+  erodeSpans(opened, e4, 4, lo, hi);
+  dilateSpans(opened, d2, 2, lo, hi, W);
+  dilateSpans(opened, d3, 3, lo, hi, W);
+  const double xc = 0.5 * (wx0 + wx1), yc = 0.5 * (lo + hi);
+  Eigen::Vector3d plane_l(255.0, 0, 0), plane_b(0, 0, 0);
+  fitLevels(img, e2, e4, d3, d2, lo, hi, xc, yc, plane_l, plane_b, 1);  // only for the midpoint
+
+  // 3. Refined outline: the global threshold only detects; with a bright halo its mask reaches
+  //    several px beyond the tube (the halo at the edge is ~1/3 of the way from ceiling to tube).
+  //    The edge is where the luminance crosses the local midpoint (L + B) / 2; each row's span
+  //    is trimmed to the outermost pixels above it, then opened again against fringes.
+  for (int y = lo; y <= hi; ++y)
+  {
+    Span r;
+    const Span& s0 = opened[y];
+    if (!s0.empty())
+    {
+      const uint8_t* row = img.row(y);
+      const double yy = y - yc;
+      auto mid = [&](int x) {
+        const double xx = x - xc;
+        return 0.5 * (plane_l(0) + plane_l(1) * xx + plane_l(2) * yy + plane_b(0) + plane_b(1) * xx + plane_b(2) * yy);
+      };
+      int a = s0.a, b = s0.b;
+      while (a <= b && row[a] <= mid(a))
+        ++a;
+      while (b >= a && row[b] <= mid(b))
+        --b;
+      if (a <= b)
+        r = Span{ a, b };
+    }
+    tmp[y] = r;
+  }
+  if (mr > 0)
+  {
+    erodeSpans(tmp, e1, mr, lo, hi);
+    dilateSpans(e1, refined, mr, lo, hi, W);
+    for (int y = lo; y <= hi; ++y)
+      if (!refined[y].empty())
+        refined[y] = Span{ std::max(refined[y].a, tmp[y].a), std::min(refined[y].b, tmp[y].b) };
+  }
+  else
+    for (int y = lo; y <= hi; ++y)
+      refined[y] = tmp[y];
+  any = false;
+  for (int y = lo; y <= hi && !any; ++y)
+    any = !refined[y].empty();
+  if (!any)
+    return false;
+
+  // Rings of the refined outline: interior E1, band D1 \ E1 (every pixel a sharp edge crosses
+  // is within one pixel of the midpoint outline), lamp ring E1 \ E3, background ring D2 \ D1
+  // (as close to the edge as possible: the halo falls off outward).
+  erodeSpans(refined, e1, 1, lo, hi);
+  erodeSpans(refined, e3, 3, lo, hi);
+  dilateSpans(refined, d1, 1, lo, hi, W);
+  dilateSpans(refined, d2, 2, lo, hi, W);
+  fitLevels(img, e1, e3, d2, d1, lo, hi, xc, yc, plane_l, plane_b, 3);
+
+  // 4. Coverage and moments in the rectified frame. Interior pixels weigh 1 (louvre bars and
+  //    vignetting inside the lamp do not matter), band pixels their covered fraction
+  //    (I - B) / (L - B); each pixel contributes its rectified area (Jacobian) at its rectified
+  //    position. The paper's eq. 6 (luminance-weighted CoG) is accumulated alongside over the
+  //    detection mask.
+  const Point2d ref = { tables.rect_u[tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2)],
+                        tables.rect_v[tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2)] };
+  double m0 = 0, mu = 0, mv = 0, muu = 0, muv = 0, mvv = 0;
+  double y0 = 0, yu = 0, yv = 0;
+  bool partial = false;
+  cut_points.clear();
+  for (int y = lo; y <= hi; ++y)
+  {
+    float* cov = coverage.data() + static_cast<size_t>(y - lo) * ww;  // cov[x - wx0]
+    std::fill(cov, cov + ww, 0.0f);
+    const uint8_t* row = img.row(y);
+    const Span& s0 = opened[y];
+    for (int x = s0.a; x <= s0.b; ++x)
+    {
+      const size_t i = tables.index(x, y);
+      const double wy = row[x] * tables.jacobian[i];
+      y0 += wy;
+      yu += wy * (tables.rect_u[i] - ref.x);
+      yv += wy * (tables.rect_v[i] - ref.y);
+    }
+    const Span& band = d1[y];
+    if (band.empty())
+      continue;
+    const Span& in = e1[y];
+    const Span& s = refined[y];
+    const double yy = y - yc;
+    const double lb = plane_l(0) + plane_l(2) * yy, bb = plane_b(0) + plane_b(2) * yy;
+    for (int x = band.a; x <= band.b; ++x)
+    {
+      const size_t i = tables.index(x, y);
+      double c;
+      if (in.contains(x))
+        c = 1.0;
+      else
+      {
+        const double xx = x - xc;
+        const double l = lb + plane_l(1) * xx, b = bb + plane_b(1) * xx;
+        c = (row[x] - b) / std::max(8.0, l - b);
+        c = std::clamp(c, 0.0, 1.0);
+        if (s.contains(x))
+        {
+          const uint8_t f = tables.flags[i];
+          if (!(f & kLensValid) || (f & kLensNearEdge))
+          {
+            partial = true;
+            if (cut_points.size() < cut_points.capacity())
+              cut_points.push_back(EdgePoint{ tables.rect_u[i], tables.rect_v[i], 0 });
+          }
+        }
+      }
+      cov[x - wx0] = static_cast<float>(c);
+      const double du = tables.rect_u[i] - ref.x, dv = tables.rect_v[i] - ref.y;
+      const double w = c * tables.jacobian[i];
+      m0 += w;
+      mu += w * du;
+      mv += w * dv;
+      muu += w * du * du;
+      muv += w * du * dv;
+      mvv += w * dv * dv;
+    }
+  }
+  if (!(m0 > 0.0) || !(y0 > 0.0))
+    return false;
+  const double cu = mu / m0, cv = mv / m0;
+  const double c20 = muu / m0 - cu * cu, c11 = muv / m0 - cu * cv, c02 = mvv / m0 - cv * cv;
+  const double theta_m = wrapAxisAngle(0.5 * std::atan2(2.0 * c11, c20 - c02));
+  const double tr = c20 + c02, dd = std::sqrt(std::max(0.0, 0.25 * (c20 - c02) * (c20 - c02) + c11 * c11));
+  const double lam1 = 0.5 * tr + dd, lam2 = std::max(0.0, 0.5 * tr - dd);
+
+  // 5. Sub-pixel outline points (for the rectangle fit): along each row the covered length
+  //    left / right of the interior gives the crossing; along each column the same for the
+  //    top / bottom sides. Points next to the image border or the valid edge are cuts, not sides.
+  edges.clear();
+  auto nearEdge = [&](int x, int y) { return (tables.flags[tables.index(x, y)] & kLensNearEdge) != 0; };
+  auto covAt = [&](int x, int y) { return coverage[static_cast<size_t>(y - lo) * ww + (x - wx0)]; };
+  auto addEdge = [&](double x, double y, uint8_t kind) {
+    if (edges.size() >= edges.capacity())
+      return;
+    const Point2d r = tables.rawToRectified(x, y);
+    edges.push_back(EdgePoint{ r.x, r.y, kind });
+  };
+  for (int x = wx0; x <= wx1; ++x)
+  {
+    col_in_top[x] = col_band_top[x] = H;
+    col_in_bot[x] = col_band_bot[x] = -1;
+  }
+  for (int y = lo; y <= hi; ++y)
+  {
+    const Span& in = e1[y];
+    const Span& band = d1[y];
+    const Span& s = refined[y];
+    for (int x = band.a; x <= band.b; ++x)
+    {
+      col_band_top[x] = std::min(col_band_top[x], y);
+      col_band_bot[x] = std::max(col_band_bot[x], y);
+    }
+    for (int x = in.a; x <= in.b; ++x)
+    {
+      col_in_top[x] = std::min(col_in_top[x], y);
+      col_in_bot[x] = std::max(col_in_bot[x], y);
+    }
+    if (in.empty() || s.empty())
+      continue;
+    if (!nearEdge(s.a, y) && s.a > 0)
+    {
+      double sum = 0.0;
+      for (int x = band.a; x < in.a; ++x)
+        sum += covAt(x, y);
+      addEdge(in.a - 0.5 - sum, y, 0);
+    }
+    if (!nearEdge(s.b, y) && s.b < W - 1)
+    {
+      double sum = 0.0;
+      for (int x = in.b + 1; x <= band.b; ++x)
+        sum += covAt(x, y);
+      addEdge(in.b + 0.5 + sum, y, 0);
+    }
+  }
+  for (int x = wx0; x <= wx1; ++x)
+  {
+    if (col_in_bot[x] < 0)
+      continue;
+    const int top = col_in_top[x], bot = col_in_bot[x];
+    // outermost mask pixel of this column, to recognise cuts
+    int s_top = top, s_bot = bot;
+    while (s_top - 1 >= lo && refined[s_top - 1].contains(x))
+      --s_top;
+    while (s_bot + 1 <= hi && refined[s_bot + 1].contains(x))
+      ++s_bot;
+    if (!nearEdge(x, s_top) && s_top > 0)
+    {
+      double sum = 0.0;
+      for (int y = col_band_top[x]; y < top; ++y)
+        sum += covAt(x, y);
+      addEdge(x, top - 0.5 - sum, 1);
+    }
+    if (!nearEdge(x, s_bot) && s_bot < H - 1)
+    {
+      double sum = 0.0;
+      for (int y = bot + 1; y <= col_band_bot[x]; ++y)
+        sum += covAt(x, y);
+      addEdge(x, bot + 0.5 + sum, 1);
+    }
+  }
+
+  // 6. Results.
+  out = LampDetection();
+  out.area = comp.area;
+  out.bbox_x = comp.x_min;
+  out.bbox_y = comp.y_min;
+  out.bbox_w = comp.x_max - comp.x_min + 1;
+  out.bbox_h = comp.y_max - comp.y_min + 1;
+  out.cog_u = ref.x + yu / y0;
+  out.cog_v = ref.y + yv / y0;
+  out.partial = partial;
+  out.u = ref.x + cu;
+  out.v = ref.y + cv;
+  out.theta = theta_m;
+  out.length = std::sqrt(12.0 * lam1);
+  out.width = std::sqrt(12.0 * lam2);
+
+  RectangleEstimate init;
+  init.u = out.u;
+  init.v = out.v;
+  init.theta = out.theta;
+  init.length = out.length;
+  init.width = out.width;
+  if (!partial)
+  {
+    // Region moments are the estimate; the free rectangle fit of the outline only tells how
+    // rectangular the blob is and how well the centre is determined.
+    const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, false, 1.5, 4);
+    double su = 0.05, sv = 0.05, st = 0.002;
+    double rel = 0.9;
+    if (fit.ok)
+    {
+      su = std::max(su, std::sqrt(std::max(0.0, fit.cov[0][0])));
+      sv = std::max(sv, std::sqrt(std::max(0.0, fit.cov[1][1])));
+      st = std::max(st, std::sqrt(std::max(0.0, fit.cov[2][2])));
+      rel = std::exp(-0.5 * fit.rms * fit.rms) * (fit.inliers > 0 ? 1.0 : 0.5);
+    }
+    else
+      rel = 0.5;
+    if (shape && shape->length_px > 0 && shape->width_px > 0)
+    {
+      const double dl = (out.length - shape->length_px) / shape->length_px;
+      const double dw = (out.width - shape->width_px) / shape->width_px;
+      rel *= std::exp(-0.5 * (dl * dl + dw * dw) / (0.1 * 0.1));
+    }
+    out.reliability = std::clamp(rel, 0.0, 1.0);
+    out.sigma_u = su;
+    out.sigma_v = sv;
+    out.sigma_theta = st;
+    return true;
+  }
+
+  // Partial lamp: the visible part's moments are biased toward the visible side.
+  const double min_rec = params.recovery_min_area * areaScale();
+  const double visible = shape && shape->length_px > 0 && shape->width_px > 0
+                             ? std::min(1.0, m0 / (shape->length_px * shape->width_px))
+                             : 0.5;
+  out.reliability = 0.2 * visible;
+  out.sigma_u = out.sigma_v = 0.5 * std::max(out.length, out.width) * (1.0 - visible) + 1.0;
+  out.sigma_theta = 0.2;
+  if (!shape || !(shape->length_px > 0) || !(shape->width_px > 0) || comp.area < min_rec)
+    return true;
+
+  // Recovery (paper III-B): the known rectangle fitted to the visible sides. Start from the
+  // visible axis and slide the rectangle away from the cut along each axis that is too short.
+  const double L = shape->length_px, Wd = shape->width_px;
+  const double c = std::cos(theta_m), s = std::sin(theta_m);
+  double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
+  for (const EdgePoint& p : edges)
+  {
+    const double a = c * (p.u - out.u) + s * (p.v - out.v), b = -s * (p.u - out.u) + c * (p.v - out.v);
+    amin = std::min(amin, a);
+    amax = std::max(amax, a);
+    bmin = std::min(bmin, b);
+    bmax = std::max(bmax, b);
+  }
+  double ca = 0.0, cb = 0.0;
+  for (const EdgePoint& p : cut_points)
+  {
+    ca += c * (p.u - out.u) + s * (p.v - out.v);
+    cb += -s * (p.u - out.u) + c * (p.v - out.v);
+  }
+  if (!cut_points.empty())
+  {
+    ca /= cut_points.size();
+    cb /= cut_points.size();
+  }
+  if (edges.size() < 8)
+    return true;
+  double a0 = 0.5 * (amin + amax), b0 = 0.5 * (bmin + bmax);
+  if (amax - amin < L - 1.0)
+    a0 = ca > 0 ? amin + 0.5 * L : amax - 0.5 * L;
+  if (bmax - bmin < Wd - 1.0)
+    b0 = cb > 0 ? bmin + 0.5 * Wd : bmax - 0.5 * Wd;
+  init.u = out.u + c * a0 - s * b0;
+  init.v = out.v + s * a0 + c * b0;
+  init.length = L;
+  init.width = Wd;
+  const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, true);
+  if (!fit.ok)
+    return true;
+  out.u = fit.u;
+  out.v = fit.v;
+  out.theta = fit.theta;
+  out.length = L;
+  out.width = Wd;
+  out.recovered = true;
+  out.sigma_u = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[0][0])));
+  out.sigma_v = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[1][1])));
+  out.sigma_theta = std::max(0.005, std::sqrt(std::max(0.0, fit.cov[2][2])));
+  out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
+  return true;
+}
+
+// --- LampDetector ---------------------------------------------------------------------------------
+
+LampDetector::LampDetector() : impl_(std::make_unique<LampDetectorImpl>()) {}
+LampDetector::~LampDetector() = default;
+
+void LampDetector::setParams(const LampDetectorParams& p)
+{
+  const bool rebuild = impl_->has_camera && p.border_margin != impl_->params.border_margin;
+  impl_->params = p;
+  if (rebuild)
+    impl_->tables.build(impl_->camera, p.border_margin);
+}
+
+const LampDetectorParams& LampDetector::params() const { return impl_->params; }
+
+void LampDetector::setCamera(const CameraModel& camera)
+{
+  if (impl_->has_camera && camera == impl_->camera)
+    return;
+  const std::string err = camera.validate();
+  if (!err.empty())
+    throw std::invalid_argument("LampDetector::setCamera: " + err);
+  if (camera.width > std::numeric_limits<int16_t>::max() || camera.height > std::numeric_limits<int16_t>::max())
+    throw std::invalid_argument("LampDetector::setCamera: image size " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height) + " is too large");
+  impl_->camera = camera;
+  impl_->build();
+  impl_->has_camera = true;
+}
+
+bool LampDetector::hasCamera() const { return impl_->has_camera; }
+const CameraModel& LampDetector::camera() const { return impl_->camera; }
+void LampDetector::setLampShape(const std::optional<LampShape>& shape) { impl_->shape = shape; }
+const DetectorStats& LampDetector::lastStats() const { return impl_->stats; }
+
+void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lamps)
+{
+  lamps.clear();
+  LampDetectorImpl& d = *impl_;
+  if (!d.has_camera)
+    throw std::logic_error("LampDetector::detect: no camera set (call setCamera first)");
+  if (image.width != d.camera.width || image.height != d.camera.height || !image.data ||
+      image.step < static_cast<size_t>(image.width))
+    throw std::invalid_argument("LampDetector::detect: image " + std::to_string(image.width) + "x" +
+                                std::to_string(image.height) + " (step " + std::to_string(image.step) +
+                                ") does not match the camera's " + std::to_string(d.camera.width) + "x" +
+                                std::to_string(d.camera.height));
+  d.stats = DetectorStats();
+  const int threshold = chooseThreshold(image, d.params, d.histogram.data(), &d.stats.background);
+  d.stats.threshold_used = threshold;
+  d.labeler.label(image, threshold);
+  const double scale = d.areaScale();
+  const double min_area = d.params.min_area * scale, max_area = d.params.max_area * scale;
+  d.stats.components = static_cast<int>(d.labeler.components().size());
+  for (const RunComponent& comp : d.labeler.components())
+  {
+    if (comp.area < min_area)
+    {
+      ++d.stats.rejected_small;
+      continue;
+    }
+    if (comp.area > max_area)
+    {
+      ++d.stats.rejected_large;
+      continue;
+    }
+    LampDetection det;
+    if (!d.measure(image, comp, det))
+    {
+      ++d.stats.rejected_small;
+      continue;
+    }
+    lamps.push_back(det);
+    ++d.stats.lamps;
+    d.stats.partial += det.partial ? 1 : 0;
+    d.stats.recovered += det.recovered ? 1 : 0;
+  }
+}
+
+void LampDetector::rectify(const GrayView& image, uint8_t* out, size_t out_step) const
+{
+  const LampDetectorImpl& d = *impl_;
+  if (!d.has_camera)
+    throw std::logic_error("LampDetector::rectify: no camera set");
+  if (image.width != d.camera.width || image.height != d.camera.height || !image.data || !out)
+    throw std::invalid_argument("LampDetector::rectify: image size does not match the camera");
+  const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<uint8_t*>(image.data), image.step);
+  cv::Mat dst(image.height, image.width, CV_8UC1, out, out_step);
+  cv::remap(src, dst, d.rect_map1, d.rect_map2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+}
+
+}  // namespace ceiling_lamp_nav

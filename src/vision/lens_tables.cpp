@@ -1,0 +1,117 @@
+#include "ceiling_lamp_nav/vision/lens_tables.h"
+
+#include <visp3/core/vpPixelMeterConversion.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ceiling_lamp_nav
+{
+
+namespace
+{
+//! Jacobian of the plumb_bob distortion (normalized undistorted -> normalized distorted).
+void distortionJacobian(const CameraModel& m, double x, double y, double& j11, double& j12, double& j21,
+                        double& j22)
+{
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (m.k1 + r2 * (m.k2 + r2 * m.k3));
+  const double dradial = m.k1 + r2 * (2.0 * m.k2 + 3.0 * r2 * m.k3);
+  j11 = radial + 2.0 * x * x * dradial + 2.0 * m.p1 * y + 6.0 * m.p2 * x;
+  j12 = 2.0 * x * y * dradial + 2.0 * m.p1 * x + 2.0 * m.p2 * y;
+  j21 = 2.0 * x * y * dradial + 2.0 * m.p1 * x + 2.0 * m.p2 * y;
+  j22 = radial + 2.0 * y * y * dradial + 6.0 * m.p1 * y + 2.0 * m.p2 * x;
+}
+}  // namespace
+
+void LensTables::build(const CameraModel& m, double border_margin)
+{
+  width = m.width;
+  height = m.height;
+  const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
+  rect_u.assign(n, 0.0f);
+  rect_v.assign(n, 0.0f);
+  jacobian.assign(n, 0.0f);
+  jac_u_x.assign(n, 0.0f);
+  jac_u_y.assign(n, 0.0f);
+  jac_v_x.assign(n, 0.0f);
+  jac_v_y.assign(n, 0.0f);
+  flags.assign(n, 0);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+    {
+      const size_t i = index(x, y);
+      const Point2d nrm = m.rawToNormalized({ double(x), double(y) });
+      const Point2d back = m.normalizedToRaw(nrm);
+      double j11 = 1.0, j12 = 0.0, j21 = 0.0, j22 = 1.0;
+      distortionJacobian(m, nrm.x, nrm.y, j11, j12, j21, j22);
+      const double det = j11 * j22 - j12 * j21;
+      // Valid where Newton converged and the lens is still monotonic (beyond the fold of a
+      // strong barrel lens a raw pixel has no unique undistorted point).
+      const bool valid = std::isfinite(nrm.x) && std::isfinite(nrm.y) && std::hypot(back.x - x, back.y - y) < 1e-3 &&
+                         det > 1e-6;
+      const Point2d r = m.normalizedToRectified(nrm);
+      rect_u[i] = static_cast<float>(r.x);
+      rect_v[i] = static_cast<float>(r.y);
+      if (valid)
+      {
+        // d rect / d raw = diag(pfx, pfy) * inv(Jd) * diag(1/fx, 1/fy)
+        const double a = m.pfx * j22 / det / m.fx, b = -m.pfx * j12 / det / m.fy;
+        const double c = -m.pfy * j21 / det / m.fx, d = m.pfy * j11 / det / m.fy;
+        jac_u_x[i] = static_cast<float>(a);
+        jac_u_y[i] = static_cast<float>(b);
+        jac_v_x[i] = static_cast<float>(c);
+        jac_v_y[i] = static_cast<float>(d);
+        jacobian[i] = static_cast<float>(std::abs(a * d - b * c));
+        flags[i] = kLensValid;
+        if (r.x >= -0.5 && r.x <= m.width - 0.5 && r.y >= -0.5 && r.y <= m.height - 0.5)
+          flags[i] |= kLensInRectified;
+      }
+    }
+  // Near-edge: within the margin of the raw border, or 8-adjacent to an invalid pixel.
+  const int mg = std::max(0, static_cast<int>(std::ceil(border_margin)));
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+    {
+      bool near = x < mg || y < mg || x >= width - mg || y >= height - mg;
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx)
+        {
+          const int xx = x + dx, yy = y + dy;
+          if (xx >= 0 && yy >= 0 && xx < width && yy < height && !(flags[index(xx, yy)] & kLensValid))
+            near = true;
+        }
+      if (near)
+        flags[index(x, y)] |= kLensNearEdge;
+    }
+}
+
+Point2d LensTables::rawToRectified(double x, double y) const
+{
+  if (width < 2 || height < 2)
+    return { x, y };
+  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, width - 2);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, height - 2);
+  const double fx = x - x0, fy = y - y0;
+  const size_t i00 = index(x0, y0), i10 = i00 + 1, i01 = i00 + width, i11 = i01 + 1;
+  auto bil = [&](const std::vector<float>& t) {
+    return (1 - fy) * ((1 - fx) * t[i00] + fx * t[i10]) + fy * ((1 - fx) * t[i01] + fx * t[i11]);
+  };
+  return { bil(rect_u), bil(rect_v) };
+}
+
+vpCameraParameters rectifiedCameraParameters(const CameraModel& camera)
+{
+  vpCameraParameters p;
+  p.initPersProjWithoutDistortion(camera.pfx, camera.pfy, camera.pcx, camera.pcy);
+  return p;
+}
+
+Point2d rectifiedPixelToMeter(const vpCameraParameters& rectified, const Point2d& pixel)
+{
+  double x = 0.0, y = 0.0;
+  vpPixelMeterConversion::convertPoint(rectified, pixel.x, pixel.y, x, y);
+  return { x, y };
+}
+
+}  // namespace ceiling_lamp_nav
