@@ -1,0 +1,115 @@
+#pragma once
+//! @file sim_ros.h
+//! @brief ROS side of the simulator: message conversions shared by the SimNodelet and the
+//! scenario recorder, and SimRos (params, topics, tf, services) around the ROS-free Simulator.
+
+#include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/SetResolution.h"
+#include "ceiling_lamp_nav/control/wheel_odometry.h"
+#include "ceiling_lamp_nav/sim/simulator.h"
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <image_transport/image_transport.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace ceiling_lamp_nav
+{
+
+//! @brief Frame and joint names used in the simulator's messages (all are ROS parameters).
+struct SimNames
+{
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+  std::string camera_frame = "camera_optical_frame";
+  std::string ground_truth_frame = "ground_truth";
+  std::string left_joint = "left_wheel_joint";
+  std::string right_joint = "right_wheel_joint";
+};
+
+//! @brief A new image message (ImagePtr) of the current camera mode, buffer sized, header and
+//! encoding set; the caller renders into `data` and publishes the pointer.
+sensor_msgs::ImagePtr newImageMsg(const CameraSim& camera, const std::string& frame_id);
+//! @brief Camera info of a frame's mode with the frame's header.
+sensor_msgs::CameraInfoPtr cameraInfoMsg(const CameraModel& model, const std_msgs::Header& header);
+//! @brief Ground-truth lamps of a frame (id, u, v, theta, length/width in px, partial = not fully
+//! visible, reliability = 1); the header is the image's.
+void frameTruthToMsg(const FrameInfo& frame, const std_msgs::Header& header, LampArray& msg);
+void encoderToMsg(const EncoderSample& s, const ros::Time& stamp, const SimNames& names, sensor_msgs::JointState& msg);
+void poseToMsg(const Pose2d& p, geometry_msgs::Pose& msg);
+geometry_msgs::TransformStamped isometryToTransform(const Eigen::Isometry3d& T, const ros::Time& stamp,
+                                                    const std::string& parent, const std::string& child);
+//! @brief nav_msgs/Odometry from the wheel odometry (6x6 covariances: x, y, yaw from the core,
+//! z/roll/pitch fixed for a planar base).
+void odometryToMsg(const WheelOdometry& odom, const ros::Time& stamp, const SimNames& names, nav_msgs::Odometry& msg);
+
+//! @brief The simulator in a nodelet manager: cmd_vel (or the scenario's scripted path) in;
+//! camera/image_raw + camera_info, joint_states, ground_truth/pose, tf map -> ground_truth and the
+//! camera mount on /tf_static out; camera/set_resolution; real time on a WallTimer, or faster
+//! publishing /clock itself. Parameters: config/sim.yaml.
+class SimRos
+{
+public:
+  SimRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~SimRos();
+
+private:
+  void tickCb(const ros::WallTimerEvent& ev);
+  void cmdVelCb(const geometry_msgs::TwistConstPtr& msg);
+  bool setResolutionCb(SetResolution::Request& req, SetResolution::Response& res);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  ros::Time toRos(double sim_t) const;
+  void publishDue(double sim_t);
+
+  ros::NodeHandle nh_, pnh_;
+  SimNames names_;
+  std::unique_ptr<Simulator> sim_;
+  std::mutex mutex_;  //!< the simulator and the queues: timer, cmd_vel and service run on several threads
+  image_transport::ImageTransport it_;
+  image_transport::CameraPublisher camera_pub_;
+  ros::Publisher joint_pub_, truth_pub_, truth_lamps_pub_, clock_pub_;
+  ros::Subscriber cmd_sub_;
+  ros::ServiceServer resolution_srv_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster tf_static_;
+  ros::WallTimer timer_;
+  diagnostic_updater::Updater diagnostics_;
+
+  struct Pending
+  {
+    double publish_time;
+    sensor_msgs::ImagePtr image;
+    sensor_msgs::CameraInfoPtr info;
+    LampArrayPtr lamps;
+  };
+  std::deque<Pending> pending_;
+
+  bool publish_clock_ = false;
+  double rate_ = 1.0;           //!< sim seconds per wall second
+  double period_ = 0.01;        //!< wall s between ticks
+  double cmd_timeout_ = 0.5;    //!< (s) a stale cmd_vel stops the base
+  double last_cmd_t_ = -1e300;
+  bool started_ = false;
+  ros::WallTime wall_start_;
+  ros::Time ros_start_;
+  double sim_start_ = 0.0;
+  uint64_t frames_published_ = 0, frames_since_diag_ = 0;
+  ros::WallTime last_diag_;
+  double measured_fps_ = 0.0;
+};
+
+}  // namespace ceiling_lamp_nav
