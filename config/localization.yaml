@@ -1,0 +1,74 @@
+# LocalizationNodelet (launch/localization.launch): lamp-based localization.
+# Every parameter: default, unit, meaning. map_file and start_node come from the launch file's args.
+
+# --- map, start, frames ------------------------------------------------------------------------
+# map_file: ""               # (path) the topological map (maps/*.yaml); invalid map -> the nodelet refuses to start
+# start_node: home           # (node id) the robot starts at this node's pose; the node must have a yaw
+# start_pose: [x, y, yaw]    # (m, m, rad) optional: start here instead of at start_node (experiments off the graph's nodes)
+mode: filter                 # filter (EKF fusing odometry and lamps) | reset (the paper: odometry reset to the lamp pose)
+map_frame: map               # (frame) fixed frame of the map
+odom_frame: odom             # (frame) odometry frame
+base_frame: base_link        # (frame) robot frame
+odom_source: topic           # topic (nav_msgs/Odometry on `odom`) | tf (odom_frame -> base_frame looked up at each image stamp)
+transform_tolerance: 0.1     # (s) map->odom is stamped image time + this (as amcl), so it stays valid until the next image
+publish_tf: true             # (bool) publish map -> odom
+node_radius: 0.5             # (m) graph_position names a node when the robot is within this of it
+markers_min_period: 0.5      # (s) localization/markers is republished at most this often (when the observed set changes)
+odom_wait: 0.3               # (wall s) an image newer than the odometry waits at most this long, then uses the newest odometry
+initial_sigma_xy: 0.02       # (m) 1-sigma of the start pose (and floor of an initialpose's covariance)
+initial_sigma_yaw: 0.01      # (rad) same for yaw
+
+# --- prediction: wheel odometry with variance growing linearly with motion (random walk) ---------------
+odom_sigma_xy_per_sqrt_m: 0.003     # (m/sqrt(m)) position noise per distance driven
+odom_sigma_yaw_per_sqrt_m: 0.003    # (rad/sqrt(m)) heading noise per distance driven
+odom_sigma_yaw_per_sqrt_rad: 0.005  # (rad/sqrt(rad)) heading noise per rotation
+odom_sigma_xy_per_sqrt_s: 0.0      # (m/sqrt(s)) creep while standing still (0 = none)
+odom_max_extrapolation: 0.05       # (s) an image up to this much newer than the odometry uses it extrapolated at constant velocity
+history: 10.0                      # (s) odometry kept to pair late images with the odometry at their stamp
+
+# --- systematic odometry errors, estimated in the state (lamps seen in a row make them observable) ----
+estimate_odometry_bias: true       # (bool) false: pose-only filter
+bias_yaw_per_m_sigma: 0.03         # (rad/m) prior 1-sigma of the heading drift per metre (wheel radius mismatch)
+bias_scale_sigma: 0.02             # (1) prior 1-sigma of the distance scale error (wheel radius)
+bias_rot_scale_sigma: 0.03         # (1) prior 1-sigma of the rotation scale error (wheel base)
+bias_yaw_per_m_walk: 0.0005         # (rad/m/sqrt(m)) random walk of the drift per metre driven
+bias_scale_walk: 0.0005             # (1/sqrt(m)) random walk of the scale error per metre
+bias_rot_scale_walk: 0.0005         # (1/sqrt(rad)) random walk of the rotation scale per radian turned
+
+# --- measurement noise (lamp -> base_link through the camera intrinsics and tf extrinsics) --------
+default_pixel_sigma: 0.5     # (px) lamp-centre 1-sigma when the detector gives no sigma_u/sigma_v
+default_theta_sigma: 0.01    # (rad) axis 1-sigma when the detector gives no sigma_theta
+min_pixel_sigma: 0.2         # (px) floor on the detector's sigma_u/sigma_v
+min_theta_sigma: 0.003       # (rad) floor on the detector's sigma_theta
+height_sigma: 0.002           # (m) uncertainty of the lamp plane height above the camera
+tilt_sigma: 0.0003            # (rad) uncertainty of the camera mounting angles
+lamp_position_sigma: 0.0005   # (m) uncertainty of a map lamp's centre
+lamp_yaw_sigma: 0.0005        # (rad) uncertainty of a map lamp's yaw
+recovered_sigma_scale: 2.0   # (1) sigma multiplier for a partial lamp completed from its known shape
+partial_sigma_scale: 4.0     # (1) sigma multiplier for a partial lamp not completed (only with use_partial_unrecovered)
+reliability_floor: 0.1       # (1) variance is divided by max(reliability, this) (reliability 0 = not given: no scaling)
+
+# --- data association ----------------------------------------------------------------------------
+gate_probability: 0.99             # (1) Mahalanobis gate as chi-square quantile (3 dof with axis, 2 without)
+reacquire_gate_probability: 0.999  # (1) wider gate while LOST (still only unambiguous matches)
+candidate_radius: 3.0              # (m) map lamps within this (+ 3 sigma) of the lamp's predicted place are candidates
+shape_tolerance: 0.35              # (1) a full lamp's length and width (px) must match the map lamp's within this fraction ...
+shape_tolerance_px: 2.5            # (px) ... plus this (small images): skylights and exit signs are rejected
+min_axis_ratio: 1.3                # (1) map lamps with length/width below this give no orientation measurement
+track_timeout: 2.0                 # (s) a tracker track's label is forgotten after this long unseen
+use_partial_unrecovered: false     # (bool) let partial lamps the detector did not complete correct the pose (paper: no)
+min_reliability: 0.2               # (1) lamps less reliable than this (and > 0) are labelled but not used
+iterations: 3                      # (count) iterated-EKF iterations (1 = plain EKF)
+reset_reliability: 0.5             # (1) reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)
+
+# --- health: OK / DEGRADED / LOST ---------------------------------------------------------------
+image_margin: 0.08           # (1) a map lamp is "expected in view" when its predicted centre is this fraction inside the image
+degraded_distance: 1.5       # (m) driven with lamps expected in view and none matched -> DEGRADED
+lost_distance: 5.0           # (m) same -> LOST
+degraded_time: 5.0           # (s) without a matched lamp while lamps are expected in view -> DEGRADED
+degraded_gate_failures: 1    # (count) consecutive images whose lamps fail the gate -> DEGRADED
+lost_gate_failures: 5        # (count) same -> LOST (innovations too large)
+degraded_sigma: 0.10         # (m) position 1-sigma (largest axis) above this -> DEGRADED
+lost_sigma: 0.60             # (m) above this -> LOST
+lost_inflate_sigma_xy: 0.35  # (m) entering LOST, the position sigma is raised to at least this
+lost_inflate_sigma_yaw: 0.10 # (rad) and the yaw sigma to at least this

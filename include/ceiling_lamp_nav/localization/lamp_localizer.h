@@ -1,0 +1,298 @@
+#pragma once
+//! @file lamp_localizer.h
+//! @brief The localization estimator (ROS-free): base_link pose in the map from wheel odometry
+//! and ceiling lamps that all look alike. Units: seconds, metres, radians.
+//!
+//! How it works (see the README, "Localization"):
+//!  - State: pose (x, y, yaw) of base_link in the map, augmented with three systematic odometry
+//!    errors (heading drift per metre driven, distance scale error, rotation scale error), with
+//!    the 6x6 covariance, held at the stamp of the last processed image together with the
+//!    odom-frame pose at that stamp. Lamps seen in a row make the drift observable, so a stretch
+//!    without lamps (a dark one) is bridged by odometry corrected for its own drift.
+//!  - Prediction: the odometry increments between two image stamps (from an OdometryBuffer, so each
+//!    image is paired with the odometry at its own stamp, however late it arrives) are integrated
+//!    step by step, with process noise whose variance grows linearly with distance and rotation
+//!    (a random walk, independent of the odometry rate).
+//!  - Measurement: each lamp gives its centre and long axis in base_link (lamp_geometry.h);
+//!    h(x) = R(yaw)^T (p_lamp - p_robot), axis = lamp_yaw - yaw (mod pi).
+//!  - Association: by predicted position, never by counting: each observed lamp is compared with
+//!    every map lamp near its predicted place; Mahalanobis gate with the predicted covariance;
+//!    rejected when two lamps pass (ambiguous), when no map lamp is near, or when its size does not
+//!    fit; the pi ambiguity of the axis is resolved by the prediction (innovation wrapped mod pi).
+//!    A tracker track once labelled keeps its label while it stays inside the gate.
+//!  - Correction: `filter` (iterated EKF, all matched lamps of an image in one stacked update,
+//!    Joseph form) or the paper's `reset` (pose set to the one derived from the most reliable lamp
+//!    whose reliability exceeds a threshold, covariance set to that measurement's).
+//!  - map->odom = pose(t_image) ⊕ odom(t_image)^-1, so later odometry carries the correction forward.
+//!  - Health: OK / DEGRADED / LOST with a reason (lamps expected but none matched for a distance,
+//!    consecutive images whose lamps fail the gate, position uncertainty); entering LOST inflates
+//!    the covariance; re-acquisition uses a wider gate and only unambiguous matches.
+//!  - An image older than the last processed one is not used for correction (its lamps are
+//!    labelled from the pose predicted at its stamp, counted in `out_of_order_images`).
+
+#include "ceiling_lamp_nav/control/wheel_odometry.h"
+#include "ceiling_lamp_nav/localization/lamp_geometry.h"
+#include "ceiling_lamp_nav/localization/odometry_buffer.h"
+#include "ceiling_lamp_nav/map/map_queries.h"
+#include "ceiling_lamp_nav/map/topological_map.h"
+#include "ceiling_lamp_nav/vision/lamp_detection.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ceiling_lamp_nav
+{
+
+enum class CorrectionMode
+{
+  Filter,  //!< iterated EKF fusing odometry and lamps
+  Reset,   //!< the paper: odometry reset to the lamp-derived pose
+};
+//! @brief "filter" / "reset"; false for any other text.
+bool parseCorrectionMode(const std::string& s, CorrectionMode* mode);
+
+//! @brief Values of LocalizationStatus.state.
+enum class LocalizationState : uint8_t
+{
+  Ok = 0,
+  Degraded = 1,
+  Lost = 2,
+};
+const char* toString(LocalizationState s);
+
+struct LocalizerParams
+{
+  CorrectionMode mode = CorrectionMode::Filter;
+  LampNoiseParams noise;
+
+  // --- process noise: variance grows linearly with motion (random walk) -------------------------
+  double odom_sigma_xy_per_sqrt_m = 0.02;     //!< (m/sqrt(m)) position noise along and across travel
+  double odom_sigma_yaw_per_sqrt_m = 0.02;    //!< (rad/sqrt(m)) heading noise per distance driven
+  double odom_sigma_yaw_per_sqrt_rad = 0.03;  //!< (rad/sqrt(rad)) heading noise per rotation
+  double odom_sigma_xy_per_sqrt_s = 0.0;      //!< (m/sqrt(s)) creep while standing (0 = none)
+  double odom_max_extrapolation = 0.05;       //!< (s) an image this much newer than the odometry uses its newest pose
+
+  // --- systematic odometry errors, estimated (augmented state) ----------------------------------
+  bool estimate_odometry_bias = true;         //!< false: pose-only filter
+  double bias_yaw_per_m_sigma = 0.03;         //!< (rad/m) prior 1-sigma of the heading drift per metre
+  double bias_scale_sigma = 0.02;             //!< (1) prior 1-sigma of the distance scale error
+  double bias_rot_scale_sigma = 0.03;         //!< (1) prior 1-sigma of the rotation scale error
+  double bias_yaw_per_m_walk = 0.002;         //!< (rad/m/sqrt(m)) random walk of the drift per metre driven
+  double bias_scale_walk = 0.001;             //!< (1/sqrt(m)) random walk of the scale error per metre
+  double bias_rot_scale_walk = 0.001;         //!< (1/sqrt(rad)) random walk of the rotation scale per radian
+
+  // --- association --------------------------------------------------------------------------------
+  double gate_probability = 0.99;        //!< Mahalanobis gate: chi-square quantile (3 dof; 2 without axis)
+  double reacquire_gate_probability = 0.999;  //!< wider gate while LOST
+  double candidate_radius = 3.0;         //!< (m) map lamps farther than this from the predicted place are not candidates
+  double shape_tolerance = 0.35;         //!< relative tolerance of a full lamp's length and width (px) to the map's
+  double shape_tolerance_px = 2.5;       //!< (px) absolute allowance added to shape_tolerance (small images)
+  double min_axis_ratio = 1.3;           //!< map lamps with length/width below this give no axis measurement
+  double track_timeout = 2.0;            //!< (s) a track label is forgotten after this long unseen
+  bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
+  double min_reliability = 0.2;          //!< detections below this (and > 0; 0 = not given) are labelled only
+  int iterations = 3;                    //!< iterated-EKF iterations (1 = plain EKF)
+
+  // --- reset mode -------------------------------------------------------------------------------
+  double reset_reliability = 0.5;        //!< paper: reset only when the lamp's reliability exceeds this
+
+  // --- health -----------------------------------------------------------------------------------------
+  double image_margin = 0.08;            //!< fraction of the image size a predicted lamp centre must be inside to count as expected in view
+  double degraded_distance = 1.5;        //!< (m) travelled with lamps expected in view and none matched -> DEGRADED
+  double lost_distance = 5.0;            //!< (m) same -> LOST
+  double degraded_time = 5.0;            //!< (s) without a matched lamp while lamps are expected -> DEGRADED
+  int degraded_gate_failures = 1;        //!< consecutive images whose in-view lamps all fail the gate -> DEGRADED
+  int lost_gate_failures = 5;            //!< ... -> LOST
+  double degraded_sigma = 0.10;          //!< (m) position 1-sigma (largest axis) above this -> DEGRADED
+  double lost_sigma = 0.60;              //!< (m) ... -> LOST
+  //! (m) position sigma at least this on entering LOST. Small enough that neighbours one lamp
+  //! spacing (2.4 m) apart stay separable by the widened gate, so an unambiguous lamp re-acquires;
+  //! an error of half a spacing stays ambiguous and is never locked onto the wrong lamp.
+  double lost_inflate_sigma_xy = 0.35;
+  double lost_inflate_sigma_yaw = 0.10;  //!< (rad) yaw sigma at least this on entering LOST
+  double history = 10.0;                 //!< (s) odometry kept for late images
+};
+
+//! @brief What happened to one observed lamp.
+enum class LabelOutcome
+{
+  Matched,         //!< labelled and used for correction
+  LabelOnly,       //!< labelled, not used (partial unrecovered, low reliability, out-of-order image)
+  TrackKept,       //!< label kept from its track, used
+  Ambiguous,       //!< two map lamps pass the gate
+  GateFailed,      //!< a map lamp is near but outside the gate
+  NoCandidate,     //!< no map lamp near: not a lamp of the map
+  ShapeMismatch,   //!< wrong size for a map lamp (skylight, exit sign)
+  Conflict,        //!< another lamp of this image took the same map lamp with a smaller distance
+  Invalid,         //!< the measurement cannot be computed (ray misses the plane, NaN)
+};
+const char* toString(LabelOutcome o);
+
+struct LampLabel
+{
+  int map_index = -1;          //!< into TopologicalMap::lamps, -1 when unidentified
+  std::string id;              //!< map lamp id, empty when unidentified
+  LabelOutcome outcome = LabelOutcome::NoCandidate;
+  double mahalanobis2 = 0.0;   //!< squared Mahalanobis distance to the chosen / nearest lamp
+};
+
+//! @brief One image's lamps with its stamp and camera.
+struct LampImage
+{
+  double stamp = 0.0;  //!< (s) the image's capture time
+  CameraGeometry camera;
+  std::vector<LampDetection> lamps;
+};
+
+//! @brief Estimator output for one processed image.
+struct LocalizationResult
+{
+  double stamp = 0.0;
+  Pose2d pose;                                          //!< base_link in map at `stamp`
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero(); //!< of (x, y, yaw)
+  Pose2d map_T_odom;                                    //!< odom frame in map
+  Pose2d odom_pose;                                     //!< base_link in odom at `stamp`
+  std::vector<LampLabel> labels;                        //!< one per input lamp, same order
+  int expected_in_view = 0;                             //!< map lamps predicted inside the image
+  int used = 0;                                         //!< lamps used for correction
+  bool corrected = false;
+  bool out_of_order = false;                            //!< older than the last processed image
+  LocalizationState state = LocalizationState::Ok;
+  std::string reason;                                   //!< why the state is not OK
+  std::string last_lamp;                                //!< id of the last lamp used for correction
+  double since_last_lamp = 0.0;                         //!< (s)
+  double nis = 0.0;                                     //!< normalised innovation squared of the update
+  int nis_dof = 0;
+};
+
+//! @brief Counters for diagnostics.
+struct LocalizerStats
+{
+  uint64_t images = 0, corrections = 0, matched = 0, ambiguous = 0, gate_failed = 0, no_candidate = 0,
+           shape_mismatch = 0, conflicts = 0, out_of_order_images = 0, lost_events = 0, resets = 0;
+};
+
+//! @brief Chi-square quantile (Wilson-Hilferty approximation, good to ~1 % for dof >= 2).
+double chiSquareQuantile(double p, int dof);
+
+class LampLocalizer
+{
+public:
+  //! @brief `queries` (the map) must outlive the localizer (a reference is kept).
+  LampLocalizer(const MapQueries& queries, const LocalizerParams& params);
+
+  //! @brief Validation of the parameters: empty when fine, else every problem, "name: why".
+  static std::vector<std::string> validate(const LocalizerParams& p);
+
+  //! @brief Sets the pose at time `t` (start node, initialpose). The odom pose at `t` comes from
+  //! the buffer; when the buffer does not cover `t` yet, the next odometry sample is the anchor.
+  void initialize(double t, const Pose2d& pose, const Eigen::Matrix3d& covariance);
+  bool initialized() const { return initialized_; }
+
+  //! @brief Odometry: base_link in odom at `t`. False when refused (older than the newest).
+  bool addOdometry(double t, const Pose2d& odom_pose);
+
+  //! @brief Whether the odometry covers `stamp` so the image can be processed now.
+  bool canProcess(double stamp) const;
+
+  //! @brief Processes one image. `force` allows holding the newest odometry pose when the image
+  //! is newer than it (end of a bag). False (and `out` untouched) when not initialized, or the
+  //! odometry does not cover the stamp (and not forced), or there is no odometry at all.
+  bool processImage(const LampImage& image, LocalizationResult* out, bool force = false);
+
+  //! @brief Current estimate at the last processed stamp.
+  const Pose2d& pose() const { return x_; }
+  Eigen::Matrix3d covariance() const { return P_.topLeftCorner<3, 3>(); }
+  //! @brief Estimated odometry errors: heading drift (rad/m), distance scale, rotation scale.
+  const Eigen::Vector3d& odometryBias() const { return bias_; }
+  //! @brief Their covariance.
+  Eigen::Matrix3d odometryBiasCovariance() const { return P_.bottomRightCorner<3, 3>(); }
+  double stamp() const { return t_; }
+  //! @brief map->odom from the last processed image (identity-anchored at initialization).
+  const Pose2d& mapToOdom() const { return map_T_odom_; }
+  LocalizationState state() const { return state_; }
+  const std::string& reason() const { return reason_; }
+  const LocalizerStats& stats() const { return stats_; }
+  const LocalizerParams& params() const { return params_; }
+  //! @brief Swap in new tunables (dynamic reconfigure); the state is kept.
+  void setParams(const LocalizerParams& p);
+  //! @brief Pose predicted at `t` (>= stamp()) from odometry, with its covariance; false when
+  //! not initialized or not covered.
+  bool predict(double t, Pose2d* pose, Eigen::Matrix3d* cov) const;
+
+private:
+  using StateCov = Eigen::Matrix<double, 6, 6>;
+  struct Candidate
+  {
+    int index = -1;
+    double d2 = 0.0;
+    Eigen::Vector3d innovation = Eigen::Vector3d::Zero();
+    bool use_axis = true;
+  };
+  struct Observation
+  {
+    bool valid = false;
+    LampInBase z;
+    bool usable = true;  // may correct the state
+    bool full = true;    // whole lamp seen (not partial)
+  };
+
+  bool propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1, StateCov* P1,
+                 Pose2d* odom1, double* distance) const;
+  //! Innovation and Jacobian of observing map lamp `index` from pose x.
+  void innovation(const Observation& obs, int index, const Pose2d& x, bool use_axis, Eigen::Vector3d* nu,
+                  Eigen::Matrix3d* H) const;
+  bool shapeFits(const LampDetection& d, const CameraGeometry& cam, const LampInBase& z, int index) const;
+  void associate(const LampImage& image, const std::vector<Observation>& obs, const Pose2d& x,
+                 const Eigen::Matrix3d& P, std::vector<LampLabel>* labels, std::vector<Candidate>* chosen);
+  bool filterUpdate(const std::vector<Observation>& obs, const std::vector<LampLabel>& labels,
+                    const std::vector<Candidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P, double* nis,
+                    int* dof) const;
+  bool resetUpdate(const LampImage& image, const std::vector<Observation>& obs, const std::vector<LampLabel>& labels,
+                   const std::vector<Candidate>& chosen, Pose2d* x, StateCov* P) const;
+  StateCov biasPrior() const;
+  int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
+  void updateHealth(double t, double distance, int expected, int used_full, int used_partial, int gate_failures,
+                    int in_view_observations);
+  bool lampUsesAxis(int index) const;
+
+  const MapQueries& queries_;
+  const TopologicalMap& map_;
+  LocalizerParams params_;
+  double gate_chi2_3_ = 0.0, gate_chi2_2_ = 0.0, reacq_chi2_3_ = 0.0, reacq_chi2_2_ = 0.0;
+
+  OdometryBuffer odom_;
+  bool initialized_ = false;
+  bool anchor_pending_ = false;  // initialized, waiting for odometry at the init stamp
+  double t_ = 0.0;
+  Pose2d x_;
+  Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
+  StateCov P_ = StateCov::Zero();
+  bool bias_initialized_ = false;
+  Pose2d odom_at_t_;
+  Pose2d map_T_odom_;
+
+  struct TrackLabel
+  {
+    int index = -1;
+    double last_seen = 0.0;
+  };
+  std::map<uint32_t, TrackLabel> tracks_;
+
+  // health
+  LocalizationState state_ = LocalizationState::Ok;
+  std::string reason_;
+  std::string last_lamp_;
+  double last_match_t_ = 0.0;
+  double dist_unmatched_expected_ = 0.0;
+  double time_unmatched_expected_ = 0.0;
+  int gate_failure_streak_ = 0;
+  LocalizerStats stats_;
+};
+
+}  // namespace ceiling_lamp_nav

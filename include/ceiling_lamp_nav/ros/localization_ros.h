@@ -1,0 +1,125 @@
+#pragma once
+//! @file localization_ros.h
+//! @brief ROS wrapper of LampLocalizer: parameters, topics, tf, diagnostics. Used by
+//! LocalizationNodelet; all estimation lives in the core (localization/lamp_localizer.h).
+//!
+//! In: `vision/lamps` (LampArray, the image's header), `odom` (nav_msgs/Odometry) or tf
+//! odom->base_link (`~odom_source`), `camera/camera_info` (intrinsics P of each image, by stamp),
+//! tf base_link->camera frame (extrinsics, at the image stamp), `initialpose`.
+//! Out: `lamps` (the same lamps with `id` filled, same header), `localization/pose`,
+//! `localization/graph_position`, `localization/status` (one each per processed image),
+//! tf map->odom (image stamp + `~transform_tolerance`), latched `localization/markers`,
+//! /diagnostics. Every parameter is documented in config/localization.yaml.
+
+#include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/localization/lamp_localizer.h"
+#include "ceiling_lamp_nav/map/map_queries.h"
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ceiling_lamp_nav
+{
+
+class LocalizationRos
+{
+public:
+  //! @brief Reads parameters and the map, advertises and subscribes. Never blocks. On an invalid
+  //! map, start node or parameter it subscribes to nothing and startupErrors() lists why.
+  LocalizationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name = "localization");
+  ~LocalizationRos();
+  LocalizationRos(const LocalizationRos&) = delete;
+  LocalizationRos& operator=(const LocalizationRos&) = delete;
+
+  //! @brief Empty when running; otherwise every problem found at start-up (map, start node, params).
+  const std::vector<std::string>& startupErrors() const { return errors_; }
+
+  void lampsCb(const ceiling_lamp_nav::LampArrayConstPtr& msg);
+  void odomCb(const nav_msgs::OdometryConstPtr& msg);
+  void cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg);
+  void initialPoseCb(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
+
+private:
+  struct Pending
+  {
+    ceiling_lamp_nav::LampArrayConstPtr msg;
+    LampImage image;
+    ros::WallTime arrival;
+  };
+  struct StampedCamera
+  {
+    ros::Time stamp;
+    std::string frame_id;
+    CameraModel model;
+  };
+
+  void readParams();
+  void processPending(bool force_old);
+  void processOne(Pending& p, bool force);
+  bool cameraFor(const std_msgs::Header& header, CameraGeometry* cam);
+  void addOdomFromTf(const ros::Time& stamp);
+  void ensureInitialized(double t);
+  void publish(const Pending& p, const LocalizationResult& r);
+  void publishMarkers(const std::set<std::string>& highlighted, const ros::Time& stamp, bool force);
+  void timerCb(const ros::TimerEvent&);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+
+  ros::NodeHandle nh_, pnh_;
+  std::string name_;
+  std::vector<std::string> errors_;
+
+  // parameters
+  std::string map_file_, start_node_, map_frame_, odom_frame_, base_frame_, odom_source_;
+  double transform_tolerance_ = 0.1;
+  double node_radius_ = 0.5;
+  double markers_min_period_ = 0.5;
+  double odom_wait_ = 0.3;
+  double initial_sigma_xy_ = 0.02, initial_sigma_yaw_ = 0.01;
+  bool publish_tf_ = true;
+  LocalizerParams params_;
+
+  std::unique_ptr<MapQueries> queries_;
+  std::unique_ptr<LampLocalizer> localizer_;
+  Pose2d start_pose_;
+
+  std::mutex mutex_;
+  std::deque<Pending> pending_;
+  std::deque<StampedCamera> cameras_;
+  bool started_ = false;  // initialized at the start node (first odometry)
+  double last_tf_stamp_ = -1.0;
+  double last_odom_from_tf_ = -1.0;
+  LocalizationState last_state_ = LocalizationState::Ok;
+  std::set<std::string> last_highlighted_;
+  ros::Time last_markers_;
+  bool markers_dirty_ = false;
+  std::set<std::string> markers_pending_;
+  uint64_t images_ = 0, no_camera_ = 0, no_extrinsics_ = 0, forced_ = 0, odom_refused_ = 0;
+  std::string last_problem_;
+  LocalizationResult last_result_;
+  bool have_result_ = false;
+
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+
+  ros::Subscriber lamps_sub_, odom_sub_, info_sub_, initialpose_sub_;
+  ros::Publisher lamps_pub_, pose_pub_, graph_pub_, status_pub_, markers_pub_;
+  ros::Timer timer_, diag_timer_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+};
+
+}  // namespace ceiling_lamp_nav

@@ -1,0 +1,287 @@
+// The estimator on synthetic drives: accuracy with drifting odometry and late frames, NEES
+// consistency, a dark lamp, a non-lamp, turning under a lamp, the reset mode, the pi ambiguity.
+#include "localization_test_support.h"
+
+#include <gtest/gtest.h>
+
+using namespace ceiling_lamp_nav;
+using namespace ceiling_lamp_nav::test;
+
+namespace
+{
+Eigen::Matrix3d startCov()
+{
+  return Eigen::Vector3d(0.02 * 0.02, 0.02 * 0.02, 0.01 * 0.01).asDiagonal();
+}
+
+//! Down the L corridor's first leg, around the corner, up the second leg.
+DriveSim lDrive(double speed, double fps, int width, int height, double f)
+{
+  DriveSim sim;
+  sim.start = { 0.0, 0.0, 0.0 };
+  sim.fps = fps;
+  sim.camera = makeCamera(width, height, f, 0.01);
+  const double turn_w = 0.6;
+  sim.segments = { { speed, 0.0, 23.6 / speed },
+                   { 0.2, turn_w, (M_PI / 2) / turn_w },
+                   { speed, 0.0, 10.0 / speed } };
+  sim.dark = { "L5" };
+  return sim;
+}
+
+}  // namespace
+
+TEST(LampLocalizer, LCorridorHighResolutionIsAccurateDespiteDrift)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(42);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.run(q.map(), rng);
+  LampLocalizer loc(q, honestParams());
+  const RunScore sc = replay(loc, sim, startCov());
+  ASSERT_GT(sc.n, 500);
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_GT(sc.labelled, 500);
+  EXPECT_GT(sc.final_dr_error, 0.5) << "the odometry must drift for this test to mean anything";
+  EXPECT_LT(sc.rmse, 0.010);
+  EXPECT_LT(sc.max_err, 0.050);
+  EXPECT_LT(sc.yaw_max, 1.0 * M_PI / 180);
+  EXPECT_EQ(loc.state(), LocalizationState::Ok) << loc.reason();
+  std::cout << "high: rmse " << sc.rmse * 1000 << " mm, max " << sc.max_err * 1000 << " mm, yaw max "
+            << sc.yaw_max * 180 / M_PI << " deg, NEES " << sc.nees_sum / sc.n << ", DR error " << sc.final_dr_error
+            << " m\n";
+}
+
+TEST(LampLocalizer, LCorridorLowResolutionFast)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(7);
+  DriveSim sim = lDrive(1.2, 6.0, 176, 144, 156.0);
+  sim.pixel_sigma = 0.3;
+  sim.run(q.map(), rng);
+  LampLocalizer loc(q, honestParams());
+  const RunScore sc = replay(loc, sim, startCov());
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_GT(sc.labelled, 60);
+  EXPECT_LT(sc.rmse, 0.020);
+  EXPECT_LT(sc.max_err, 0.100);
+  EXPECT_LT(sc.yaw_max, 2.0 * M_PI / 180);
+  std::cout << "low: rmse " << sc.rmse * 1000 << " mm, max " << sc.max_err * 1000 << " mm, yaw max "
+            << sc.yaw_max * 180 / M_PI << " deg, NEES " << sc.nees_sum / sc.n << "\n";
+}
+
+TEST(LampLocalizer, NeesIsConsistentOverMonteCarloRuns)
+{
+  const MapQueries q(makeLCorridor());
+  double nees = 0.0;
+  int n = 0;
+  for (int run = 0; run < 8; ++run)
+  {
+    std::mt19937 rng(100 + run);
+    DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+    sim.segments.resize(1);
+    sim.segments[0].duration = 20.0;
+    sim.run(q.map(), rng);
+    LampLocalizer loc(q, honestParams());
+    const RunScore sc = replay(loc, sim, startCov(), 10);
+    nees += sc.nees_sum;
+    n += sc.n;
+  }
+  const double avg = nees / n;
+  std::cout << "average NEES " << avg << " over " << n << " samples (3 dof)\n";
+  // The samples of one run are correlated, so the per-sample bounds are not tight; the average
+  // must still sit near the state dimension (3): neither overconfident nor needlessly timid.
+  EXPECT_GT(avg, 1.0);
+  EXPECT_LT(avg, 6.0);
+}
+
+TEST(LampLocalizer, DarkLampDoesNotShiftTheFollowingLabels)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(3);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.segments.resize(1);
+  sim.dark = { "L3", "L4" };  // two in a row out of order: a 7.2 m gap between lamps
+  sim.run(q.map(), rng);
+  LampLocalizer loc(q, honestParams());
+  const RunScore sc = replay(loc, sim, startCov());
+  EXPECT_EQ(sc.wrong, 0);
+  // The lamps after the gap carry their own ids, not the dark ones'.
+  std::set<std::string> seen;
+  for (const auto& r : sc.results)
+    for (const auto& l : r.labels)
+      if (!l.id.empty())
+        seen.insert(l.id);
+  EXPECT_FALSE(seen.count("L3"));
+  EXPECT_FALSE(seen.count("L4"));
+  EXPECT_TRUE(seen.count("L5"));
+  EXPECT_TRUE(seen.count("L9"));
+  EXPECT_LT(sc.max_err, 0.10);
+  // During the gap the state says so: DEGRADED, and back to OK afterwards.
+  bool degraded = false;
+  for (const auto& r : sc.results)
+    degraded |= r.state == LocalizationState::Degraded && r.reason.find("no lamp matched") != std::string::npos;
+  EXPECT_TRUE(degraded);
+  EXPECT_EQ(sc.results.back().state, LocalizationState::Ok);
+}
+
+TEST(LampLocalizer, NonMapBrightThingsAreRejected)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(5);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.segments.resize(1);
+  // A skylight (too big), an exit sign (too small), and a lamp-shaped light midway between two
+  // map lamps (right shape, wrong place).
+  sim.extras = { { 6.0, 0.6, 2.9, 0.0, 1.8, 1.0, "" },
+                 { 10.0, -0.5, 2.9, 0.0, 0.35, 0.15, "" },
+                 { 14.4, 0.0, 2.9, M_PI / 2, 1.2, 0.3, "" } };
+  sim.run(q.map(), rng);
+  LampLocalizer loc(q, honestParams());
+  const RunScore sc = replay(loc, sim, startCov());
+  EXPECT_EQ(sc.non_map_labelled, 0);
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_GT(loc.stats().shape_mismatch, 0u);
+  EXPECT_LT(sc.max_err, 0.05);
+}
+
+TEST(LampLocalizer, TurningUnderALampResolvesThePiAmbiguity)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(11);
+  DriveSim sim;
+  sim.start = { 3.6, 0.0, 0.0 };  // under L2
+  sim.camera = makeCamera(352, 288, 312.0, 0.0, 0.0, 0.4);  // camera on the rotation axis
+  sim.segments = { { 0.0, 0.5, 4.0 * M_PI / 0.5 } };  // two full turns
+  sim.run(q.map(), rng);
+  LampLocalizer loc(q, honestParams());
+  const RunScore sc = replay(loc, sim, startCov());
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_LT(sc.yaw_max, 0.5 * M_PI / 180);
+  EXPECT_LT(sc.max_err, 0.01);
+}
+
+TEST(LampLocalizer, DrivingBackwardsKeepsLabelsAndYaw)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(13);
+  DriveSim sim;
+  sim.start = { 12.0, 0.0, M_PI };  // facing -x: lamp axes look the same, yaw differs by pi
+  sim.segments = { { -0.5, 0.0, 10.0 }, { 0.5, 0.0, 10.0 } };
+  sim.run(q.map(), rng);
+  LampLocalizer loc(q, honestParams());
+  const RunScore sc = replay(loc, sim, startCov());
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_LT(sc.yaw_max, 1.0 * M_PI / 180);
+  EXPECT_LT(sc.max_err, 0.05);
+}
+
+TEST(LampLocalizer, LateFramesAreAppliedAtTheirOwnStampAndCarriedForward)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(17);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.segments.resize(1);
+  sim.segments[0].duration = 16.0;
+  sim.delay_min = sim.delay_max = 0.021;  // just after the next odometry sample (50 Hz)
+  sim.run(q.map(), rng);
+  DriveSim late = sim;
+  for (auto& im : late.images)
+    im.arrival = im.stamp + 0.45;
+  LampLocalizer a(q, honestParams()), b(q, honestParams());
+  const RunScore on_time = replay(a, sim, startCov());
+  const RunScore delayed = replay(b, late, startCov());
+  ASSERT_EQ(on_time.results.size(), delayed.results.size());
+  // Same estimates whether a frame comes at once or 0.45 s late: each uses the odometry at its stamp.
+  for (std::size_t i = 0; i < on_time.results.size(); ++i)
+  {
+    EXPECT_NEAR(on_time.results[i].pose.x, delayed.results[i].pose.x, 1e-9);
+    EXPECT_NEAR(on_time.results[i].pose.y, delayed.results[i].pose.y, 1e-9);
+  }
+  // map->odom carries the correction to the newest odometry (0.45 s after the last image).
+  const auto& last = late.odom.back();
+  const Pose2d now = composePose(b.mapToOdom(), last.odom);
+  EXPECT_LT(std::hypot(now.x - last.truth.x, now.y - last.truth.y), 0.02);
+  EXPECT_LT(delayed.max_err, 0.05);
+}
+
+TEST(LampLocalizer, ResetModeSetsThePoseFromTheLampAndItsCovariance)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(19);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.segments.resize(1);
+  sim.segments[0].duration = 20.0;
+  sim.run(q.map(), rng);
+  LocalizerParams p = honestParams();
+  p.mode = CorrectionMode::Reset;
+  LampLocalizer loc(q, p);
+  const RunScore sc = replay(loc, sim, startCov());
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_LT(sc.max_err, 0.05);
+  // A reset image: its covariance is the single-lamp measurement's (mm level, independent of the prior).
+  int resets = 0;
+  for (const auto& r : sc.results)
+    if (r.corrected)
+    {
+      ++resets;
+      EXPECT_LT(std::sqrt(r.covariance(0, 0)), 0.02);
+    }
+  EXPECT_GT(resets, 100);
+
+  // The filter does better than the paper's reset on the same data.
+  LampLocalizer f(q, honestParams());
+  const RunScore fs = replay(f, sim, startCov());
+  EXPECT_LT(fs.rmse, sc.rmse);
+  std::cout << "reset rmse " << sc.rmse * 1000 << " mm vs filter " << fs.rmse * 1000 << " mm\n";
+}
+
+TEST(LampLocalizer, ResetModeHonoursTheReliabilityThreshold)
+{
+  const MapQueries q(makeLCorridor());
+  LocalizerParams p;
+  p.mode = CorrectionMode::Reset;
+  p.reset_reliability = 0.95;  // above what the synthetic detector gives (0.9)
+  LampLocalizer loc(q, p);
+  std::mt19937 rng(23);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.segments.resize(1);
+  sim.segments[0].duration = 4.0;
+  sim.run(q.map(), rng);
+  const RunScore sc = replay(loc, sim, startCov());
+  for (const auto& r : sc.results)
+    EXPECT_FALSE(r.corrected);
+  EXPECT_GT(sc.labelled, 10);  // still labelled
+}
+
+TEST(LampLocalizer, SeveralLampsInOneImageFuse)
+{
+  const MapQueries q(makeLCorridor());
+  const CameraGeometry cam = makeCamera(352, 288, 250.0, 0.0, 0.0, 0.4);
+  std::mt19937 rng(29);
+  const Pose2d truth{ 2.4, 0.0, 0.0 };  // between L1 and L2: both in view
+  LampImage img;
+  img.stamp = 1.0;
+  img.camera = cam;
+  for (int k : { 0, 1 })
+  {
+    const MapLamp& l = q.map().lamps[k];
+    img.lamps.push_back(*observe(cam, truth, { l.x, l.y, l.z, l.yaw, l.length, l.width, l.id }, 0.0, rng));
+  }
+  auto run = [&](std::size_t n) {
+    LampLocalizer loc(q, honestParams());
+    loc.addOdometry(0.0, { 0, 0, 0 });
+    loc.addOdometry(2.0, { 0, 0, 0 });
+    loc.initialize(0.0, { 2.43, 0.02, 0.01 }, Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.02 * 0.02).asDiagonal());
+    LampImage one = img;
+    one.lamps.resize(n);
+    LocalizationResult r;
+    EXPECT_TRUE(loc.processImage(one, &r));
+    EXPECT_EQ(r.used, static_cast<int>(n));
+    return r;
+  };
+  const auto r1 = run(1), r2 = run(2);
+  EXPECT_LT(r2.covariance.trace(), r1.covariance.trace());
+  EXPECT_LT(std::hypot(r2.pose.x - truth.x, r2.pose.y - truth.y), 0.003);
+  EXPECT_LT(std::abs(r2.pose.yaw - truth.yaw), 0.002);
+}
