@@ -1,2 +1,20 @@
 <library path="lib/libceiling_lamp_nav_nodelets">
+  <class name="ceiling_lamp_nav/VisionNodelet" type="ceiling_lamp_nav::VisionNodelet" base_class_type="nodelet::Nodelet">
+    <description>Lamp detection: camera/image_raw + camera/camera_info to vision/lamps (undistorted pixels), debug image on demand, diagnostics.</description>
+  </class>
+  <class name="ceiling_lamp_nav/CaptureNodelet" type="ceiling_lamp_nav::CaptureNodelet" base_class_type="nodelet::Nodelet">
+    <description>V4L2 webcam capture (YUYV/UYVY/GREY, mmap, own thread): camera/image_raw (mono8 luminance or yuv422_yuy2) + camera/camera_info per resolution, camera/set_resolution (low/high), brightness min, contrast max, exposure from the measured background, reconnect, diagnostics.</description>
+  </class>
+  <class name="ceiling_lamp_nav/ImageSequenceNodelet" type="ceiling_lamp_nav::ImageSequenceNodelet" base_class_type="nodelet::Nodelet">
+    <description>Publishes a sequence of image files (or synthetic ceiling frames) as a camera: camera/image_raw + camera/camera_info, zero copy.</description>
+  </class>
+  <class name="ceiling_lamp_nav/SimNodelet" type="ceiling_lamp_nav::SimNodelet" base_class_type="nodelet::Nodelet">
+    <description>Simulator: unicycle base (cmd_vel or a scripted path), wheel encoders on joint_states, ceiling camera (camera/image_raw + camera_info, camera/set_resolution), ground truth; real time or faster under /clock.</description>
+  </class>
+  <class name="ceiling_lamp_nav/OdometryNodelet" type="ceiling_lamp_nav::OdometryNodelet" base_class_type="nodelet::Nodelet">
+    <description>Wheel odometry: joint_states (wheel angles) to odom (nav_msgs/Odometry with covariance) and tf odom -> base_link; encoder wrap, jumps and stale data reported on /diagnostics.</description>
+  </class>
+  <class name="ceiling_lamp_nav/LocalizationNodelet" type="ceiling_lamp_nav::LocalizationNodelet" base_class_type="nodelet::Nodelet">
+    <description>Lamp-based localization: vision/lamps + odom (or tf) + camera tf to tf map -> odom, localization/pose, graph_position, status, lamps with ids, markers, diagnostics.</description>
+  </class>
 </library>

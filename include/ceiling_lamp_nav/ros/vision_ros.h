@@ -1,0 +1,148 @@
+#pragma once
+//! @file vision_ros.h
+//! @brief ROS wrapper of the lamp detector: parameters, topics, tf, diagnostics and
+//! dynamic_reconfigure. Used by VisionNodelet; all maths lives in LampDetector.
+//!
+//! Subscribes `camera/image_raw` + `camera/camera_info` (image_transport, exact stamps), publishes
+//! `vision/lamps` (one LampArray per processed image, the image's header) and, only while someone
+//! subscribes, `vision/debug_image` (rectified frame with the detections drawn). See
+//! config/vision.yaml for every parameter.
+
+#include "ceiling_lamp_nav/VisionConfig.h"
+#include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/vision/lamp_tracker.h"
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/update_functions.h>
+#include <dynamic_reconfigure/server.h>
+#include <image_transport/image_transport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <boost/thread/recursive_mutex.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ceiling_lamp_nav
+{
+
+//! @brief Why a frame was not processed (counted separately in /diagnostics).
+enum class DropCause
+{
+  BadEncoding,      //!< encoding not in the accepted list
+  Malformed,        //!< geometry of the image message unreadable (zero size, short data, step)
+  BadCameraInfo,    //!< camera_info degenerate or with an unsupported model/binning/ROI
+  SizeMismatch,     //!< image size differs from its camera_info
+  DetectorError,    //!< the detector threw (reported with its message)
+  Count_
+};
+
+//! @brief Params, topics and per-frame work of the vision nodelet.
+class VisionRos
+{
+public:
+  //! @brief Reads parameters, advertises, subscribes. Never blocks. `name` prefixes the logs.
+  VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name = "vision");
+  ~VisionRos();
+  VisionRos(const VisionRos&) = delete;
+  VisionRos& operator=(const VisionRos&) = delete;
+
+  //! @brief The per-frame path (public so that tools and tests can drive it without topics).
+  void imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info);
+
+private:
+  struct Stats
+  {
+    uint64_t received = 0;   //!< images seen on the image topic (matched or not)
+    uint64_t matched = 0;    //!< images that arrived with their camera_info
+    uint64_t processed = 0;  //!< images that produced a LampArray
+    uint64_t in_place = 0;   //!< of which read in place (mono8, step == width)
+    uint64_t dropped[static_cast<int>(DropCause::Count_)] = {};
+    double window_time_sum_us = 0.0, window_time_max_us = 0.0;  //!< since the last diagnostics
+    uint64_t window_frames = 0;
+    double total_time_sum_us = 0.0;
+    std::string last_drop_reason;
+    DetectorStats detector;
+    uint64_t lamps_total = 0;
+    uint64_t tracks_started = 0, tracks_ended = 0;
+    uint64_t debug_published = 0;
+    size_t tracks_active = 0;
+    int width = 0, height = 0;
+    std::string encoding;
+    bool recovery_on = false;
+  };
+
+  void configCb(VisionConfig& config, uint32_t level);
+  void debugConnectCb();
+  void imageCountCb(const sensor_msgs::ImageConstPtr& image);
+  void diagTimerCb(const ros::TimerEvent&);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void drop(DropCause cause, const std::string& reason);
+  std::optional<LampShape> lampShape(const CameraModel& camera, const std_msgs::Header& header);
+  void publishDebug(const GrayView& view, const sensor_msgs::Image& image);
+  void loadMapShape(const std::string& path);
+
+  ros::NodeHandle nh_, pnh_;
+  std::string name_;
+  std::string image_topic_, info_topic_;
+
+  // Detector and per-frame buffers (allocated once, re-allocated on size change only).
+  std::mutex process_mutex_;
+  LampDetector detector_;
+  std::vector<LampDetection> lamps_;
+  LampTracker tracker_;
+  std::vector<TrackEvent> track_events_;
+  int tracker_width_ = 0, tracker_height_ = 0;
+  ros::Time last_stamp_;
+  std::vector<uint8_t> luma_;
+  std::vector<uint8_t> rectified_;
+  std::optional<CameraModel> last_camera_;  //!< last valid model converted (skip re-conversion)
+  sensor_msgs::CameraInfo last_info_;       //!< its message (cheap comparison per frame)
+
+  // dynamic_reconfigure: the server's callback writes pending_params_, the frame path applies it.
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<VisionConfig>> reconfigure_;
+  std::mutex config_mutex_;
+  LampDetectorParams pending_params_;
+  bool params_dirty_ = false;
+
+  // Known lamp shape (recovery of partial lamps).
+  double lamp_length_ = 0.0, lamp_width_ = 0.0, lamp_distance_ = 0.0;  //!< (m)
+  bool shape_from_map_ = false;
+  double ceiling_height_ = 0.0;  //!< (m), from the map
+  std::string base_frame_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::optional<LampShape> current_shape_;
+
+  // Topics.
+  image_transport::ImageTransport it_;
+  image_transport::CameraSubscriber camera_sub_;
+  image_transport::Subscriber count_sub_;
+  ros::Publisher lamps_pub_;
+  std::mutex connect_mutex_;  //!< held across advertise so debugConnectCb sees a valid publisher
+  image_transport::Publisher debug_pub_;
+  std::atomic<bool> debug_wanted_{ false };
+  bool report_address_ = false;
+  ros::Publisher address_pub_;
+
+  // Diagnostics.
+  std::mutex stats_mutex_;
+  Stats stats_;
+  double min_freq_ = 0.0, max_freq_ = 0.0;  //!< referenced by freq_status_ (must outlive it)
+  diagnostic_updater::Updater updater_;
+  std::unique_ptr<diagnostic_updater::FrequencyStatus> freq_status_;
+  ros::Timer diag_timer_;
+};
+
+}  // namespace ceiling_lamp_nav

@@ -1,0 +1,517 @@
+#include "ceiling_lamp_nav/ros/vision_ros.h"
+
+#include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/map/topological_map.h"
+#include "ceiling_lamp_nav/ros/conversions.h"
+
+#include <image_transport/camera_common.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sensor_msgs/image_encodings.h>
+#include <std_msgs/UInt64MultiArray.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace ceiling_lamp_nav
+{
+
+namespace
+{
+
+const char* causeName(DropCause c)
+{
+  switch (c)
+  {
+    case DropCause::BadEncoding:
+      return "bad encoding";
+    case DropCause::Malformed:
+      return "malformed image";
+    case DropCause::BadCameraInfo:
+      return "bad camera_info";
+    case DropCause::SizeMismatch:
+      return "size differs from camera_info";
+    case DropCause::DetectorError:
+      return "detector error";
+    case DropCause::Count_:
+      break;
+  }
+  return "unknown";
+}
+
+LampDetectorParams paramsFromConfig(const VisionConfig& c)
+{
+  LampDetectorParams p;
+  p.threshold = c.threshold;
+  p.adaptive_threshold = c.adaptive_threshold;
+  p.adaptive_offset = c.adaptive_offset;
+  p.adaptive_min = c.adaptive_min;
+  p.adaptive_max = std::max(c.adaptive_min, c.adaptive_max);
+  p.reference_width = c.reference_width;
+  p.min_area = c.min_area;
+  p.max_area = std::max(c.min_area, c.max_area);
+  p.recovery_min_area = c.recovery_min_area;
+  p.morphology_radius = c.morphology_radius;
+  p.border_margin = c.border_margin;
+  return p;
+}
+
+// Same-model test on the fields that define it, so the conversion (and its validation) runs only
+// when camera_info changes, not per frame.
+bool sameInfo(const sensor_msgs::CameraInfo& a, const sensor_msgs::CameraInfo& b)
+{
+  return a.width == b.width && a.height == b.height && a.distortion_model == b.distortion_model && a.D == b.D &&
+         a.K == b.K && a.P == b.P && a.binning_x == b.binning_x && a.binning_y == b.binning_y &&
+         a.roi.x_offset == b.roi.x_offset && a.roi.y_offset == b.roi.y_offset && a.roi.width == b.roi.width &&
+         a.roi.height == b.roi.height;
+}
+
+std::string slashed(const std::string& name)
+{
+  return (!name.empty() && name[0] == '/') ? name : "/" + name;
+}
+
+}  // namespace
+
+VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+  : nh_(nh), pnh_(pnh), name_(name), it_(nh), updater_(nh, pnh, slashed(name))
+{
+  const int queue_size = std::max(1, pnh_.param("queue_size", 5));
+  report_address_ = pnh_.param("debug_report_image_address", false);
+  lamp_length_ = pnh_.param("lamp_length", 1.2);
+  lamp_width_ = pnh_.param("lamp_width", 0.3);
+  lamp_distance_ = pnh_.param("lamp_distance", 0.0);
+  base_frame_ = pnh_.param<std::string>("base_frame", "base_link");
+  min_freq_ = pnh_.param("expected_rate_min", 5.0);
+  max_freq_ = pnh_.param("expected_rate_max", 60.0);
+  LampTrackerParams tracker_params;
+  tracker_params.gate_px = pnh_.param("tracker_gate_px", tracker_params.gate_px);
+  tracker_params.partial_gate_px = pnh_.param("tracker_partial_gate_px", tracker_params.partial_gate_px);
+  tracker_params.max_coast_frames = pnh_.param("tracker_max_coast_frames", tracker_params.max_coast_frames);
+  tracker_.setParams(tracker_params);
+  tracker_.reserve(64);
+  track_events_.reserve(128);
+  const std::string map_file = pnh_.param<std::string>("map_file", "");
+  if (!map_file.empty())
+    loadMapShape(map_file);
+  if (!shape_from_map_ && (lamp_length_ <= 0.0 || lamp_width_ <= 0.0))
+    ROS_WARN_STREAM("[" << name_ << "] ~lamp_length " << lamp_length_ << " / ~lamp_width " << lamp_width_
+                        << " m not positive: partial lamps will not be recovered");
+  if (shape_from_map_)
+  {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+  }
+
+  // dynamic_reconfigure reads ~threshold, ~min_area, ... from the parameter server (vision.yaml)
+  // and calls configCb once right here with the initial values.
+  reconfigure_ = std::make_unique<dynamic_reconfigure::Server<VisionConfig>>(reconfigure_mutex_, pnh_);
+  reconfigure_->setCallback([this](VisionConfig& c, uint32_t level) { configCb(c, level); });
+  {
+    std::lock_guard<std::mutex> lock(config_mutex_);
+    detector_.setParams(pending_params_);
+    params_dirty_ = false;
+  }
+
+  // Diagnostics.
+  updater_.setHardwareID("none");
+  freq_status_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&min_freq_, &max_freq_, 0.1, 10));
+  updater_.add(*freq_status_);
+  updater_.add("Lamp detection", this, &VisionRos::diagnose);
+  diag_timer_ = nh_.createTimer(ros::Duration(std::max(0.1, pnh_.param("diagnostic_period", 1.0))),
+                                &VisionRos::diagTimerCb, this);
+
+  // Outputs before inputs, so that the first frame finds them ready.
+  lamps_pub_ = nh_.advertise<ceiling_lamp_nav::LampArray>("vision/lamps", 10);
+  if (report_address_)
+    address_pub_ = nh_.advertise<std_msgs::UInt64MultiArray>("vision/frame_address", 100);
+  {
+    // The connect callback may run on another thread before advertise() returns; holding the
+    // mutex across advertise makes it wait until debug_pub_ is assigned.
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    auto cb = [this](const image_transport::SingleSubscriberPublisher&) { debugConnectCb(); };
+    debug_pub_ = it_.advertise("vision/debug_image", 1, cb, cb);
+  }
+
+  image_topic_ = nh_.resolveName("camera/image_raw");
+  info_topic_ = image_transport::getCameraInfoTopic(image_topic_);
+  camera_sub_ = it_.subscribeCamera("camera/image_raw", static_cast<uint32_t>(queue_size), &VisionRos::imageCb, this);
+  // Counts every image, matched with camera_info or not (same connection; no extra copy).
+  count_sub_ = it_.subscribe("camera/image_raw", static_cast<uint32_t>(queue_size), &VisionRos::imageCountCb, this);
+  ROS_INFO_STREAM("[" << name_ << "] lamps from " << image_topic_ << " + " << info_topic_ << " on "
+                      << lamps_pub_.getTopic() << " (queue " << queue_size << ")");
+}
+
+VisionRos::~VisionRos()
+{
+  camera_sub_.shutdown();
+  count_sub_.shutdown();
+  diag_timer_.stop();
+}
+
+void VisionRos::loadMapShape(const std::string& path)
+{
+  const MapLoadResult r = loadMap(path);
+  if (!r.ok())
+  {
+    std::ostringstream s;
+    for (const std::string& e : r.errors)
+      s << "\n  " << e;
+    ROS_ERROR_STREAM("[" << name_ << "] ~map_file " << path << " is not a valid map; the lamp shape falls back to "
+                         << "~lamp_length/~lamp_width/~lamp_distance:" << s.str());
+    return;
+  }
+  // The most common lamp size and lamp height of the map (lamps may override the defaults).
+  std::map<std::pair<double, double>, int> sizes;
+  std::map<double, int> heights;
+  for (const MapLamp& l : r.map->lamps)
+  {
+    ++sizes[{ l.length, l.width }];
+    ++heights[l.z];
+  }
+  if (sizes.empty())
+  {
+    ROS_WARN_STREAM("[" << name_ << "] map " << path << " has no lamps; lamp shape from parameters");
+    return;
+  }
+  const auto size = std::max_element(sizes.begin(), sizes.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  const auto height = std::max_element(heights.begin(), heights.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+  lamp_length_ = size->first.first;
+  lamp_width_ = size->first.second;
+  ceiling_height_ = height->first;
+  shape_from_map_ = true;
+  ROS_INFO_STREAM("[" << name_ << "] lamp shape from " << path << ": " << lamp_length_ << " x " << lamp_width_
+                      << " m at " << ceiling_height_ << " m; camera height from tf " << base_frame_
+                      << " -> image frame");
+}
+
+void VisionRos::configCb(VisionConfig& config, uint32_t)
+{
+  std::lock_guard<std::mutex> lock(config_mutex_);
+  pending_params_ = paramsFromConfig(config);
+  params_dirty_ = true;
+}
+
+void VisionRos::debugConnectCb()
+{
+  std::lock_guard<std::mutex> lock(connect_mutex_);
+  debug_wanted_ = debug_pub_.getNumSubscribers() > 0;
+}
+
+void VisionRos::imageCountCb(const sensor_msgs::ImageConstPtr&)
+{
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.received;
+}
+
+void VisionRos::drop(DropCause cause, const std::string& reason)
+{
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.dropped[static_cast<int>(cause)];
+  stats_.last_drop_reason = std::string(causeName(cause)) + ": " + reason;
+}
+
+std::optional<LampShape> VisionRos::lampShape(const CameraModel& camera, const std_msgs::Header& header)
+{
+  if (lamp_length_ <= 0.0 || lamp_width_ <= 0.0)
+    return std::nullopt;
+  double distance = lamp_distance_;
+  if (shape_from_map_)
+  {
+    // Camera height above the floor (base_link on the floor plane) from tf at the image time.
+    try
+    {
+      const geometry_msgs::TransformStamped t =
+          tf_buffer_->lookupTransform(base_frame_, header.frame_id, header.stamp, ros::Duration(0.0));
+      distance = ceiling_height_ - t.transform.translation.z;
+    }
+    catch (const tf2::TransformException& e)
+    {
+      ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": no tf " << base_frame_ << " -> "
+                                        << header.frame_id << " at the image time (" << e.what()
+                                        << "); partial lamps not recovered until it is available");
+      return std::nullopt;
+    }
+  }
+  if (!(distance > 0.0))
+    return std::nullopt;
+  const double f = 0.5 * (camera.pfx + camera.pfy);
+  return LampShape{ lamp_length_ / distance * f, lamp_width_ / distance * f };
+}
+
+void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  freq_status_->tick();
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++stats_.matched;
+  }
+  const auto format = parseEncoding(image->encoding);
+  if (!format)
+  {
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": encoding '" << image->encoding
+                                       << "' is not supported (expected " << supportedEncodings()
+                                       << "); frame dropped. Configure the camera driver for one of those.");
+    drop(DropCause::BadEncoding, "'" + image->encoding + "'");
+    return;
+  }
+  const std::string geometry = checkImageMsg(*image, *format);
+  if (!geometry.empty())
+  {
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": malformed " << image->encoding
+                                       << " image " << image->width << "x" << image->height << ": " << geometry
+                                       << "; frame dropped");
+    drop(DropCause::Malformed, geometry);
+    return;
+  }
+
+  std::lock_guard<std::mutex> process_lock(process_mutex_);
+  if (!last_camera_ || !sameInfo(*info, last_info_))
+  {
+    std::string why;
+    auto camera = cameraModelFromMsg(*info, &why);
+    if (!camera)
+    {
+      ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << info_topic_ << ": " << why << "; frame dropped");
+      drop(DropCause::BadCameraInfo, why);
+      return;
+    }
+    last_camera_ = camera;
+    last_info_ = *info;
+  }
+  const CameraModel& camera = *last_camera_;
+  if (static_cast<uint32_t>(camera.width) != image->width || static_cast<uint32_t>(camera.height) != image->height)
+  {
+    std::ostringstream s;
+    s << "image " << image->width << "x" << image->height << " but camera_info " << camera.width << "x"
+      << camera.height;
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << s.str()
+                                       << "; frame dropped (camera_info must describe the image it comes with)");
+    drop(DropCause::SizeMismatch, s.str());
+    return;
+  }
+
+  try
+  {
+    detector_.setCamera(camera);  // rebuilds the tables only when the model changed
+    {
+      std::lock_guard<std::mutex> lock(config_mutex_);
+      if (params_dirty_)
+      {
+        detector_.setParams(pending_params_);
+        params_dirty_ = false;
+      }
+    }
+    const std::optional<LampShape> shape = lampShape(camera, image->header);
+    const bool shape_changed = shape.has_value() != current_shape_.has_value() ||
+                               (shape && (shape->length_px != current_shape_->length_px ||
+                                          shape->width_px != current_shape_->width_px));
+    if (shape_changed)
+    {
+      detector_.setLampShape(shape);
+      current_shape_ = shape;
+    }
+
+    // Zero copy: a packed mono8 frame is read where it lies; anything else is converted once
+    // into luma_, which keeps its allocation while the size stays the same.
+    GrayView view;
+    const bool in_place = *format == PixelFormat::Mono8 && image->step == image->width;
+    if (in_place)
+    {
+      view = grayViewOf(*image);
+    }
+    else
+    {
+      const size_t n = static_cast<size_t>(image->width) * image->height;
+      if (luma_.size() != n)
+        luma_.assign(n, 0);
+      extractLuminance(*format, image->data.data(), static_cast<int>(image->width), static_cast<int>(image->height),
+                       image->step, luma_.data(), image->width);
+      view.data = luma_.data();
+      view.width = static_cast<int>(image->width);
+      view.height = static_cast<int>(image->height);
+      view.step = image->width;
+    }
+
+    detector_.detect(view, lamps_);
+
+    // Track ids: a new resolution or time going backwards (bag restarted) starts afresh.
+    if (camera.width != tracker_width_ || camera.height != tracker_height_ || image->header.stamp < last_stamp_)
+    {
+      tracker_.reset();
+      tracker_.setImageSize(camera.width, camera.height);
+      tracker_width_ = camera.width;
+      tracker_height_ = camera.height;
+    }
+    last_stamp_ = image->header.stamp;
+    tracker_.update(lamps_, image->header.stamp.toSec(), &track_events_);
+    uint64_t started = 0, ended = 0;
+    for (const TrackEvent& e : track_events_)
+      (e.type == TrackEvent::kAppeared ? started : ended) += 1;
+
+    ceiling_lamp_nav::LampArrayPtr out = boost::make_shared<ceiling_lamp_nav::LampArray>();
+    out->header = image->header;
+    lampsToMsg(lamps_, *out);
+    lamps_pub_.publish(out);
+
+    if (report_address_)
+    {
+      std_msgs::UInt64MultiArrayPtr a = boost::make_shared<std_msgs::UInt64MultiArray>();
+      a->data = { image->header.stamp.toNSec(), reinterpret_cast<uint64_t>(image.get()),
+                  reinterpret_cast<uint64_t>(view.data), in_place ? 1u : 0u };
+      address_pub_.publish(a);
+    }
+    if (debug_wanted_)
+      publishDebug(view, *image);
+
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++stats_.processed;
+    if (in_place)
+      ++stats_.in_place;
+    ++stats_.window_frames;
+    stats_.window_time_sum_us += us;
+    stats_.window_time_max_us = std::max(stats_.window_time_max_us, us);
+    stats_.total_time_sum_us += us;
+    stats_.detector = detector_.lastStats();
+    stats_.lamps_total += lamps_.size();
+    stats_.tracks_started += started;
+    stats_.tracks_ended += ended;
+    stats_.tracks_active = tracker_.tracks().size();
+    stats_.width = static_cast<int>(image->width);
+    stats_.height = static_cast<int>(image->height);
+    stats_.encoding = image->encoding;
+    stats_.recovery_on = current_shape_.has_value();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << e.what() << "; frame dropped");
+    drop(DropCause::DetectorError, e.what());
+  }
+}
+
+void VisionRos::publishDebug(const GrayView& view, const sensor_msgs::Image& image)
+{
+  const int w = view.width, h = view.height;
+  if (rectified_.size() != static_cast<size_t>(w) * h)
+    rectified_.assign(static_cast<size_t>(w) * h, 0);
+  detector_.rectify(view, rectified_.data(), static_cast<size_t>(w));
+
+  // A fresh message per frame: once published it belongs to the subscribers.
+  sensor_msgs::ImagePtr out = boost::make_shared<sensor_msgs::Image>();
+  out->header = image.header;
+  out->encoding = sensor_msgs::image_encodings::BGR8;
+  out->width = static_cast<uint32_t>(w);
+  out->height = static_cast<uint32_t>(h);
+  out->step = static_cast<uint32_t>(3 * w);
+  out->is_bigendian = 0;
+  out->data.resize(static_cast<size_t>(out->step) * h);
+  const cv::Mat grey(h, w, CV_8UC1, rectified_.data(), static_cast<size_t>(w));
+  cv::Mat bgr(h, w, CV_8UC3, out->data.data(), out->step);
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+
+  const double scale = std::max(0.35, w / 640.0);
+  for (size_t i = 0; i < lamps_.size(); ++i)
+  {
+    const LampDetection& l = lamps_[i];
+    const cv::Scalar colour = l.recovered ? cv::Scalar(255, 0, 255) : l.partial ? cv::Scalar(0, 200, 255)
+                                                                                  : cv::Scalar(0, 255, 0);
+    const double len = l.length > 0.0 ? l.length : (current_shape_ ? current_shape_->length_px : 0.0);
+    const double wid = l.width > 0.0 ? l.width : (current_shape_ ? current_shape_->width_px : 0.0);
+    const cv::Point2f c(static_cast<float>(l.u), static_cast<float>(l.v));
+    if (len > 0.0 && wid > 0.0)
+    {
+      cv::Point2f corners[4];
+      cv::RotatedRect(c, cv::Size2f(static_cast<float>(len), static_cast<float>(wid)),
+                      static_cast<float>(l.theta * 180.0 / M_PI))
+          .points(corners);
+      for (int k = 0; k < 4; ++k)
+        cv::line(bgr, corners[k], corners[(k + 1) % 4], colour, 1, cv::LINE_AA);
+    }
+    const double half = 0.5 * std::max(len, 10.0);
+    const cv::Point2f axis(static_cast<float>(half * std::cos(l.theta)), static_cast<float>(half * std::sin(l.theta)));
+    cv::line(bgr, c - axis, c + axis, colour, 1, cv::LINE_AA);
+    cv::circle(bgr, c, 3, cv::Scalar(0, 0, 255), -1, cv::LINE_AA);
+    std::string label = l.track_id ? "#" + std::to_string(l.track_id) : "[" + std::to_string(i) + "]";
+    if (l.recovered)
+      label += " R";
+    else if (l.partial)
+      label += " P";
+    cv::putText(bgr, label, c + cv::Point2f(5.0f, -5.0f), cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale, colour, 1,
+                cv::LINE_AA);
+  }
+  {
+    std::lock_guard<std::mutex> lock(connect_mutex_);
+    debug_pub_.publish(out);
+  }
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.debug_published;
+}
+
+void VisionRos::diagTimerCb(const ros::TimerEvent&)
+{
+  updater_.force_update();
+}
+
+void VisionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
+{
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  uint64_t dropped = 0;
+  for (uint64_t d : stats_.dropped)
+    dropped += d;
+  const uint64_t unmatched = stats_.received > stats_.matched ? stats_.received - stats_.matched : 0;
+  if (stats_.processed == 0 && stats_.received == 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no image received on " + image_topic_);
+  else if (stats_.processed == 0 && stats_.matched == 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                 "images arrive but none with a camera_info of the same stamp on " + info_topic_);
+  else if (dropped > 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "frames dropped; last: " + stats_.last_drop_reason);
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "processing");
+
+  stat.add("Image topic", image_topic_);
+  stat.add("Images received", stats_.received);
+  stat.add("Images without camera_info (waiting or never matched)", unmatched);
+  stat.add("Frames processed", stats_.processed);
+  stat.add("Frames read in place (zero copy)", stats_.in_place);
+  stat.add("Frames dropped", dropped);
+  for (int c = 0; c < static_cast<int>(DropCause::Count_); ++c)
+    stat.add(std::string("Dropped: ") + causeName(static_cast<DropCause>(c)), stats_.dropped[c]);
+  stat.add("Last drop reason", stats_.last_drop_reason);
+  stat.add("Resolution", std::to_string(stats_.width) + "x" + std::to_string(stats_.height));
+  stat.add("Encoding", stats_.encoding);
+  const double mean = stats_.window_frames ? stats_.window_time_sum_us / stats_.window_frames : 0.0;
+  stat.add("Processing time mean (us)", mean);
+  stat.add("Processing time max (us)", stats_.window_time_max_us);
+  stat.add("Processing time mean since start (us)",
+           stats_.processed ? stats_.total_time_sum_us / stats_.processed : 0.0);
+  stat.add("Threshold used", stats_.detector.threshold_used);
+  stat.add("Background (grey level)", stats_.detector.background);
+  stat.add("Components", stats_.detector.components);
+  stat.add("Rejected small (reflections)", stats_.detector.rejected_small);
+  stat.add("Rejected large", stats_.detector.rejected_large);
+  stat.add("Lamps (last frame)", stats_.detector.lamps);
+  stat.add("Partial (last frame)", stats_.detector.partial);
+  stat.add("Recovered (last frame)", stats_.detector.recovered);
+  stat.add("Lamps total", stats_.lamps_total);
+  stat.add("Tracks active", stats_.tracks_active);
+  stat.add("Tracks started (lamp appeared)", stats_.tracks_started);
+  stat.add("Tracks ended (lamp disappeared)", stats_.tracks_ended);
+  stat.add("Debug image subscribed", debug_wanted_ ? "true" : "false");
+  stat.add("Debug images published", stats_.debug_published);
+  stat.add("Partial lamp recovery", stats_.recovery_on ? "on" : "off (no lamp shape)");
+  stats_.window_frames = 0;
+  stats_.window_time_sum_us = 0.0;
+  stats_.window_time_max_us = 0.0;
+}
+
+}  // namespace ceiling_lamp_nav

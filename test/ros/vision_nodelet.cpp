@@ -1,0 +1,430 @@
+// rostest node for test/ros/vision_nodelet.test: drives the vision nodelet (running in its own
+// manager) with rendered ceiling frames in every accepted encoding and with malformed messages,
+// and checks vision/lamps, /diagnostics and the lazy debug image. Every wait is bounded and
+// event-based (a message or a counter), never a sleep deciding pass or fail.
+#include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/ros/conversions.h"
+#include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace ceiling_lamp_nav;
+
+namespace
+{
+
+constexpr double kTimeout = 20.0;  // (s) per awaited event; generous for a loaded CI machine
+
+struct Fixture
+{
+  ros::NodeHandle nh;
+  ros::Publisher image_pub, info_pub;
+  ros::Subscriber lamps_sub, diag_sub;
+  std::mutex mutex;
+  std::map<uint64_t, ceiling_lamp_nav::LampArray> lamps;  // by stamp (ns)
+  std::map<std::string, std::string> diag;                // last "Lamp detection" status values
+  int diag_count = 0;
+  uint32_t next_stamp_s = 1000;
+
+  Fixture()
+  {
+    image_pub = nh.advertise<sensor_msgs::Image>("camera/image_raw", 50);
+    info_pub = nh.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 50);
+    lamps_sub = nh.subscribe("vision/lamps", 100, &Fixture::lampsCb, this);
+    diag_sub = nh.subscribe("/diagnostics", 100, &Fixture::diagCb, this);
+  }
+
+  void lampsCb(const ceiling_lamp_nav::LampArrayConstPtr& m)
+  {
+    std::lock_guard<std::mutex> l(mutex);
+    lamps[m->header.stamp.toNSec()] = *m;
+  }
+
+  void diagCb(const diagnostic_msgs::DiagnosticArrayConstPtr& m)
+  {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& s : m->status)
+    {
+      const std::string suffix = "Lamp detection";
+      if (s.name.size() >= suffix.size() && s.name.compare(s.name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      {
+        diag.clear();
+        for (const auto& kv : s.values)
+          diag[kv.key] = kv.value;
+        ++diag_count;
+      }
+    }
+  }
+
+  //! Spins until pred() holds or the timeout passes; returns pred().
+  bool waitFor(const std::function<bool()>& pred, double timeout = kTimeout)
+  {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
+    while (ros::ok() && ros::WallTime::now() < end)
+    {
+      {
+        std::lock_guard<std::mutex> l(mutex);
+        if (pred())
+          return true;
+      }
+      ros::WallDuration(0.005).sleep();
+    }
+    std::lock_guard<std::mutex> l(mutex);
+    return pred();
+  }
+
+  uint64_t diagValue(const std::string& key)
+  {
+    auto it = diag.find(key);
+    return it == diag.end() ? 0 : std::stoull(it->second);
+  }
+
+  bool connected()
+  {
+    return waitFor([&] {
+      return image_pub.getNumSubscribers() > 0 && info_pub.getNumSubscribers() > 0 && lamps_sub.getNumPublishers() > 0 &&
+             diag_count > 0;
+    });
+  }
+
+  ros::Time nextStamp() { return ros::Time(next_stamp_s++, 250000000); }
+
+  void publish(const sensor_msgs::ImagePtr& image, const sensor_msgs::CameraInfoPtr& info)
+  {
+    info->header = image->header;
+    info_pub.publish(info);
+    image_pub.publish(image);
+  }
+};
+
+Fixture* g_fx = nullptr;
+
+// The rendered scene: one lamp fully in view, with the simulator's reference wide lens.
+struct Scene
+{
+  CameraModel camera = referenceSimCamera();
+  Eigen::Isometry3d pose = upwardCameraPose(0.0, 0.0, 0.0, 0.4);
+  CeilingScene ceiling;
+  CeilingLamp lamp;
+  LampTruth truth;
+  std::vector<uint8_t> grey;
+
+  Scene()
+  {
+    lamp.x = 0.25;
+    lamp.y = -0.15;
+    lamp.yaw = 0.4;
+    ceiling.lamps.push_back(lamp);
+    truth = projectLamp(camera, pose, lamp);
+    CeilingRenderer renderer(camera);
+    std::mt19937 rng(3);
+    grey.assign(static_cast<size_t>(camera.width) * camera.height, 0);
+    renderer.render(ceiling, pose, RenderOptions(), rng, grey.data(), static_cast<size_t>(camera.width));
+  }
+
+  sensor_msgs::CameraInfoPtr info() const
+  {
+    auto i = boost::make_shared<sensor_msgs::CameraInfo>();
+    cameraModelToMsg(camera, *i);
+    return i;
+  }
+
+  //! The frame in `format`, rows padded by `padding` bytes; grey replicated / neutral chroma.
+  sensor_msgs::ImagePtr image(PixelFormat format, uint32_t padding, const ros::Time& stamp) const
+  {
+    auto m = boost::make_shared<sensor_msgs::Image>();
+    m->header.stamp = stamp;
+    m->header.frame_id = "test_camera_optical";
+    m->width = static_cast<uint32_t>(camera.width);
+    m->height = static_cast<uint32_t>(camera.height);
+    m->encoding = toEncoding(format);
+    const int bpp = bytesPerPixel(format);
+    m->step = m->width * static_cast<uint32_t>(bpp) + padding;
+    m->data.assign(static_cast<size_t>(m->step) * m->height, 0xAB);
+    for (uint32_t v = 0; v < m->height; ++v)
+    {
+      uint8_t* d = m->data.data() + static_cast<size_t>(v) * m->step;
+      const uint8_t* s = grey.data() + static_cast<size_t>(v) * m->width;
+      for (uint32_t u = 0; u < m->width; ++u)
+      {
+        switch (format)
+        {
+          case PixelFormat::Mono8:
+            d[u] = s[u];
+            break;
+          case PixelFormat::Uyvy:
+            d[2 * u] = static_cast<uint8_t>(u % 2 ? 200 : 30);  // chroma must not leak into luma
+            d[2 * u + 1] = s[u];
+            break;
+          case PixelFormat::Yuyv:
+            d[2 * u] = s[u];
+            d[2 * u + 1] = static_cast<uint8_t>(u % 2 ? 200 : 30);
+            break;
+          case PixelFormat::Rgb8:
+          case PixelFormat::Bgr8:
+            d[3 * u] = d[3 * u + 1] = d[3 * u + 2] = s[u];
+            break;
+        }
+      }
+    }
+    return m;
+  }
+};
+
+const Scene& scene()
+{
+  static const Scene s;
+  return s;
+}
+
+}  // namespace
+
+TEST(VisionNodelet, LampsInEveryEncodingCarryTheImageHeader)
+{
+  Fixture& fx = *g_fx;
+  ASSERT_TRUE(fx.connected()) << "vision nodelet did not connect to the test topics";
+  const Scene& sc = scene();
+  ASSERT_TRUE(sc.truth.fully_visible);
+
+  struct Variant
+  {
+    PixelFormat format;
+    uint32_t padding;
+  };
+  const Variant variants[] = { { PixelFormat::Mono8, 0 }, { PixelFormat::Mono8, 8 }, { PixelFormat::Uyvy, 0 },
+                               { PixelFormat::Yuyv, 4 },  { PixelFormat::Rgb8, 0 },  { PixelFormat::Bgr8, 3 } };
+  std::vector<ceiling_lamp_nav::LampArray> results;
+  for (const Variant& var : variants)
+  {
+    const ros::Time stamp = fx.nextStamp();
+    sensor_msgs::ImagePtr img = sc.image(var.format, var.padding, stamp);
+    img->header.seq = 4242;
+    fx.publish(img, sc.info());
+    const uint64_t key = stamp.toNSec();
+    ASSERT_TRUE(fx.waitFor([&] { return fx.lamps.count(key) > 0; }))
+        << "no vision/lamps for a " << toEncoding(var.format) << " frame (padding " << var.padding << ")";
+    std::lock_guard<std::mutex> l(fx.mutex);
+    const ceiling_lamp_nav::LampArray& out = fx.lamps[key];
+    EXPECT_EQ(out.header.stamp, stamp);
+    EXPECT_EQ(out.header.frame_id, "test_camera_optical");
+    ASSERT_EQ(out.lamps.size(), 1u) << toEncoding(var.format);
+    const auto& lamp = out.lamps[0];
+    EXPECT_TRUE(lamp.id.empty());
+    EXPECT_FALSE(lamp.partial);
+    EXPECT_NEAR(lamp.u, sc.truth.u, 1.5) << toEncoding(var.format);
+    EXPECT_NEAR(lamp.v, sc.truth.v, 1.5) << toEncoding(var.format);
+    EXPECT_NEAR(lamp.theta, sc.truth.theta, 0.03) << toEncoding(var.format);
+    EXPECT_GT(lamp.area, 3000u);
+    results.push_back(out);
+  }
+  // The luminance of every variant is the same bytes: the detector must see the same frame.
+  for (size_t i = 1; i < results.size(); ++i)
+  {
+    EXPECT_DOUBLE_EQ(results[i].lamps[0].u, results[0].lamps[0].u) << "variant " << i;
+    EXPECT_DOUBLE_EQ(results[i].lamps[0].v, results[0].lamps[0].v) << "variant " << i;
+    EXPECT_EQ(results[i].lamps[0].area, results[0].lamps[0].area) << "variant " << i;
+  }
+  // The same lamp in consecutive frames keeps its track id.
+  EXPECT_NE(results.back().lamps[0].track_id, 0u);
+  EXPECT_EQ(results.back().lamps[0].track_id, results.front().lamps[0].track_id);
+}
+
+TEST(VisionNodelet, EmptyFramesStillGetALampArray)
+{
+  Fixture& fx = *g_fx;
+  ASSERT_TRUE(fx.connected());
+  const Scene& sc = scene();
+  sensor_msgs::ImagePtr img = sc.image(PixelFormat::Mono8, 0, fx.nextStamp());
+  std::fill(img->data.begin(), img->data.end(), 40);  // a dark ceiling, no lamp
+  fx.publish(img, sc.info());
+  const uint64_t key = img->header.stamp.toNSec();
+  ASSERT_TRUE(fx.waitFor([&] { return fx.lamps.count(key) > 0; }));
+  std::lock_guard<std::mutex> l(fx.mutex);
+  EXPECT_TRUE(fx.lamps[key].lamps.empty());
+  EXPECT_EQ(fx.lamps[key].header.stamp, img->header.stamp);
+}
+
+TEST(VisionNodelet, MalformedAndUnsupportedFramesAreDroppedAndCounted)
+{
+  Fixture& fx = *g_fx;
+  ASSERT_TRUE(fx.connected());
+  const Scene& sc = scene();
+
+  struct Bad
+  {
+    std::string what, counter;
+    std::function<void(sensor_msgs::Image&, sensor_msgs::CameraInfo&)> spoil;
+  };
+  const std::vector<Bad> bad = {
+    { "data shorter than step*height", "Dropped: malformed image",
+      [](sensor_msgs::Image& i, sensor_msgs::CameraInfo&) { i.data.resize(i.data.size() - 1); } },
+    { "step smaller than a row", "Dropped: malformed image",
+      [](sensor_msgs::Image& i, sensor_msgs::CameraInfo&) { i.step = i.width - 1; } },
+    { "zero size", "Dropped: malformed image",
+      [](sensor_msgs::Image& i, sensor_msgs::CameraInfo&) {
+        i.width = 0;
+        i.step = 0;
+        i.data.clear();
+      } },
+    { "odd width for 4:2:2", "Dropped: malformed image",
+      [](sensor_msgs::Image& i, sensor_msgs::CameraInfo& c) {
+        i.encoding = "yuv422";
+        i.width = 351;
+        i.step = 702;
+        i.data.assign(702u * i.height, 128);
+        c.width = 351;
+      } },
+    { "size disagreeing with camera_info", "Dropped: size differs from camera_info",
+      [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) { c.width = 640; } },
+    { "degenerate intrinsics", "Dropped: bad camera_info",
+      [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) { c.K[0] = 0.0; } },
+    { "non-finite intrinsics", "Dropped: bad camera_info",
+      [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) { c.P[5] = std::nan(""); } },
+    { "unknown encoding", "Dropped: bad encoding",
+      [](sensor_msgs::Image& i, sensor_msgs::CameraInfo&) { i.encoding = "bayer_rggb8"; } },
+    { "16-bit encoding", "Dropped: bad encoding",
+      [](sensor_msgs::Image& i, sensor_msgs::CameraInfo&) { i.encoding = "mono16"; } },
+  };
+
+  ASSERT_TRUE(fx.waitFor([&] { return fx.diag.count("Frames dropped") > 0; })) << "no diagnostics from vision";
+  std::vector<uint64_t> bad_stamps;
+  for (const Bad& b : bad)
+  {
+    uint64_t before_cause = 0, before_total = 0;
+    {
+      std::lock_guard<std::mutex> l(fx.mutex);
+      before_cause = fx.diagValue(b.counter);
+      before_total = fx.diagValue("Frames dropped");
+    }
+    sensor_msgs::ImagePtr img = sc.image(PixelFormat::Mono8, 0, fx.nextStamp());
+    sensor_msgs::CameraInfoPtr info = sc.info();
+    b.spoil(*img, *info);
+    fx.publish(img, info);
+    bad_stamps.push_back(img->header.stamp.toNSec());
+    EXPECT_TRUE(fx.waitFor([&] { return fx.diagValue(b.counter) == before_cause + 1; }))
+        << b.what << ": '" << b.counter << "' did not count it";
+    std::lock_guard<std::mutex> l(fx.mutex);
+    EXPECT_EQ(fx.diagValue("Frames dropped"), before_total + 1) << b.what;
+    EXPECT_EQ(fx.diagValue(b.counter), before_cause + 1) << b.what;
+  }
+  // A good frame after the bad ones is processed (nothing was left in a bad state), and no bad
+  // frame produced a LampArray.
+  sensor_msgs::ImagePtr good = sc.image(PixelFormat::Mono8, 0, fx.nextStamp());
+  fx.publish(good, sc.info());
+  const uint64_t key = good->header.stamp.toNSec();
+  ASSERT_TRUE(fx.waitFor([&] { return fx.lamps.count(key) > 0; }));
+  std::lock_guard<std::mutex> l(fx.mutex);
+  EXPECT_EQ(fx.lamps[key].lamps.size(), 1u);
+  for (uint64_t s : bad_stamps)
+    EXPECT_EQ(fx.lamps.count(s), 0u) << "a dropped frame was published (stamp " << s << " ns)";
+}
+
+TEST(VisionNodelet, DebugImageOnlyWhileSubscribed)
+{
+  Fixture& fx = *g_fx;
+  ASSERT_TRUE(fx.connected());
+  const Scene& sc = scene();
+  auto processOne = [&]() {
+    sensor_msgs::ImagePtr img = sc.image(PixelFormat::Mono8, 0, fx.nextStamp());
+    fx.publish(img, sc.info());
+    const uint64_t key = img->header.stamp.toNSec();
+    return fx.waitFor([&] { return fx.lamps.count(key) > 0; }) ? img : sensor_msgs::ImagePtr();
+  };
+  // Every frame of this test node yields one LampArray, so diagnostics that count as many
+  // processed frames as LampArrays arrived describe the state after the last of them.
+  auto diagCaughtUp = [&] { return fx.diagValue("Frames processed") >= fx.lamps.size(); };
+  // Nobody listens: frames are processed, no debug image is made.
+  ASSERT_TRUE(fx.waitFor([&] { return fx.diag["Debug image subscribed"] == "false"; }));
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(processOne());
+  ASSERT_TRUE(fx.waitFor(diagCaughtUp));
+  uint64_t debug_before = 0;
+  {
+    std::lock_guard<std::mutex> l(fx.mutex);
+    debug_before = fx.diagValue("Debug images published");
+    EXPECT_EQ(debug_before, 0u) << "debug images were made with nobody subscribed";
+  }
+
+  // Someone listens: each processed frame yields a rectified, annotated image with its header.
+  std::vector<sensor_msgs::ImageConstPtr> debug;
+  std::mutex debug_mutex;
+  ros::Subscriber sub = fx.nh.subscribe<sensor_msgs::Image>(
+      "vision/debug_image", 10, [&](const sensor_msgs::ImageConstPtr& m) {
+        std::lock_guard<std::mutex> l(debug_mutex);
+        debug.push_back(m);
+      });
+  ASSERT_TRUE(fx.waitFor([&] { return fx.diag["Debug image subscribed"] == "true"; }));
+  sensor_msgs::ImagePtr img = processOne();
+  ASSERT_TRUE(img);
+  ASSERT_TRUE(fx.waitFor([&] {
+    std::lock_guard<std::mutex> l(debug_mutex);
+    for (const auto& d : debug)
+      if (d->header.stamp == img->header.stamp)
+        return true;
+    return false;
+  })) << "no debug image for a frame processed while subscribed";
+  {
+    std::lock_guard<std::mutex> l(debug_mutex);
+    const auto& d = debug.back();
+    EXPECT_EQ(d->header.frame_id, img->header.frame_id);
+    EXPECT_EQ(d->width, img->width);
+    EXPECT_EQ(d->height, img->height);
+    EXPECT_EQ(d->encoding, "bgr8");
+    ASSERT_EQ(d->data.size(), static_cast<size_t>(d->step) * d->height);
+    // The detection is drawn: some pure-green (full lamp outline) pixels exist.
+    size_t green = 0;
+    for (size_t i = 0; i + 2 < d->data.size(); i += 3)
+      if (d->data[i] < 40 && d->data[i + 1] > 200 && d->data[i + 2] < 40)
+        ++green;
+    EXPECT_GT(green, 20u);
+  }
+
+  // Unsubscribed again: no more debug images.
+  sub.shutdown();
+  ASSERT_TRUE(fx.waitFor([&] { return fx.diag["Debug image subscribed"] == "false"; }));
+  ASSERT_TRUE(fx.waitFor(diagCaughtUp));
+  uint64_t debug_after_unsub = 0;
+  {
+    std::lock_guard<std::mutex> l(fx.mutex);
+    debug_after_unsub = fx.diagValue("Debug images published");
+  }
+  EXPECT_GT(debug_after_unsub, debug_before);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(processOne());
+  ASSERT_TRUE(fx.waitFor(diagCaughtUp));
+  std::lock_guard<std::mutex> l(fx.mutex);
+  EXPECT_EQ(fx.diagValue("Debug images published"), debug_after_unsub);
+  // For the log only (speed is measured in bench/, never asserted here).
+  std::printf("[info] vision nodelet per-frame time since start: mean %s us (last window max %s us), %s frames\n",
+              fx.diag["Processing time mean since start (us)"].c_str(), fx.diag["Processing time max (us)"].c_str(),
+              fx.diag["Frames processed"].c_str());
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "vision_nodelet_test");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  Fixture fx;
+  g_fx = &fx;
+  const int rc = RUN_ALL_TESTS();
+  g_fx = nullptr;
+  spinner.stop();
+  return rc;
+}
