@@ -9,9 +9,9 @@ PACKAGES=(
   # ROS 1 (Debian's own packaging): build system, client library, tools
   catkin python3-catkin-pkg python3-empy ros-base-dev ros-message-generation ros-message-runtime
   python3-roslaunch python3-rostest librostest-dev python3-rosbag python3-rosnode python3-rostopic
-  python3-rosservice python3-rosparam python3-rosmsg libroscpp-dev librosbag-dev
+  python3-rosservice python3-rosparam python3-rosmsg libroscpp-dev librosbag-dev libtopic-tools-dev
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev
-  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libtf2-eigen-dev python3-tf2-ros
+  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libtf2-eigen-dev python3-tf2-ros tf2-tools
   libcv-bridge-dev libimage-transport-dev libcamera-info-manager-dev libimage-geometry-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   ros-std-msgs ros-std-srvs ros-sensor-msgs ros-geometry-msgs ros-nav-msgs ros-visualization-msgs
