@@ -34,6 +34,9 @@
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
   <depend>rosbag</depend>
+  <depend>topic_tools</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2_msgs</depend>
   <depend>visp</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
