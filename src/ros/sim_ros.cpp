@@ -18,7 +18,7 @@ sensor_msgs::ImagePtr newImageMsg(const CameraSim& camera, const std::string& fr
   img->header.frame_id = frame_id;
   img->width = static_cast<uint32_t>(camera.mode().width);
   img->height = static_cast<uint32_t>(camera.mode().height);
-  img->encoding = encodingName(camera.config().encoding);
+  img->encoding = toEncoding(camera.config().encoding);
   img->is_bigendian = 0;
   img->step = static_cast<uint32_t>(camera.step());
   img->data.resize(static_cast<size_t>(img->step) * img->height);

@@ -10,24 +10,6 @@
 namespace ceiling_lamp_nav
 {
 
-const char* encodingName(PixelFormat f)
-{
-  switch (f)
-  {
-    case PixelFormat::Mono8:
-      return "mono8";
-    case PixelFormat::Uyvy:
-      return "yuv422";
-    case PixelFormat::Yuyv:
-      return "yuv422_yuy2";
-    case PixelFormat::Rgb8:
-      return "rgb8";
-    case PixelFormat::Bgr8:
-      return "bgr8";
-  }
-  return "mono8";
-}
-
 std::string CameraSimConfig::validate() const
 {
   std::ostringstream s;

@@ -90,8 +90,8 @@ TEST(SimCamera, EncodingsCarryTheSameLuminanceWithNeutralChroma)
     bright += m.data[i] > 200;
   }
   EXPECT_GT(bright, 50u) << "the lamp straight above should be bright";
-  EXPECT_STREQ(encodingName(PixelFormat::Uyvy), "yuv422");
-  EXPECT_STREQ(encodingName(PixelFormat::Yuyv), "yuv422_yuy2");
+  EXPECT_STREQ(toEncoding(PixelFormat::Uyvy), "yuv422");
+  EXPECT_STREQ(toEncoding(PixelFormat::Yuyv), "yuv422_yuy2");
 }
 
 TEST(SimCamera, TruthOfTheLampStraightAbove)

@@ -98,9 +98,6 @@ struct FrameInfo
   std::vector<LampInFrame> lamps;  //!< lit map lamps whose centre projects into the image
 };
 
-//! @brief ROS encoding name for a format ("mono8", "yuv422", "yuv422_yuy2", "rgb8", "bgr8").
-const char* encodingName(PixelFormat f);
-
 class CameraSim
 {
 public:
