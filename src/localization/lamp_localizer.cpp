@@ -314,7 +314,12 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
     // Odometry corrected by its estimated systematic errors: distance scale (1 + k_s), rotation
     // scale (1 + k_r), heading drift b per metre driven (signed: reversing reverses a wheel-radius drift).
     const double ds_signed = d.x >= 0.0 ? ds : -ds;
-    const double ks = 1.0 + bias_(1), kr = 1.0 + bias_(2);
+    // The rotation scale applies to turning only: driving straight, the odometry's heading change
+    // is the wheel-radius drift (bias_(0)); scaling it too would make the rotation scale soak up
+    // the lamps' yaw residuals there (unobservable, it wandered to -9 % on a straight corridor and
+    // then twisted the next turn in place). Quantisation jitter (~1e-4 rad a step) is no turn.
+    const bool turning = std::abs(d.yaw) > 0.1 * ds + 2e-3;
+    const double ks = 1.0 + bias_(1), kr = turning ? 1.0 + bias_(2) : 1.0;
     const Pose2d dc{ ks * d.x, ks * d.y, kr * d.yaw + bias_(0) * ds_signed };
     const double c = std::cos(x.yaw), sn = std::sin(x.yaw);
     StateCov F = StateCov::Identity();
@@ -323,7 +328,7 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
     F(0, 4) = c * d.x - sn * d.y;
     F(1, 4) = sn * d.x + c * d.y;
     F(2, 3) = ds_signed;
-    F(2, 5) = d.yaw;
+    F(2, 5) = turning ? d.yaw : 0.0;
     const double dt = std::max(0.0, s.t - tprev);
     // Variance linear in distance and rotation: a random walk whose size does not depend on how
     // finely the odometry is sampled.
@@ -516,7 +521,10 @@ void LampLocalizer::associate(const LampImage& image, const std::vector<Observat
     LampLabel& lab = (*labels)[i];
     if (lab.map_index >= 0)
     {
-      lab.id = map_.lamps[lab.map_index].id;
+      // An id says "this is lamp X's centre": a partial detection of a lamp whose centre lies
+      // off the image (a big lamp leaving it) is used as measured but carries no id.
+      if (!(image.lamps[i].partial && !centreInImage(image.camera, x, lab.map_index)))
+        lab.id = map_.lamps[lab.map_index].id;
       if (image.lamps[i].track_id != 0)
         tracks_[image.lamps[i].track_id] = TrackLabel{ lab.map_index, image.stamp };
     }
@@ -651,6 +659,20 @@ bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<Observ
   P->bottomLeftCorner<3, 3>().setZero();
   P->topLeftCorner<3, 3>() = 0.5 * (Pn + Pn.transpose());
   return true;
+}
+
+bool LampLocalizer::centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const
+{
+  const MapLamp& l = map_.lamps[index];
+  const double c = std::cos(x.yaw), s = std::sin(x.yaw);
+  const double dx = l.x - x.x, dy = l.y - x.y;
+  const auto px = projectToImage(cam, Eigen::Vector3d(c * dx + s * dy, -s * dx + c * dy, l.z));
+  if (!px)
+    return false;
+  // Raw pixels: the image's own border (barrel distortion pulls rectified points inward).
+  const Point2d raw = cam.intrinsics.rectifiedToRaw(*px);
+  const double w = cam.intrinsics.width, h = cam.intrinsics.height;
+  return raw.x >= -0.5 && raw.x < w - 0.5 && raw.y >= -0.5 && raw.y < h - 0.5;
 }
 
 int LampLocalizer::expectedInView(const CameraGeometry& cam, const Pose2d& x) const
@@ -859,7 +881,7 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
     for (std::size_t i = 0; i < labels.size(); ++i)
       if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
       {
-        last_lamp_ = labels[i].id;
+        last_lamp_ = labels[i].id.empty() ? map_.lamps[labels[i].map_index].id : labels[i].id;
         ++res.used;
       }
   }

@@ -1,62 +1,12 @@
 #include "ceiling_lamp_nav/ros/run_collector.h"
 
+#include "ceiling_lamp_nav/ros/bag_trajectories.h"
+
 #include <cmath>
 #include <utility>
 
 namespace ceiling_lamp_nav
 {
-double yawFromQuaternion(double x, double y, double z, double w)
-{
-  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
-}
-
-StampedPose2d toStampedPose2d(const geometry_msgs::PoseWithCovarianceStamped& msg)
-{
-  StampedPose2d p;
-  p.t = msg.header.stamp.toSec();
-  const auto& pose = msg.pose.pose;
-  p.x = pose.position.x;
-  p.y = pose.position.y;
-  p.yaw = yawFromQuaternion(pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w);
-  const int idx[3] = {0, 1, 5};  // x, y, rotation about z in the 6x6 row-major covariance
-  bool any = false;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-    {
-      p.covariance(r, c) = msg.pose.covariance[static_cast<std::size_t>(idx[r] * 6 + idx[c])];
-      any = any || p.covariance(r, c) != 0.0;
-    }
-  p.has_covariance = any;
-  return p;
-}
-
-StampedPose2d toStampedPose2d(const geometry_msgs::PoseStamped& msg)
-{
-  StampedPose2d p;
-  p.t = msg.header.stamp.toSec();
-  p.x = msg.pose.position.x;
-  p.y = msg.pose.position.y;
-  p.yaw = yawFromQuaternion(msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z,
-                            msg.pose.orientation.w);
-  return p;
-}
-
-ImageLamps toImageLamps(const LampArray& msg)
-{
-  ImageLamps out;
-  out.t = msg.header.stamp.toSec();
-  out.lamps.reserve(msg.lamps.size());
-  for (const auto& l : msg.lamps)
-  {
-    ImageLamp lamp;
-    lamp.id = l.id;
-    lamp.u = l.u;
-    lamp.v = l.v;
-    out.lamps.push_back(lamp);
-  }
-  return out;
-}
-
 RunCollector::RunCollector(ros::NodeHandle nh) : nh_(std::move(nh))
 {
   const auto hints = ros::TransportHints().tcpNoDelay();
@@ -97,7 +47,7 @@ void RunCollector::visionCb(const LampArray::ConstPtr& msg)
   VisionHook hook;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    vision_.push_back(toImageLamps(*msg));
+    vision_.push_back(fromLampArray(*msg));
     ++counts_.vision_lamps;
     counts_.detections += msg->lamps.size();
     hook = vision_hook_;
@@ -111,7 +61,7 @@ void RunCollector::lampsCb(const LampArray::ConstPtr& msg)
   VisionHook hook;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    data_.lamps.push_back(toImageLamps(*msg));
+    data_.lamps.push_back(fromLampArray(*msg));
     ++counts_.lamps_msgs;
     for (const auto& l : msg->lamps)
       counts_.identified += l.id.empty() ? 0 : 1;
@@ -126,7 +76,7 @@ void RunCollector::poseCb(const geometry_msgs::PoseWithCovarianceStamped::ConstP
   PoseHook hook;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    data_.estimate.push_back(toStampedPose2d(*msg));
+    data_.estimate.push_back(fromPoseWithCovarianceStamped(*msg));
     ++counts_.poses;
     hook = pose_hook_;
   }
@@ -137,14 +87,14 @@ void RunCollector::poseCb(const geometry_msgs::PoseWithCovarianceStamped::ConstP
 void RunCollector::truthPoseCb(const geometry_msgs::PoseStamped::ConstPtr& msg)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  data_.truth.push_back(toStampedPose2d(*msg));
+  data_.truth.push_back(fromPoseStamped(*msg));
   ++counts_.truth_poses;
 }
 
 void RunCollector::truthLampsCb(const LampArray::ConstPtr& msg)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  data_.truth_lamps.push_back(toImageLamps(*msg));
+  data_.truth_lamps.push_back(fromLampArray(*msg));
   ++counts_.truth_lamps_msgs;
 }
 

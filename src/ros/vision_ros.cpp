@@ -185,11 +185,18 @@ void VisionRos::loadMapShape(const std::string& path)
                                        [](const auto& a, const auto& b) { return a.second < b.second; });
   lamp_length_ = size->first.first;
   lamp_width_ = size->first.second;
+  other_sizes_.clear();
+  for (const auto& sz : sizes)
+    if (sz.first != size->first && sz.first.first > 0.0 && sz.first.second > 0.0)
+      other_sizes_.push_back(sz.first);
   ceiling_height_ = height->first;
   shape_from_map_ = true;
+  std::ostringstream others;
+  for (const auto& sz : other_sizes_)
+    others << ", also " << sz.first << " x " << sz.second << " m";
   ROS_INFO_STREAM("[" << name_ << "] lamp shape from " << path << ": " << lamp_length_ << " x " << lamp_width_
-                      << " m at " << ceiling_height_ << " m; camera height from tf " << base_frame_
-                      << " -> image frame");
+                      << " m" << others.str() << " at " << ceiling_height_ << " m; camera height from tf "
+                      << base_frame_ << " -> image frame");
 }
 
 void VisionRos::configCb(VisionConfig& config, uint32_t)
@@ -316,7 +323,16 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
                                           shape->width_px != current_shape_->width_px));
     if (shape_changed)
     {
-      detector_.setLampShape(shape);
+      // All lamp sizes of the map at this frame's scale (px per m from the most common size).
+      shapes_.clear();
+      if (shape)
+      {
+        shapes_.push_back(*shape);
+        const double px_per_m = shape->length_px / lamp_length_;
+        for (const auto& sz : other_sizes_)
+          shapes_.push_back(LampShape{ sz.first * px_per_m, sz.second * px_per_m });
+      }
+      detector_.setLampShapes(shapes_);
       current_shape_ = shape;
     }
 

@@ -165,7 +165,9 @@ public:
   LampDetectorParams params;
   CameraModel camera;
   bool has_camera = false;
-  std::optional<LampShape> shape;
+  //! Known lamp rectangles (the map may have several lamp sizes), most common first; empty = no
+  //! recovery.
+  std::vector<LampShape> shapes;
   LensTables tables;
   RunLabeler labeler;
   cv::Mat rect_map1, rect_map2;  //!< rectified pixel -> raw source (CV_16SC2 + CV_16UC1)
@@ -602,12 +604,16 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
     }
     else
       rel = 0.5;
-    if (shape && shape->length_px > 0 && shape->width_px > 0)
+    // Size check against the nearest known lamp size: a wider lamp of the map is no outlier.
+    double best_size_d2 = std::numeric_limits<double>::infinity();
+    for (const LampShape& sh : shapes)
     {
-      const double dl = (out.length - shape->length_px) / shape->length_px;
-      const double dw = (out.width - shape->width_px) / shape->width_px;
-      rel *= std::exp(-0.5 * (dl * dl + dw * dw) / (0.1 * 0.1));
+      const double dl = (out.length - sh.length_px) / sh.length_px;
+      const double dw = (out.width - sh.width_px) / sh.width_px;
+      best_size_d2 = std::min(best_size_d2, dl * dl + dw * dw);
     }
+    if (!shapes.empty())
+      rel *= std::exp(-0.5 * best_size_d2 / (0.1 * 0.1));
     out.reliability = std::clamp(rel, 0.0, 1.0);
     out.sigma_u = su;
     out.sigma_v = sv;
@@ -617,18 +623,16 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
 
   // Partial lamp: the visible part's moments are biased toward the visible side.
   const double min_rec = params.recovery_min_area * areaScale();
-  const double visible = shape && shape->length_px > 0 && shape->width_px > 0
-                             ? std::min(1.0, m0 / (shape->length_px * shape->width_px))
-                             : 0.5;
-  out.reliability = 0.2 * visible;
-  out.sigma_u = out.sigma_v = 0.5 * std::max(out.length, out.width) * (1.0 - visible) + 1.0;
+  const LampShape* primary = shapes.empty() ? nullptr : &shapes.front();
+  const double visible0 = primary ? std::min(1.0, m0 / (primary->length_px * primary->width_px)) : 0.5;
+  out.reliability = 0.2 * visible0;
+  out.sigma_u = out.sigma_v = 0.5 * std::max(out.length, out.width) * (1.0 - visible0) + 1.0;
   out.sigma_theta = 0.2;
-  if (!shape || !(shape->length_px > 0) || !(shape->width_px > 0) || comp.area < min_rec)
+  if (!primary || comp.area < min_rec)
     return true;
 
   // Recovery (paper III-B): the known rectangle fitted to the visible sides. Start from the
   // visible axis and slide the rectangle away from the cut along each axis that is too short.
-  const double L = shape->length_px, Wd = shape->width_px;
   const double c = std::cos(theta_m), s = std::sin(theta_m);
   double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
   for (const EdgePoint& p : edges)
@@ -652,18 +656,65 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   }
   if (edges.size() < 8)
     return true;
-  double a0 = 0.5 * (amin + amax), b0 = 0.5 * (bmin + bmax);
-  if (amax - amin < L - 1.0)
-    a0 = ca > 0 ? amin + 0.5 * L : amax - 0.5 * L;
-  if (bmax - bmin < Wd - 1.0)
-    b0 = cb > 0 ? bmin + 0.5 * Wd : bmax - 0.5 * Wd;
-  init.u = out.u + c * a0 - s * b0;
-  init.v = out.v + s * a0 + c * b0;
-  init.length = L;
-  init.width = Wd;
-  const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, true);
-  if (!fit.ok)
+  // With several lamp sizes, a size is a candidate only if the visible part fits inside it and
+  // every axis it would extend is cut on that side (an end cut must not widen a narrow lamp);
+  // of the candidates the best fit wins, and two sizes that fit equally well but put the centre
+  // in different places leave the lamp unrecovered (a wrong centre would mislabel the lamp).
+  const bool several = shapes.size() > 1;
+  RectangleEstimate fit;
+  const LampShape* chosen = nullptr;
+  bool ambiguous = false;
+  for (const LampShape& sh : shapes)
+  {
+    const double L = sh.length_px, Wd = sh.width_px;
+    const bool short_a = amax - amin < L - 1.0, short_b = bmax - bmin < Wd - 1.0;
+    if (several)
+    {
+      const double tol_a = std::max(2.0, 0.1 * L), tol_b = std::max(2.0, 0.1 * Wd);
+      if (amax - amin > L + tol_a || bmax - bmin > Wd + tol_b)
+        continue;
+      if (short_a && (cut_points.empty() || std::abs(ca - 0.5 * (amin + amax)) < 0.25 * (amax - amin)))
+        continue;
+      if (short_b && (cut_points.empty() || std::abs(cb - 0.5 * (bmin + bmax)) < 0.25 * (bmax - bmin)))
+        continue;
+    }
+    double a0 = 0.5 * (amin + amax), b0 = 0.5 * (bmin + bmax);
+    if (short_a)
+      a0 = ca > 0 ? amin + 0.5 * L : amax - 0.5 * L;
+    if (short_b)
+      b0 = cb > 0 ? bmin + 0.5 * Wd : bmax - 0.5 * Wd;
+    init.u = out.u + c * a0 - s * b0;
+    init.v = out.v + s * a0 + c * b0;
+    init.length = L;
+    init.width = Wd;
+    const RectangleEstimate f = fitRectangle(edges.data(), edges.size(), init, true);
+    if (!f.ok)
+    {
+      // A size the visible part allows but that cannot be fitted is not ruled out either.
+      ambiguous = ambiguous || several;
+      continue;
+    }
+    if (!chosen)
+    {
+      fit = f;
+      chosen = &sh;
+      continue;
+    }
+    const bool better = f.rms < fit.rms;
+    const RectangleEstimate& lo = better ? f : fit;
+    const RectangleEstimate& hi = better ? fit : f;
+    if (hi.rms <= 1.5 * lo.rms + 0.3 && std::hypot(hi.u - lo.u, hi.v - lo.v) > 1.0)
+      ambiguous = true;
+    if (better)
+    {
+      fit = f;
+      chosen = &sh;
+    }
+  }
+  if (!chosen || ambiguous)
     return true;
+  const double L = chosen->length_px, Wd = chosen->width_px;
+  const double visible = std::min(1.0, m0 / (L * Wd));
   out.u = fit.u;
   out.v = fit.v;
   out.theta = fit.theta;
@@ -709,7 +760,20 @@ void LampDetector::setCamera(const CameraModel& camera)
 
 bool LampDetector::hasCamera() const { return impl_->has_camera; }
 const CameraModel& LampDetector::camera() const { return impl_->camera; }
-void LampDetector::setLampShape(const std::optional<LampShape>& shape) { impl_->shape = shape; }
+void LampDetector::setLampShape(const std::optional<LampShape>& shape)
+{
+  impl_->shapes.clear();
+  if (shape && shape->length_px > 0.0 && shape->width_px > 0.0)
+    impl_->shapes.push_back(*shape);
+}
+
+void LampDetector::setLampShapes(const std::vector<LampShape>& shapes)
+{
+  impl_->shapes.clear();
+  for (const LampShape& sh : shapes)
+    if (sh.length_px > 0.0 && sh.width_px > 0.0)
+      impl_->shapes.push_back(sh);
+}
 const DetectorStats& LampDetector::lastStats() const { return impl_->stats; }
 
 void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lamps)

@@ -257,6 +257,8 @@ private:
                    const std::vector<Candidate>& chosen, Pose2d* x, StateCov* P) const;
   StateCov biasPrior() const;
   int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
+  //! @brief Whether map lamp `index`'s centre, seen from pose x, falls inside the raw image.
+  bool centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const;
   void updateHealth(double t, double distance, int expected, int used_full, int used_partial, int gate_failures,
                     int in_view_observations);
   bool lampUsesAxis(int index) const;

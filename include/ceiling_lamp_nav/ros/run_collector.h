@@ -26,15 +26,8 @@
 
 namespace ceiling_lamp_nav
 {
-//! @brief Heading (rad) of a quaternion's rotation about z (planar robot; roll and pitch ignored).
-double yawFromQuaternion(double x, double y, double z, double w);
-//! @brief A map pose with its (x, y, yaw) covariance taken from the 6x6 ROS covariance
-//! (rows/columns 0, 1, 5); has_covariance false when it is all zeros.
-StampedPose2d toStampedPose2d(const geometry_msgs::PoseWithCovarianceStamped& msg);
-//! @brief A ground-truth pose (no covariance).
-StampedPose2d toStampedPose2d(const geometry_msgs::PoseStamped& msg);
-//! @brief The lamps of one image (ids, undistorted centres u, v) at the image stamp (s).
-ImageLamps toImageLamps(const LampArray& msg);
+// Message conversions: fromPoseStamped, fromPoseWithCovarianceStamped, fromLampArray in
+// ros/bag_trajectories.h (shared with score_run).
 
 //! @brief Thread-safe live collector (see file comment).
 class RunCollector

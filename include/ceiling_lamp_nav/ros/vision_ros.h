@@ -124,6 +124,10 @@ private:
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::optional<LampShape> current_shape_;
+  //! Other lamp sizes of the map (length, width; m), less common than lamp_length_/lamp_width_:
+  //! the detector knows them all (e.g. the lab's wider panels), scaled like current_shape_.
+  std::vector<std::pair<double, double>> other_sizes_;
+  std::vector<LampShape> shapes_;  //!< per-frame scratch (keeps its allocation)
 
   // Topics.
   image_transport::ImageTransport it_;

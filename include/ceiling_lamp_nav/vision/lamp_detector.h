@@ -83,6 +83,11 @@ public:
 
   //! @brief Known lamp rectangle for partial-lamp recovery; nullopt disables recovery.
   void setLampShape(const std::optional<LampShape>& shape);
+  //! @brief Several known lamp rectangles (a map with lamps of different sizes), most common
+  //! first; empty disables recovery. A full lamp's reliability is judged against the nearest
+  //! size; a partial lamp is recovered with the size that fits its visible sides, and left
+  //! unrecovered when two sizes fit equally well with different centres.
+  void setLampShapes(const std::vector<LampShape>& shapes);
 
   //! @brief Lamps in `image` (its size must equal the camera's). `lamps` is cleared and filled;
   //! its capacity is reused across calls. u, v are the geometric centre of the lamp rectangle
