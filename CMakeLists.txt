@@ -53,7 +53,7 @@ set(CLN_DEPS_control     map)
 set(CLN_DEPS_sim         vision map control)
 set(CLN_DEPS_localization map vision)
 set(CLN_DEPS_navigation  map control localization)
-set(CLN_DEPS_eval        map)
+set(CLN_DEPS_eval        map control sim localization vision)
 
 set(CLN_CORE_LIBS)
 foreach(area ${CLN_AREAS})

@@ -14,14 +14,21 @@ transform_tolerance: 0.1     # (s) map->odom is stamped image time + this (as am
 publish_tf: true             # (bool) publish map -> odom
 node_radius: 0.5             # (m) graph_position names a node when the robot is within this of it
 markers_min_period: 0.5      # (s) localization/markers is republished at most this often (when the observed set changes)
-odom_wait: 0.3               # (wall s) an image newer than the odometry waits at most this long, then uses the newest odometry
+odom_wait: 0.3               # (wall s) an image newer than the newest odometry waits at most this long for the odometry at its stamp, then uses the odometry extrapolated (odom_max_extrapolation) or the newest
 initial_sigma_xy: 0.02       # (m) 1-sigma of the start pose (and floor of an initialpose's covariance)
 initial_sigma_yaw: 0.01      # (rad) same for yaw
 
 # --- prediction: wheel odometry with variance growing linearly with motion (random walk) ---------------
-odom_sigma_xy_per_sqrt_m: 0.003     # (m/sqrt(m)) position noise per distance driven
-odom_sigma_yaw_per_sqrt_m: 0.003    # (rad/sqrt(m)) heading noise per distance driven
-odom_sigma_yaw_per_sqrt_rad: 0.005  # (rad/sqrt(rad)) heading noise per rotation
+# The defaults are those of random wheel slip of 1 mm per sqrt(m) of each wheel's travel on a
+# 0.40 m wheel base (sigma_w = 0.001, the simulated robot of test/regression): along = sigma_w / sqrt(2),
+# yaw per metre = sqrt(2) sigma_w / B, yaw per radian turned in place = sigma_w / sqrt(B). Scale them
+# to your base (drive 10 m under lamps a few times and compare the odometry with the lamp poses).
+# Systematic errors (wheel radius mismatch: drift per metre) are not noise: the filter estimates
+# them (below).
+odom_sigma_along_per_sqrt_m: 0.0007  # (m/sqrt(m)) position noise along the direction of travel
+odom_sigma_cross_per_sqrt_m: 0.0003  # (m/sqrt(m)) position noise across it (side slip; the heading error adds the rest)
+odom_sigma_yaw_per_sqrt_m: 0.0035    # (rad/sqrt(m)) heading noise per distance driven
+odom_sigma_yaw_per_sqrt_rad: 0.0016  # (rad/sqrt(rad)) heading noise per rotation
 odom_sigma_xy_per_sqrt_s: 0.0      # (m/sqrt(s)) creep while standing still (0 = none)
 odom_max_extrapolation: 0.05       # (s) an image up to this much newer than the odometry uses it extrapolated at constant velocity
 history: 10.0                      # (s) odometry kept to pair late images with the odometry at their stamp
@@ -36,14 +43,18 @@ bias_scale_walk: 0.0005             # (1/sqrt(m)) random walk of the scale error
 bias_rot_scale_walk: 0.0005         # (1/sqrt(rad)) random walk of the rotation scale per radian turned
 
 # --- measurement noise (lamp -> base_link through the camera intrinsics and tf extrinsics) --------
+# The floors are the detector's measured accuracy (README, "Vision": ~0.06 px per axis (0.07 px radial), ~0.02 deg axis
+# on full lamps); the map and mount terms are small because the simulated map and camera mount are
+# exact. On a real robot raise lamp_position_sigma / lamp_yaw_sigma to the accuracy of your lamp
+# survey and height_sigma / tilt_sigma to that of the mount calibration.
 default_pixel_sigma: 0.5     # (px) lamp-centre 1-sigma when the detector gives no sigma_u/sigma_v
 default_theta_sigma: 0.01    # (rad) axis 1-sigma when the detector gives no sigma_theta
-min_pixel_sigma: 0.2         # (px) floor on the detector's sigma_u/sigma_v
-min_theta_sigma: 0.003       # (rad) floor on the detector's sigma_theta
-height_sigma: 0.002           # (m) uncertainty of the lamp plane height above the camera
-tilt_sigma: 0.0003            # (rad) uncertainty of the camera mounting angles
-lamp_position_sigma: 0.0005   # (m) uncertainty of a map lamp's centre
-lamp_yaw_sigma: 0.0005        # (rad) uncertainty of a map lamp's yaw
+min_pixel_sigma: 0.06        # (px) floor on the detector's sigma_u/sigma_v
+min_theta_sigma: 0.0003      # (rad) floor on the detector's sigma_theta
+height_sigma: 0.001           # (m) uncertainty of the lamp plane height above the camera
+tilt_sigma: 0.0002            # (rad) uncertainty of the camera mounting angles
+lamp_position_sigma: 0.0003   # (m) uncertainty of a map lamp's centre
+lamp_yaw_sigma: 0.0           # (rad) uncertainty of a map lamp's yaw
 recovered_sigma_scale: 2.0   # (1) sigma multiplier for a partial lamp completed from its known shape
 partial_sigma_scale: 4.0     # (1) sigma multiplier for a partial lamp not completed (only with use_partial_unrecovered)
 reliability_floor: 0.1       # (1) variance is divided by max(reliability, this) (reliability 0 = not given: no scaling)
@@ -59,6 +70,8 @@ track_timeout: 2.0                 # (s) a tracker track's label is forgotten af
 use_partial_unrecovered: false     # (bool) let partial lamps the detector did not complete correct the pose (paper: no)
 min_reliability: 0.2               # (1) lamps less reliable than this (and > 0) are labelled but not used
 iterations: 3                      # (count) iterated-EKF iterations (1 = plain EKF)
+pose_floor_sigma_xy: 0.00015        # (m) the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)
+pose_floor_sigma_yaw: 0.0           # (rad) the same for yaw
 reset_reliability: 0.5             # (1) reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)
 
 # --- health: OK / DEGRADED / LOST ---------------------------------------------------------------

@@ -160,11 +160,11 @@ double chiSquareQuantile(double p, double dof)
   return x;
 }
 
-std::pair<double, double> averageNeesBounds(std::size_t samples, std::size_t dof, double confidence)
+std::pair<double, double> averageNeesBounds(double samples, std::size_t dof, double confidence)
 {
-  if (samples == 0 || dof == 0 || !(confidence > 0.0 && confidence < 1.0))
+  if (!(samples > 0.0) || !std::isfinite(samples) || dof == 0 || !(confidence > 0.0 && confidence < 1.0))
     return {kNaN, kNaN};
-  const double n = static_cast<double>(samples);
+  const double n = samples;
   const double k = static_cast<double>(dof) * n;
   return {chiSquareQuantile(0.5 * (1.0 - confidence), k) / n, chiSquareQuantile(0.5 * (1.0 + confidence), k) / n};
 }

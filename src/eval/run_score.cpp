@@ -226,6 +226,8 @@ TrajectoryScore scoreTrajectory(const Trajectory2d& estimate_in, const Trajector
   NeesStats& nees = score.nees;
   nees.max = 0.0;
   double sum = 0.0;
+  std::vector<double> series;
+  series.reserve(est_m.size());
   for (std::size_t i = 0; i < est_m.size(); ++i)
   {
     if (!est_m[i].has_covariance)
@@ -252,6 +254,7 @@ TrajectoryScore scoreTrajectory(const Trajectory2d& estimate_in, const Trajector
     const Eigen::Vector3d z = es.eigenvectors().transpose() * e;
     const double v = (z.array().square() / ev.array()).sum();
     sum += v;
+    series.push_back(v);
     nees.max = std::max(nees.max, v);
     ++nees.n;
   }
@@ -262,12 +265,45 @@ TrajectoryScore scoreTrajectory(const Trajectory2d& estimate_in, const Trajector
     nees.lower = bounds.first;
     nees.upper = bounds.second;
     nees.consistent = nees.average >= nees.lower && nees.average <= nees.upper;
+    nees.autocorrelation_time = integratedAutocorrelationTime(series);
+    nees.effective_n = static_cast<double>(nees.n) / nees.autocorrelation_time;
+    const auto eff = averageNeesBounds(nees.effective_n, 3, options.nees_confidence);
+    nees.lower_effective = eff.first;
+    nees.upper_effective = eff.second;
+    nees.consistent_effective = nees.average >= nees.lower_effective && nees.average <= nees.upper_effective;
   }
   else
   {
     nees.average = nees.max = nees.lower = nees.upper = kNaN;
   }
   return score;
+}
+
+double integratedAutocorrelationTime(const std::vector<double>& x)
+{
+  const std::size_t n = x.size();
+  if (n < 4)
+    return 1.0;
+  double mean = 0.0;
+  for (double v : x)
+    mean += v;
+  mean /= static_cast<double>(n);
+  double c0 = 0.0;
+  for (double v : x)
+    c0 += (v - mean) * (v - mean);
+  if (!(c0 > 0.0))
+    return 1.0;
+  double tau = 1.0;
+  for (std::size_t k = 1; k < n / 2; ++k)
+  {
+    double ck = 0.0;
+    for (std::size_t i = 0; i + k < n; ++i)
+      ck += (x[i] - mean) * (x[i + k] - mean);
+    tau += 2.0 * ck / c0;
+    if (static_cast<double>(k) >= 5.0 * tau)
+      break;
+  }
+  return std::max(1.0, tau);
 }
 
 LampScore scoreLamps(const std::vector<ImageLamps>& labelled_in, const std::vector<ImageLamps>& truth_in,

@@ -100,10 +100,13 @@ std::vector<std::string> checkBounds(const RunScore& score, const ScoreBounds& b
     const double f = t.n_estimate > 0 ? static_cast<double>(t.n_unmatched) / t.n_estimate : 1.0;
     upper("max_unmatched_fraction", "unmatched fraction", f, b.max_unmatched_fraction, 1.0, "");
   }
-  if (b.require_nees_consistent && !t.nees.consistent)
-    v.push_back(t.nees.n == 0 ? std::string("nees_consistent: no sample with a usable covariance")
-                              : fmt("nees_consistent: average NEES %.4g outside its 95%% bounds [%.4g, %.4g] (%zu samples)",
-                                    t.nees.average, t.nees.lower, t.nees.upper, t.nees.n));
+  if (b.require_nees_consistent && !t.nees.consistent_effective)
+    v.push_back(t.nees.n == 0
+                    ? std::string("nees_consistent: no sample with a usable covariance")
+                    : fmt("nees_consistent: average NEES %.4g outside its 95%% bounds [%.4g, %.4g] (%zu samples, "
+                          "autocorrelation time %.1f, %.1f effective)",
+                          t.nees.average, t.nees.lower_effective, t.nees.upper_effective, t.nees.n,
+                          t.nees.autocorrelation_time, t.nees.effective_n));
   upper("max_nees", "average NEES", t.nees.average, b.max_nees, 1.0, "");
   return v;
 }
@@ -142,11 +145,19 @@ std::string formatReport(const RunScore& score)
     r += fmt("[score] NEES (3 DOF): no usable covariance (%zu singular, %zu without covariance)\n", n.n_singular,
              n.n_without_covariance);
   else
+  {
+    auto verdict = [&n](bool ok, double upper) {
+      return ok ? "consistent" : (n.average > upper ? "OVERCONFIDENT" : "UNDERCONFIDENT");
+    };
     r += fmt("[score] NEES (3 DOF): average %.3f (max %.3g) over %zu samples, 95%% bounds [%.3f, %.3f]: %s (%zu singular, "
              "%zu without covariance skipped)\n",
-             n.average, n.max, n.n, n.lower, n.upper,
-             n.consistent ? "consistent" : (n.average > n.upper ? "OVERCONFIDENT" : "UNDERCONFIDENT"), n.n_singular,
+             n.average, n.max, n.n, n.lower, n.upper, verdict(n.consistent, n.upper), n.n_singular,
              n.n_without_covariance);
+    r += fmt("[score] NEES, correlated samples: autocorrelation time %.1f samples, %.1f effective, 95%% bounds "
+             "[%.3f, %.3f]: %s\n",
+             n.autocorrelation_time, n.effective_n, n.lower_effective, n.upper_effective,
+             verdict(n.consistent_effective, n.upper_effective));
+  }
   if (!l.has_truth)
     r += fmt("[score] lamps: %zu detections in %zu images, %zu labelled, %zu unlabelled (no lamp truth: right/wrong "
              "not scored)\n",
@@ -196,10 +207,13 @@ std::string toJson(const RunScore& score, const std::vector<std::string>& violat
   }
   o << "],\n";
   o << fmt("    \"nees\": {\"dof\": 3, \"n\": %zu, \"n_singular\": %zu, \"n_without_covariance\": %zu, \"average\": %s, "
-           "\"max\": %s, \"lower\": %s, \"upper\": %s, \"consistent\": %s}},\n",
+           "\"max\": %s, \"lower\": %s, \"upper\": %s, \"consistent\": %s, \"autocorrelation_time\": %s, "
+           "\"effective_n\": %s, \"lower_effective\": %s, \"upper_effective\": %s, \"consistent_effective\": %s}},\n",
            t.nees.n, t.nees.n_singular, t.nees.n_without_covariance, jnum(t.nees.average).c_str(),
            jnum(t.nees.max).c_str(), jnum(t.nees.lower).c_str(), jnum(t.nees.upper).c_str(),
-           t.nees.consistent ? "true" : "false");
+           t.nees.consistent ? "true" : "false", jnum(t.nees.autocorrelation_time).c_str(),
+           jnum(t.nees.effective_n).c_str(), jnum(t.nees.lower_effective).c_str(),
+           jnum(t.nees.upper_effective).c_str(), t.nees.consistent_effective ? "true" : "false");
   o << fmt("  \"lamps\": {\"has_truth\": %s, \"has_pixel_truth\": %s, \"images\": %zu, \"images_without_truth\": %zu, "
            "\"truth_images_without_output\": %zu, \"detections\": %zu, \"labelled\": %zu, \"right\": %zu, \"wrong\": %zu, "
            "\"not_labelled\": %zu, \"false_detections\": %zu, \"missed\": %zu, \"pixel_pairs\": %zu, "

@@ -150,7 +150,8 @@ std::vector<std::string> LampLocalizer::validate(const LocalizerParams& p)
     if (!(v > 0.5 && v < 1.0))
       e.push_back(std::string(n) + ": must be a probability in (0.5, 1), got " + fmt(v, 6));
   };
-  nonneg("odom_sigma_xy_per_sqrt_m", p.odom_sigma_xy_per_sqrt_m);
+  nonneg("odom_sigma_along_per_sqrt_m", p.odom_sigma_along_per_sqrt_m);
+  nonneg("odom_sigma_cross_per_sqrt_m", p.odom_sigma_cross_per_sqrt_m);
   nonneg("odom_sigma_yaw_per_sqrt_m", p.odom_sigma_yaw_per_sqrt_m);
   nonneg("odom_sigma_yaw_per_sqrt_rad", p.odom_sigma_yaw_per_sqrt_rad);
   nonneg("odom_sigma_xy_per_sqrt_s", p.odom_sigma_xy_per_sqrt_s);
@@ -171,6 +172,8 @@ std::vector<std::string> LampLocalizer::validate(const LocalizerParams& p)
   nonneg("min_axis_ratio", p.min_axis_ratio);
   pos("track_timeout", p.track_timeout);
   nonneg("min_reliability", p.min_reliability);
+  nonneg("pose_floor_sigma_xy", p.pose_floor_sigma_xy);
+  nonneg("pose_floor_sigma_yaw", p.pose_floor_sigma_yaw);
   if (p.iterations < 1 || p.iterations > 20)
     e.push_back("iterations: must be 1..20, got " + std::to_string(p.iterations));
   nonneg("reset_reliability", p.reset_reliability);
@@ -299,7 +302,8 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
   Pose2d prev = odom_at_t_;
   double tprev = t0;
   double dist = 0.0;
-  const double qxy_m = params_.odom_sigma_xy_per_sqrt_m * params_.odom_sigma_xy_per_sqrt_m;
+  const double qalong_m = params_.odom_sigma_along_per_sqrt_m * params_.odom_sigma_along_per_sqrt_m;
+  const double qcross_m = params_.odom_sigma_cross_per_sqrt_m * params_.odom_sigma_cross_per_sqrt_m;
   const double qxy_s = params_.odom_sigma_xy_per_sqrt_s * params_.odom_sigma_xy_per_sqrt_s;
   const double qyaw_m = params_.odom_sigma_yaw_per_sqrt_m * params_.odom_sigma_yaw_per_sqrt_m;
   const double qyaw_r = params_.odom_sigma_yaw_per_sqrt_rad * params_.odom_sigma_yaw_per_sqrt_rad;
@@ -331,12 +335,17 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
     F(2, 5) = turning ? d.yaw : 0.0;
     const double dt = std::max(0.0, s.t - tprev);
     // Variance linear in distance and rotation: a random walk whose size does not depend on how
-    // finely the odometry is sampled.
-    const double qxy = qxy_m * ds + qxy_s * dt;
+    // finely the odometry is sampled. Position noise along and across the step's mean heading.
+    const double qa = qalong_m * ds + qxy_s * dt;
+    const double qc = qcross_m * ds + qxy_s * dt;
     const double qyaw = qyaw_m * ds + qyaw_r * std::abs(d.yaw);
+    const double hm = x.yaw + 0.5 * dc.yaw;
+    const double ch = std::cos(hm), sh = std::sin(hm);
     P = F * P * F.transpose();
-    P(0, 0) += qxy;
-    P(1, 1) += qxy;
+    P(0, 0) += ch * ch * qa + sh * sh * qc;
+    P(1, 1) += sh * sh * qa + ch * ch * qc;
+    P(0, 1) += ch * sh * (qa - qc);
+    P(1, 0) += ch * sh * (qa - qc);
     P(2, 2) += qyaw;
     if (bias)
     {
@@ -858,14 +867,7 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   {
     ++stats_.out_of_order_images;
     res.out_of_order = true;
-    res.pose = xp;
-    res.covariance = Pp.topLeftCorner<3, 3>();
-    res.odom_pose = odom1;
-    res.map_T_odom = map_T_odom_;
-    res.state = state_;
-    res.reason = reason_;
-    res.last_lamp = last_lamp_;
-    res.since_last_lamp = std::max(0.0, t_ - last_match_t_);
+    finishResult(xp, Pp, odom1, &res);
     *out = std::move(res);
     return true;
   }
@@ -878,6 +880,7 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   if (corrected)
   {
     ++stats_.corrections;
+    applyPoseFloor(&Pp);
     for (std::size_t i = 0; i < labels.size(); ++i)
       if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
       {
@@ -897,16 +900,40 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
 
   res.corrected = corrected;
-  res.pose = x_;
-  res.covariance = P_.topLeftCorner<3, 3>();
-  res.odom_pose = odom1;
-  res.map_T_odom = map_T_odom_;
-  res.state = state_;
-  res.reason = reason_;
-  res.last_lamp = last_lamp_;
-  res.since_last_lamp = std::max(0.0, t_ - last_match_t_);
+  finishResult(x_, P_, odom1, &res);
   *out = std::move(res);
   return true;
+}
+
+void LampLocalizer::applyPoseFloor(StateCov* P) const
+{
+  const double fxy = params_.pose_floor_sigma_xy * params_.pose_floor_sigma_xy;
+  if (fxy > 0.0)
+  {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(P->topLeftCorner<2, 2>());
+    for (int k = 0; k < 2; ++k)
+      if (es.eigenvalues()(k) < fxy)
+      {
+        const Eigen::Vector2d e = es.eigenvectors().col(k);
+        P->topLeftCorner<2, 2>() += (fxy - es.eigenvalues()(k)) * e * e.transpose();
+      }
+  }
+  const double fyaw = params_.pose_floor_sigma_yaw * params_.pose_floor_sigma_yaw;
+  if ((*P)(2, 2) < fyaw)
+    (*P)(2, 2) = fyaw;
+}
+
+void LampLocalizer::finishResult(const Pose2d& pose, const StateCov& P, const Pose2d& odom_pose,
+                                 LocalizationResult* res) const
+{
+  res->pose = pose;
+  res->covariance = P.topLeftCorner<3, 3>();
+  res->odom_pose = odom_pose;
+  res->map_T_odom = map_T_odom_;
+  res->state = state_;
+  res->reason = reason_;
+  res->last_lamp = last_lamp_;
+  res->since_last_lamp = std::max(0.0, t_ - last_match_t_);
 }
 
 }  // namespace ceiling_lamp_nav

@@ -146,7 +146,8 @@ void LocalizationRos::readParams()
   param(pnh_, "initial_sigma_yaw", initial_sigma_yaw_);
 
   LocalizerParams& p = params_;
-  param(pnh_, "odom_sigma_xy_per_sqrt_m", p.odom_sigma_xy_per_sqrt_m);
+  param(pnh_, "odom_sigma_along_per_sqrt_m", p.odom_sigma_along_per_sqrt_m);
+  param(pnh_, "odom_sigma_cross_per_sqrt_m", p.odom_sigma_cross_per_sqrt_m);
   param(pnh_, "odom_sigma_yaw_per_sqrt_m", p.odom_sigma_yaw_per_sqrt_m);
   param(pnh_, "odom_sigma_yaw_per_sqrt_rad", p.odom_sigma_yaw_per_sqrt_rad);
   param(pnh_, "odom_sigma_xy_per_sqrt_s", p.odom_sigma_xy_per_sqrt_s);
@@ -168,6 +169,8 @@ void LocalizationRos::readParams()
   param(pnh_, "use_partial_unrecovered", p.use_partial_unrecovered);
   param(pnh_, "min_reliability", p.min_reliability);
   param(pnh_, "iterations", p.iterations);
+  param(pnh_, "pose_floor_sigma_xy", p.pose_floor_sigma_xy);
+  param(pnh_, "pose_floor_sigma_yaw", p.pose_floor_sigma_yaw);
   param(pnh_, "reset_reliability", p.reset_reliability);
   param(pnh_, "image_margin", p.image_margin);
   param(pnh_, "degraded_distance", p.degraded_distance);
@@ -367,9 +370,15 @@ void LocalizationRos::processPending(bool force_old)
     const bool waited = (ros::WallTime::now() - p.arrival).toSec() >= odom_wait_;
     // A later image already waiting means the stream moved on: do not hold this one back.
     const bool later_ready = pending_.size() > 1;
-    if (!localizer_->canProcess(p.image.stamp) && !((force_old && waited) || later_ready))
+    const bool ready = localizer_->canProcess(p.image.stamp);
+    // Odometry and lamps come on separate connections, so an image can overtake the odometry
+    // sample that covers its stamp: wait for it (odomCb calls back here, bounded by odom_wait)
+    // rather than extrapolate, so that the result does not depend on which message came first.
+    if (!(ready && localizer_->odometryCovers(p.image.stamp)) && !waited && !later_ready)
       return;
-    processOne(p, !localizer_->canProcess(p.image.stamp));
+    if (!ready && !((force_old && waited) || later_ready))
+      return;
+    processOne(p, !ready);
     pending_.pop_front();
   }
 }

@@ -593,7 +593,7 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
     // Region moments are the estimate; the free rectangle fit of the outline only tells how
     // rectangular the blob is and how well the centre is determined.
     const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, false, 1.5, 4);
-    double su = 0.05, sv = 0.05, st = 0.002;
+    double su = 0.05, sv = 0.05, st = 0.0005;
     double rel = 0.9;
     if (fit.ok)
     {

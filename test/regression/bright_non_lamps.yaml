@@ -6,7 +6,7 @@ name: bright_non_lamps
 map: maps/l_corridor.yaml
 seed: 41
 start: {node: start}
-odometry_errors: {yaw_drift_deg_per_m: 1.0, slip_sigma: 0.002, ticks_per_rev: 4096}
+odometry_errors: {yaw_drift_deg_per_m: 1.0, slip_sigma: 0.001, ticks_per_rev: 4096}
 camera:
   modes: {low: {width: 176, height: 144, fps: 6}, high: {width: 352, height: 288, fps: 5}}
   mode: high

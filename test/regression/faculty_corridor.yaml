@@ -57,7 +57,7 @@ seed: 1
 start: {node: home}
 speed: 0.4
 odometry_errors: {yaw_drift_deg_per_m: 0.5, radius_error_left: 0.002, radius_error_right: 0.002,
-                  slip_sigma: 0.002, ticks_per_rev: 2048}
+                  slip_sigma: 0.001, ticks_per_rev: 2048}
 camera:
   modes: {low: {width: 176, height: 144, fps: 6}, high: {width: 352, height: 288, fps: 3}}
   mode: low

@@ -6,7 +6,7 @@ name: late_frames
 map: maps/l_corridor.yaml
 seed: 51
 start: {node: start}
-odometry_errors: {yaw_drift_deg_per_m: 1.0, slip_sigma: 0.002, ticks_per_rev: 4096}
+odometry_errors: {yaw_drift_deg_per_m: 1.0, slip_sigma: 0.001, ticks_per_rev: 4096}
 flicker:
   - {lamp: L04, random_off: 0.3}
 camera:

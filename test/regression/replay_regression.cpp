@@ -15,7 +15,9 @@
 // lock-step allows), localization (true: wait for and score lamps + localization/pose),
 // sync_timeout (wall s per image), keep_bag (keep the temporary bag, its path is printed),
 // publish_initial_pose (publish the scenario's start pose on initialpose before playing, for
-// scenarios that do not start at the .test's start_node), map_frame (map).
+// scenarios that do not start at the .test's start_node), map_frame (map), trace_file (path: one
+// CSV line per estimate with the interpolated truth, errors, sigmas, NEES and the lamp ids, for
+// looking into a failure; `rostest ... trace_file:=...` does not pass it, set it in the .test).
 #include "ceiling_lamp_nav/eval/run_score.h"
 #include "ceiling_lamp_nav/ros/bag_replayer.h"
 #include "ceiling_lamp_nav/ros/run_collector.h"
@@ -23,6 +25,7 @@
 #include "ceiling_lamp_nav/sim/scenario.h"
 #include "score_log.h"
 
+#include <Eigen/Cholesky>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -50,6 +53,42 @@ std::optional<T> optionalParam(const ros::NodeHandle& pnh, const std::string& na
   if (pnh.hasParam(name))
     ADD_FAILURE() << "parameter " << pnh.resolveName(name) << " has the wrong type";
   return std::nullopt;
+}
+
+//! One CSV line per estimate: t, truth, estimate, errors (mm, deg), sigmas, NEES, lamp ids.
+bool writeTrace(const std::string& path, const RunData& data)
+{
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f)
+    return false;
+  std::fprintf(f, "t,true_x,true_y,true_yaw_deg,x,y,yaw_deg,err_along_mm,err_cross_mm,err_yaw_deg,sigma_x_mm,"
+                  "sigma_y_mm,sigma_yaw_deg,nees,ids\n");
+  std::size_t k = 0;
+  for (const StampedPose2d& e : data.estimate)
+  {
+    StampedPose2d t;
+    if (!interpolatePose(data.truth, e.t, 0.5, t))
+      continue;
+    const double dx = e.x - t.x, dy = e.y - t.y, dyaw = wrapAngle(e.yaw - t.yaw);
+    const double c = std::cos(t.yaw), s = std::sin(t.yaw);
+    double nees = std::nan("");
+    if (e.has_covariance)
+    {
+      const Eigen::Vector3d err(dx, dy, dyaw);
+      nees = err.dot(e.covariance.ldlt().solve(err));
+    }
+    while (k < data.lamps.size() && data.lamps[k].t < e.t - 1e-6)
+      ++k;
+    std::string ids;
+    if (k < data.lamps.size() && std::abs(data.lamps[k].t - e.t) < 1e-6)
+      for (const ImageLamp& l : data.lamps[k].lamps)
+        ids += (ids.empty() ? "" : " ") + (l.id.empty() ? std::string("?") : l.id);
+    std::fprintf(f, "%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.3f,%.2f,%.2f,%.3f,%.2f,%.2f,%.3f,%.3f,%s\n", e.t, t.x, t.y,
+                 t.yaw * 180.0 / M_PI, e.x, e.y, e.yaw * 180.0 / M_PI, 1e3 * (c * dx + s * dy), 1e3 * (-s * dx + c * dy),
+                 dyaw * 180.0 / M_PI, 1e3 * std::sqrt(e.covariance(0, 0)), 1e3 * std::sqrt(e.covariance(1, 1)),
+                 std::sqrt(e.covariance(2, 2)) * 180.0 / M_PI, nees, ids.c_str());
+  }
+  return std::fclose(f) == 0;
 }
 
 std::optional<std::size_t> countParam(const ros::NodeHandle& pnh, const std::string& name)
@@ -223,6 +262,15 @@ TEST(ReplayRegression, ScenarioWithinGoldenBounds)
     printScore(formatReport(score));
     EXPECT_EQ(counts.poses, played.images) << "one localization/pose per image";
     EXPECT_EQ(counts.lamps_msgs, played.images) << "one lamps message per image";
+  }
+
+  const std::string trace_file = pnh.param("trace_file", std::string());
+  if (!trace_file.empty() && localization)
+  {
+    if (writeTrace(trace_file, data))
+      printScore(format("[score] trace written: %s\n", trace_file.c_str()));
+    else
+      ADD_FAILURE() << "~trace_file " << trace_file << ": cannot write";
   }
 
   // 5. Golden bounds (only those given).

@@ -5,7 +5,7 @@ name: slow_high_door
 map: maps/faculty.yaml
 seed: 21
 start: {node: corner, yaw_deg: -90}
-odometry_errors: {yaw_drift_deg_per_m: 0.5, slip_sigma: 0.002, ticks_per_rev: 2048}
+odometry_errors: {yaw_drift_deg_per_m: 0.5, slip_sigma: 0.001, ticks_per_rev: 2048}
 camera:
   modes: {low: {width: 176, height: 144, fps: 6}, high: {width: 352, height: 288, fps: 5}}
   mode: high

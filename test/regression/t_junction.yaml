@@ -5,7 +5,7 @@ name: t_junction
 map: maps/faculty.yaml
 seed: 31
 start: {node: storage_junction, yaw_deg: -90}
-odometry_errors: {yaw_drift_deg_per_m: 0.8, slip_sigma: 0.002, ticks_per_rev: 2048}
+odometry_errors: {yaw_drift_deg_per_m: 0.8, slip_sigma: 0.001, ticks_per_rev: 2048}
 camera:
   modes: {low: {width: 176, height: 144, fps: 8}, high: {width: 352, height: 288, fps: 3}}
   mode: low

@@ -250,7 +250,8 @@ inline LocalizerParams honestParams()
   p.noise.tilt_sigma = 0.0;
   p.noise.lamp_position_sigma = 0.0;
   p.noise.lamp_yaw_sigma = 0.0;
-  p.odom_sigma_xy_per_sqrt_m = 0.002;
+  p.odom_sigma_along_per_sqrt_m = 0.002;
+  p.odom_sigma_cross_per_sqrt_m = 0.002;
   p.odom_sigma_yaw_per_sqrt_m = 0.001;
   p.odom_sigma_yaw_per_sqrt_rad = 0.001;
   p.bias_yaw_per_m_walk = 0.0005;

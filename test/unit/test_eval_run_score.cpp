@@ -231,6 +231,64 @@ TEST(RunScore, ConsistentGaussianNeesWithinBounds)
   EXPECT_GE(consistent, 16);
 }
 
+TEST(RunScore, AutocorrelationTimeOfWhiteAndAr1Series)
+{
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01;
+  std::vector<double> white(20000), ar(20000);
+  const double phi = 0.8;  // AR(1): tau = (1 + phi) / (1 - phi) = 9
+  double a = 0.0;
+  for (std::size_t i = 0; i < white.size(); ++i)
+  {
+    white[i] = n01(rng);
+    a = phi * a + n01(rng);
+    ar[i] = a;
+  }
+  EXPECT_NEAR(integratedAutocorrelationTime(white), 1.0, 0.15);
+  EXPECT_NEAR(integratedAutocorrelationTime(ar), 9.0, 1.2);
+  EXPECT_EQ(integratedAutocorrelationTime({ 1.0, 2.0 }), 1.0);           // too short
+  EXPECT_EQ(integratedAutocorrelationTime({ 2.0, 2.0, 2.0, 2.0, 2.0 }), 1.0);  // constant
+}
+
+TEST(RunScore, CorrelatedErrorsWidenTheEffectiveNeesBounds)
+{
+  // A consistent estimator whose errors persist over many samples (slowly varying, as a lamp's
+  // detection error over the frames it is seen in): the samples are chi-square(3) each, but far
+  // from independent, so the iid bounds are too narrow and the effective ones are not.
+  const Trajectory2d truth = straightTruth(1.0, 0.5, 50.0, 20.0);  // 1001 samples
+  const Eigen::Matrix3d P = testCovariance();
+  const Eigen::LLT<Eigen::Matrix3d> llt(P);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01;
+  const double phi = 0.95;
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  int iid_ok = 0, eff_ok = 0, runs = 0;
+  for (int run = 0; run < 20; ++run, ++runs)
+  {
+    Trajectory2d est = truth;
+    for (std::size_t i = 0; i < est.size(); ++i)
+    {
+      const Eigen::Vector3d z(n01(rng), n01(rng), n01(rng));
+      w = i == 0 ? z : Eigen::Vector3d(phi * w + std::sqrt(1.0 - phi * phi) * z);  // unit-variance AR(1)
+      const Eigen::Vector3d e = llt.matrixL() * w;
+      est[i].x += e(0);
+      est[i].y += e(1);
+      est[i].yaw += e(2);
+      est[i].has_covariance = true;
+      est[i].covariance = P;
+    }
+    const TrajectoryScore s = scoreTrajectory(est, truth);
+    EXPECT_GT(s.nees.autocorrelation_time, 5.0);
+    EXPECT_LT(s.nees.effective_n, 0.2 * static_cast<double>(s.nees.n));
+    EXPECT_LT(s.nees.lower_effective, s.nees.lower);
+    EXPECT_GT(s.nees.upper_effective, s.nees.upper);
+    iid_ok += s.nees.consistent ? 1 : 0;
+    eff_ok += s.nees.consistent_effective ? 1 : 0;
+  }
+  EXPECT_GE(eff_ok, runs - 3) << "the effective bounds hold a consistent estimator";
+  EXPECT_LT(iid_ok, eff_ok) << "the iid bounds reject it more often";
+}
+
 TEST(RunScore, OverAndUnderconfidentNeesOutsideBounds)
 {
   const Trajectory2d truth = straightTruth(1.0);
@@ -238,10 +296,12 @@ TEST(RunScore, OverAndUnderconfidentNeesOutsideBounds)
   const TrajectoryScore over = scoreTrajectory(gaussianEstimate(truth, P, 0.5 * P, 7), truth);
   EXPECT_NEAR(over.nees.average, 6.0, 0.6);
   EXPECT_FALSE(over.nees.consistent);
+  EXPECT_FALSE(over.nees.consistent_effective);
   EXPECT_GT(over.nees.average, over.nees.upper);
   const TrajectoryScore under = scoreTrajectory(gaussianEstimate(truth, P, 2.0 * P, 7), truth);
   EXPECT_NEAR(under.nees.average, 1.5, 0.2);
   EXPECT_FALSE(under.nees.consistent);
+  EXPECT_FALSE(under.nees.consistent_effective);
   EXPECT_LT(under.nees.average, under.nees.lower);
   ScoreBounds b;
   b.require_nees_consistent = true;

@@ -2,6 +2,7 @@
 // consistency, a dark lamp, a non-lamp, turning under a lamp, the reset mode, the pi ambiguity.
 #include "localization_test_support.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 using namespace ceiling_lamp_nav;
@@ -284,4 +285,42 @@ TEST(LampLocalizer, SeveralLampsInOneImageFuse)
   EXPECT_LT(r2.covariance.trace(), r1.covariance.trace());
   EXPECT_LT(std::hypot(r2.pose.x - truth.x, r2.pose.y - truth.y), 0.003);
   EXPECT_LT(std::abs(r2.pose.yaw - truth.yaw), 0.002);
+}
+
+TEST(LampLocalizer, PoseFloorBoundsTheConfidenceOfAStandingRobot)
+{
+  // A robot standing under a lamp sees it in every frame; without a floor the position sigma
+  // shrinks as 1/sqrt(frames), although the lamp map's error is the same in all of them.
+  const MapQueries q(makeLCorridor());
+  const CameraGeometry cam = makeCamera();
+  std::mt19937 rng(31);
+  const Pose2d truth{ 1.15, 0.05, 0.2 };  // under L1 (x = 1.2)
+  const MapLamp& l = q.map().lamps[0];
+  auto run = [&](double floor_xy, double floor_yaw) {
+    LocalizerParams p = honestParams();
+    p.pose_floor_sigma_xy = floor_xy;
+    p.pose_floor_sigma_yaw = floor_yaw;
+    LampLocalizer loc(q, p);
+    loc.addOdometry(0.0, { 0, 0, 0 });
+    loc.initialize(0.0, truth, Eigen::Vector3d(0.01 * 0.01, 0.01 * 0.01, 0.01 * 0.01).asDiagonal());
+    LocalizationResult r;
+    for (int k = 1; k <= 300; ++k)
+    {
+      loc.addOdometry(0.1 * k, { 0, 0, 0 });
+      LampImage img;
+      img.stamp = 0.1 * k;
+      img.camera = cam;
+      img.lamps.push_back(*observe(cam, truth, { l.x, l.y, l.z, l.yaw, l.length, l.width, l.id }, 0.05, rng));
+      EXPECT_TRUE(loc.processImage(img, &r));
+      EXPECT_EQ(r.used, 1);
+    }
+    return r.covariance;
+  };
+  const Eigen::Matrix3d none = run(0.0, 0.0);
+  const Eigen::Matrix3d floored = run(0.0005, 0.0004);
+  EXPECT_LT(std::sqrt(none(0, 0)), 0.0003) << "the unfloored sigma keeps shrinking";
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(floored.topLeftCorner<2, 2>());
+  EXPECT_GE(es.eigenvalues().minCoeff(), 0.0005 * 0.0005 * (1.0 - 1e-9));
+  EXPECT_GE(floored(2, 2), 0.0004 * 0.0004 * (1.0 - 1e-9));
+  EXPECT_LT(std::sqrt(floored(0, 0)), 0.002) << "the floor is a floor, not an inflation";
 }

@@ -33,7 +33,8 @@ double chiSquareQuantile(double p, double dof);
 
 //! @brief Two-sided bounds of the average NEES of `samples` independent samples of a
 //! `dof`-dimensional consistent estimator: (chi2inv((1-c)/2, dof*N)/N, chi2inv((1+c)/2, dof*N)/N).
-//! @param confidence c, e.g. 0.95. @return (NaN, NaN) for samples == 0.
-std::pair<double, double> averageNeesBounds(std::size_t samples, std::size_t dof = 3, double confidence = 0.95);
+//! @param samples N; not necessarily whole (an effective sample count of correlated samples)
+//! @param confidence c, e.g. 0.95. @return (NaN, NaN) for samples <= 0.
+std::pair<double, double> averageNeesBounds(double samples, std::size_t dof = 3, double confidence = 0.95);
 
 }  // namespace ceiling_lamp_nav

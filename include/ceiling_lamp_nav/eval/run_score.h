@@ -107,7 +107,21 @@ struct NeesStats
   double average = AxisStats::kNone, max = AxisStats::kNone;
   double lower = AxisStats::kNone, upper = AxisStats::kNone;  //!< bounds of the average for n samples
   bool consistent = false;          //!< n > 0 and lower <= average <= upper
+  //! Integrated autocorrelation time of the NEES series (>= 1, samples): the errors of one run are
+  //! correlated over many frames (a lamp is seen in dozens of them), so n samples carry the
+  //! information of only n / tau independent ones.
+  double autocorrelation_time = AxisStats::kNone;
+  double effective_n = AxisStats::kNone;  //!< n / autocorrelation_time
+  //! Bounds of the average for effective_n samples, and whether the average is inside them: the
+  //! consistency test of a single run (the bounds for n assume independent samples).
+  double lower_effective = AxisStats::kNone, upper_effective = AxisStats::kNone;
+  bool consistent_effective = false;
 };
+
+//! @brief Integrated autocorrelation time tau = 1 + 2 sum_k rho_k of a series, with Sokal's
+//! automatic window (the sum stops at the first lag k >= 5 tau(k)); 1 for fewer than 4 samples
+//! or a constant series.
+double integratedAutocorrelationTime(const std::vector<double>& series);
 
 struct TrajectoryScore
 {
@@ -159,7 +173,7 @@ struct ScoreBounds
   std::optional<double> max_pixel_error;                     //!< mean lamp-centre error (px)
   std::optional<std::size_t> min_matched;                    //!< matched estimates
   std::optional<double> max_unmatched_fraction;              //!< unmatched / estimates
-  bool require_nees_consistent = false;                      //!< average NEES within its bounds
+  bool require_nees_consistent = false;                      //!< average NEES within its bounds for the effective sample count
   std::optional<double> max_nees;                            //!< average NEES upper bound
 };
 

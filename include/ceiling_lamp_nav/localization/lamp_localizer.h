@@ -12,7 +12,9 @@
 //!  - Prediction: the odometry increments between two image stamps (from an OdometryBuffer, so each
 //!    image is paired with the odometry at its own stamp, however late it arrives) are integrated
 //!    step by step, with process noise whose variance grows linearly with distance and rotation
-//!    (a random walk, independent of the odometry rate).
+//!    (a random walk, independent of the odometry rate): along and across the direction of travel
+//!    separately (wheel slip lengthens or shortens the distance driven; a sideways error builds up
+//!    through the heading), and in yaw per metre driven and per radian turned.
 //!  - Measurement: each lamp gives its centre and long axis in base_link (lamp_geometry.h);
 //!    h(x) = R(yaw)^T (p_lamp - p_robot), axis = lamp_yaw - yaw (mod pi).
 //!  - Association: by predicted position, never by counting: each observed lamp is compared with
@@ -71,7 +73,11 @@ struct LocalizerParams
   LampNoiseParams noise;
 
   // --- process noise: variance grows linearly with motion (random walk) -------------------------
-  double odom_sigma_xy_per_sqrt_m = 0.02;     //!< (m/sqrt(m)) position noise along and across travel
+  //! (m/sqrt(m)) position noise along the direction of travel (wheel slip in the distance driven)
+  double odom_sigma_along_per_sqrt_m = 0.02;
+  //! (m/sqrt(m)) position noise across it (side slip; a differential drive's lateral error comes
+  //! mostly from its heading error, which odom_sigma_yaw_per_sqrt_m models)
+  double odom_sigma_cross_per_sqrt_m = 0.005;
   double odom_sigma_yaw_per_sqrt_m = 0.02;    //!< (rad/sqrt(m)) heading noise per distance driven
   double odom_sigma_yaw_per_sqrt_rad = 0.03;  //!< (rad/sqrt(rad)) heading noise per rotation
   double odom_sigma_xy_per_sqrt_s = 0.0;      //!< (m/sqrt(s)) creep while standing (0 = none)
@@ -97,6 +103,10 @@ struct LocalizerParams
   bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
   double min_reliability = 0.2;          //!< detections below this (and > 0; 0 = not given) are labelled only
   int iterations = 3;                    //!< iterated-EKF iterations (1 = plain EKF)
+  //! Floors on the posterior pose: (m) position and (rad) yaw 1-sigma. The lamp map's own error
+  //! is the same every time a lamp is seen, so no number of sightings beats it (0 = no floor).
+  double pose_floor_sigma_xy = 0.0;
+  double pose_floor_sigma_yaw = 0.0;
 
   // --- reset mode -------------------------------------------------------------------------------
   double reset_reliability = 0.5;        //!< paper: reset only when the lamp's reliability exceeds this
@@ -197,8 +207,11 @@ public:
   //! @brief Odometry: base_link in odom at `t`. False when refused (older than the newest).
   bool addOdometry(double t, const Pose2d& odom_pose);
 
-  //! @brief Whether the odometry covers `stamp` so the image can be processed now.
+  //! @brief Whether the odometry covers `stamp` so the image can be processed now (possibly
+  //! extrapolating up to odom_max_extrapolation past the newest odometry).
   bool canProcess(double stamp) const;
+  //! @brief Whether odometry at or after `stamp` has arrived (no extrapolation needed).
+  bool odometryCovers(double stamp) const { return !odom_.empty() && stamp <= odom_.newest(); }
 
   //! @brief Processes one image. `force` allows holding the newest odometry pose when the image
   //! is newer than it (end of a bag). False (and `out` untouched) when not initialized, or the
@@ -256,6 +269,8 @@ private:
   bool resetUpdate(const LampImage& image, const std::vector<Observation>& obs, const std::vector<LampLabel>& labels,
                    const std::vector<Candidate>& chosen, Pose2d* x, StateCov* P) const;
   StateCov biasPrior() const;
+  //! @brief Fills the pose, covariance, frames and health of a result (both processing paths).
+  void finishResult(const Pose2d& pose, const StateCov& P, const Pose2d& odom_pose, LocalizationResult* res) const;
   int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
   //! @brief Whether map lamp `index`'s centre, seen from pose x, falls inside the raw image.
   bool centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const;
@@ -284,6 +299,8 @@ private:
     int index = -1;
     double last_seen = 0.0;
   };
+  //! Applies pose_floor_sigma_xy / _yaw to P.
+  void applyPoseFloor(StateCov* P) const;
   std::map<uint32_t, TrackLabel> tracks_;
 
   // health

@@ -1,0 +1,294 @@
+// localize_scenario: runs a simulation scenario through vision and localization in-process (no
+// ROS master, no bag; eval/offline_run.h) and scores it, for one seed or many (Monte-Carlo NEES).
+// Exit status: 0 done, 1 a run failed (simulator / detector error), 2 bad arguments or configs.
+#include "ceiling_lamp_nav/eval/chi_square.h"
+#include "ceiling_lamp_nav/eval/offline_run.h"
+#include "ceiling_lamp_nav/eval/run_score.h"
+#include "ceiling_lamp_nav/sim/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+using namespace ceiling_lamp_nav;
+
+namespace
+{
+const char* kUsage =
+    "usage: localize_scenario SCENARIO.yaml [options]\n"
+    "Simulates the scenario and runs vision + localization on it in-process (what the regression\n"
+    "rostests do through ROS), then scores the estimate against the ground truth.\n"
+    "options:\n"
+    "  --package-dir D            package directory: roots for the scenario's relative paths and the\n"
+    "                             default configs (default: the first parent of the scenario with\n"
+    "                             config/localization.yaml)\n"
+    "  --localization-config F    default D/config/localization.yaml\n"
+    "  --vision-config F          default D/config/vision.yaml\n"
+    "  --seed S                   seed of the (first) run (default: the scenario's)\n"
+    "  --seeds N                  N runs with seeds S, S+1, ..., S+N-1, and their aggregate (default 1)\n"
+    "  --duration T               simulate T s (default: the scenario's)\n"
+    "  --set KEY=VALUE            override a localization.yaml key (repeatable), e.g.\n"
+    "                             --set odom_sigma_along_per_sqrt_m=0.004\n"
+    "  --vision-set KEY=VALUE     override a vision.yaml key (repeatable)\n"
+    "  --at-capture               hand each image to localization at its capture time, not its\n"
+    "                             publication time (odometry extrapolated: lagging odom messages)\n"
+    "  --report                   also print the full score report of every run ('[score] ' lines)\n"
+    "  --help                     this text\n"
+    "Per run one line: position RMSE and max error (mm), yaw max (deg), right / wrong labels, average\n"
+    "NEES (3 dof) and its two-sided 95 % chi-square bounds for the number of samples.\n";
+
+[[noreturn]] void usageError(const std::string& what)
+{
+  std::cerr << "localize_scenario: " << what << "\n" << kUsage;
+  std::exit(2);
+}
+
+long long parseInteger(const std::string& opt, const std::string& value, long long min)
+{
+  try
+  {
+    std::size_t used = 0;
+    const long long v = std::stoll(value, &used);
+    if (used == value.size() && v >= min)
+      return v;
+  }
+  catch (const std::exception&)
+  {
+  }
+  usageError(opt + ": expected an integer >= " + std::to_string(min) + ", got '" + value + "'");
+}
+
+double parsePositive(const std::string& opt, const std::string& value)
+{
+  try
+  {
+    std::size_t used = 0;
+    const double v = std::stod(value, &used);
+    if (used == value.size() && std::isfinite(v) && v > 0.0)
+      return v;
+  }
+  catch (const std::exception&)
+  {
+  }
+  usageError(opt + ": expected a number > 0, got '" + value + "'");
+}
+
+std::pair<std::string, std::string> parseAssignment(const std::string& opt, const std::string& value)
+{
+  const auto eq = value.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == value.size())
+    usageError(opt + ": expected KEY=VALUE, got '" + value + "'");
+  return { value.substr(0, eq), value.substr(eq + 1) };
+}
+
+// The package directory: the first parent of the scenario holding config/localization.yaml.
+std::string findPackageDir(const std::string& scenario)
+{
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::absolute(scenario, ec).parent_path();
+  while (!p.empty())
+  {
+    if (std::filesystem::exists(p / "config" / "localization.yaml", ec))
+      return p.string();
+    if (p == p.root_path())
+      break;
+    p = p.parent_path();
+  }
+  return "";
+}
+
+std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* format, ...)
+{
+  char buf[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof(buf), format, args);
+  va_end(args);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string scenario_path, package_dir, localization_path, vision_path;
+  long long seed = -1, seeds = 1;
+  double duration = 0.0;
+  bool report = false, at_capture = false;
+  std::vector<std::pair<std::string, std::string>> sets, vision_sets;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc)
+        usageError(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h")
+    {
+      std::cout << kUsage;
+      return 0;
+    }
+    else if (a == "--package-dir")
+      package_dir = value();
+    else if (a == "--localization-config")
+      localization_path = value();
+    else if (a == "--vision-config")
+      vision_path = value();
+    else if (a == "--seed")
+      seed = parseInteger(a, value(), 0);
+    else if (a == "--seeds")
+      seeds = parseInteger(a, value(), 1);
+    else if (a == "--duration")
+      duration = parsePositive(a, value());
+    else if (a == "--set")
+      sets.push_back(parseAssignment(a, value()));
+    else if (a == "--vision-set")
+      vision_sets.push_back(parseAssignment(a, value()));
+    else if (a == "--report")
+      report = true;
+    else if (a == "--at-capture")
+      at_capture = true;
+    else if (a.rfind("--", 0) == 0)
+      usageError("unknown option '" + a + "'");
+    else if (scenario_path.empty())
+      scenario_path = a;
+    else
+      usageError("more than one scenario given ('" + scenario_path + "', '" + a + "')");
+  }
+  if (scenario_path.empty())
+    usageError("no scenario given");
+  if (package_dir.empty())
+    package_dir = findPackageDir(scenario_path);
+  if (localization_path.empty() || vision_path.empty())
+  {
+    if (package_dir.empty())
+      usageError("no config/localization.yaml found above " + scenario_path +
+                 "; give --package-dir or --localization-config and --vision-config");
+    if (localization_path.empty())
+      localization_path = package_dir + "/config/localization.yaml";
+    if (vision_path.empty())
+      vision_path = package_dir + "/config/vision.yaml";
+  }
+
+  OfflineRunOptions options;
+  Scenario scenario;
+  try
+  {
+    options.localization = loadLocalizationConfig(localization_path);
+    for (const auto& kv : sets)
+      setLocalizationKey(options.localization, kv.first, kv.second, "--set");
+    options.vision = loadVisionConfig(vision_path);
+    for (const auto& kv : vision_sets)
+      setVisionKey(options.vision, kv.first, kv.second, "--vision-set");
+  }
+  catch (const ConfigError& e)
+  {
+    std::cerr << "localize_scenario: " << e.what() << "\n";
+    return 2;
+  }
+  try
+  {
+    std::vector<std::string> roots;
+    if (!package_dir.empty())
+      roots.push_back(package_dir);
+    scenario = loadScenario(scenario_path, roots);
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "localize_scenario: cannot load scenario " << scenario_path << ":\n" << e.what() << "\n";
+    return 2;
+  }
+  options.scenario = &scenario;
+  options.duration = duration;
+  options.arrive_at_capture = at_capture;
+  const long long first_seed = seed >= 0 ? seed : static_cast<long long>(scenario.seed);
+  std::cout << "[offline] scenario " << scenario.name << " (" << scenario_path << "), map " << scenario.map_file
+            << ", configs " << localization_path << " + " << vision_path;
+  for (const auto& kv : sets)
+    std::cout << ", " << kv.first << "=" << kv.second;
+  for (const auto& kv : vision_sets)
+    std::cout << ", vision " << kv.first << "=" << kv.second;
+  std::cout << "\n";
+
+  // Aggregate over the runs.
+  double rmse_sum = 0.0, worst_max = 0.0, worst_yaw = 0.0, nees_weighted = 0.0;
+  std::size_t nees_samples = 0, consistent = 0, consistent_effective = 0, wrong_total = 0, right_total = 0, runs = 0;
+  double effective_samples = 0.0;
+  for (long long k = 0; k < seeds; ++k)
+  {
+    options.seed = first_seed + k;
+    OfflineRunResult run;
+    try
+    {
+      run = runOffline(options);
+    }
+    catch (const std::exception& e)
+    {
+      std::cerr << "localize_scenario: run with seed " << options.seed << " failed: " << e.what() << "\n";
+      return 1;
+    }
+    const RunScore score = scoreRun(run.data);
+    const TrajectoryScore& t = score.trajectory;
+    const NeesStats& nees = t.nees;
+    const OfflineRunCounts& c = run.counts;
+    std::cout << fmt("[run] %s seed %lld: %zu frames (%zu forced, %zu lost), %zu lamps detected, %zu labelled; "
+                     "RMSE %.2f mm, max %.2f mm, yaw max %.3f deg; labels right %zu wrong %zu; "
+                     "NEES %.3f [%.3f, %.3f] over %zu%s, [%.3f, %.3f] over %.1f effective%s; %.1f m in %.1f s sim, "
+                     "%.2f s wall\n",
+                     scenario.name.c_str(), static_cast<long long>(options.seed), c.frames, c.forced, c.lost_frames,
+                     c.lamps_detected, c.lamps_labelled, t.position.rmse * 1e3, t.position.max_abs * 1e3,
+                     t.yaw.max_abs * 180.0 / M_PI, score.lamps.right, score.lamps.wrong, nees.average, nees.lower,
+                     nees.upper, nees.n, nees.consistent ? " consistent" : " NOT consistent", nees.lower_effective,
+                     nees.upper_effective, nees.effective_n, nees.consistent_effective ? " consistent" : " NOT consistent",
+                     c.distance,
+                     c.sim_seconds, c.wall_seconds);
+    if (report)
+      std::cout << formatReport(score);
+    ++runs;
+    rmse_sum += std::isfinite(t.position.rmse) ? t.position.rmse : 0.0;
+    if (std::isfinite(t.position.max_abs))
+      worst_max = std::max(worst_max, t.position.max_abs);
+    if (std::isfinite(t.yaw.max_abs))
+      worst_yaw = std::max(worst_yaw, t.yaw.max_abs);
+    if (nees.n > 0)
+    {
+      nees_weighted += nees.average * static_cast<double>(nees.n);
+      nees_samples += nees.n;
+    }
+    consistent += nees.consistent ? 1 : 0;
+    consistent_effective += nees.consistent_effective ? 1 : 0;
+    if (nees.n > 0)
+      effective_samples += nees.effective_n;
+    wrong_total += score.lamps.wrong;
+    right_total += score.lamps.right;
+  }
+  if (seeds > 1)
+  {
+    const double nees_mean = nees_samples > 0 ? nees_weighted / static_cast<double>(nees_samples)
+                                              : std::numeric_limits<double>::quiet_NaN();
+    const auto bounds = averageNeesBounds(nees_samples, 3, 0.95);
+    const bool all_consistent = nees_samples > 0 && nees_mean >= bounds.first && nees_mean <= bounds.second;
+    const auto eff = averageNeesBounds(effective_samples, 3, 0.95);
+    const bool all_consistent_eff = nees_samples > 0 && nees_mean >= eff.first && nees_mean <= eff.second;
+    std::cout << fmt("[aggregate] %s, %zu runs (seeds %lld..%lld): RMSE mean %.2f mm, worst max %.2f mm, worst yaw "
+                     "%.3f deg; labels right %zu wrong %zu; NEES mean %.3f [%.3f, %.3f] over %zu samples%s; "
+                     "%zu of %zu runs consistent; [%.3f, %.3f] over %.1f effective samples%s, %zu of %zu runs "
+                     "consistent for their effective sample counts\n",
+                     scenario.name.c_str(), runs, first_seed, first_seed + seeds - 1, rmse_sum / runs * 1e3,
+                     worst_max * 1e3, worst_yaw * 180.0 / M_PI, right_total, wrong_total, nees_mean, bounds.first,
+                     bounds.second, nees_samples, all_consistent ? " consistent" : " NOT consistent", consistent, runs,
+                     eff.first, eff.second, effective_samples, all_consistent_eff ? " consistent" : " NOT consistent",
+                     consistent_effective, runs);
+  }
+  return 0;
+}
