@@ -129,13 +129,7 @@ OfflineRunResult runOffline(const OfflineRunOptions& options)
   sim.setScripted(true);
 
   // Odometry exactly as the scenario recorder writes the bag's odom topic.
-  WheelOdometryParams op = options.odometry;
-  op.wheel_radius_left = op.wheel_radius_right = sc.base.wheel_radius;
-  op.wheel_base = sc.base.wheel_base;
-  const double fastest = (sc.base.max_linear_speed + 0.5 * sc.base.max_angular_speed * sc.base.wheel_base) /
-                         (sc.base.wheel_radius * 0.5);
-  op.max_wheel_speed = std::max(op.max_wheel_speed, fastest);
-  WheelOdometry odom(op);
+  WheelOdometry odom(scenarioOdometryParams(sc, options.odometry));
 
   const MapQueries queries(sc.map);
   LampLocalizer localizer(queries, lp);

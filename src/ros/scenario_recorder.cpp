@@ -20,14 +20,7 @@ RecordResult recordScenario(const Scenario& scenario, const std::string& bag_pat
   Simulator sim(sc);
   sim.setScripted(true);
 
-  WheelOdometryParams op = options.odometry;
-  op.wheel_radius_left = op.wheel_radius_right = sc.base.wheel_radius;
-  op.wheel_base = sc.base.wheel_base;
-  // The jump check must not reject the fastest motion the scenario allows.
-  const double fastest = (sc.base.max_linear_speed + 0.5 * sc.base.max_angular_speed * sc.base.wheel_base) /
-                         (sc.base.wheel_radius * 0.5);
-  op.max_wheel_speed = std::max(op.max_wheel_speed, fastest);
-  WheelOdometry odom(op);
+  WheelOdometry odom(scenarioOdometryParams(sc, options.odometry));
   const SimNames& n = options.names;
 
   rosbag::Bag bag;

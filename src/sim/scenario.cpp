@@ -8,6 +8,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -792,6 +793,17 @@ Scenario loadScenarioFromString(const std::string& yaml_text, const std::string&
     throw ScenarioError(all);
   }
   return sc;
+}
+
+WheelOdometryParams scenarioOdometryParams(const Scenario& sc, const WheelOdometryParams& base)
+{
+  WheelOdometryParams op = base;
+  op.wheel_radius_left = op.wheel_radius_right = sc.base.wheel_radius;
+  op.wheel_base = sc.base.wheel_base;
+  const double fastest = (sc.base.max_linear_speed + 0.5 * sc.base.max_angular_speed * sc.base.wheel_base) /
+                         (sc.base.wheel_radius * 0.5);
+  op.max_wheel_speed = std::max(op.max_wheel_speed, fastest);
+  return op;
 }
 
 Scenario loadScenario(const std::string& path, const std::vector<std::string>& roots, int64_t seed_override)

@@ -65,6 +65,11 @@ Scenario loadScenario(const std::string& path, const std::vector<std::string>& r
 Scenario loadScenarioFromString(const std::string& yaml_text, const std::string& name, const std::string& base_dir,
                                 const std::vector<std::string>& roots = {}, int64_t seed_override = -1);
 
+//! @brief The wheel odometry of the scenario's robot as its bags carry it: `base` with the
+//! nominal wheel radius and wheel base of the scenario, and a jump check that does not reject the
+//! fastest motion the scenario allows.
+WheelOdometryParams scenarioOdometryParams(const Scenario& scenario, const WheelOdometryParams& base = {});
+
 //! @brief The camera calibration used when a scenario gives none: 352x288, f = 312 px (8 mm per
 //! pixel at 2.5 m, as in the paper), moderate barrel distortion.
 CameraModel defaultSimCamera();
