@@ -732,8 +732,8 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, int us
   const double sigma = maxPositionSigma(P_.topLeftCorner<3, 3>());
   std::string lost_reason;
   if (gate_failure_streak_ >= params_.lost_gate_failures)
-    lost_reason = "innovations too large: lamps in view failed the gate in " + std::to_string(gate_failure_streak_) +
-                  " consecutive images";
+    lost_reason = "innovations too large: lamps in view failed the gate or were ambiguous in " +
+                  std::to_string(gate_failure_streak_) + " consecutive images";
   else if (dist_unmatched_expected_ >= params_.lost_distance)
     lost_reason = "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
   else if (sigma >= params_.lost_sigma)
@@ -760,7 +760,8 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, int us
   }
   std::string deg;
   if (gate_failure_streak_ >= params_.degraded_gate_failures)
-    deg = "lamps in view failed the gate in " + std::to_string(gate_failure_streak_) + " consecutive images";
+    deg = "lamps in view failed the gate or were ambiguous in " + std::to_string(gate_failure_streak_) +
+          " consecutive images";
   else if (dist_unmatched_expected_ >= params_.degraded_distance)
     deg = "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
   else if (time_unmatched_expected_ >= params_.degraded_time)

@@ -38,7 +38,8 @@ std::string stripSlash(const std::string& frame)
   return (!frame.empty() && frame[0] == '/') ? frame.substr(1) : frame;
 }
 
-//! The first field of the message definition is a std_msgs/Header (comments and blank lines skipped).
+//! The first field of the message definition is a std_msgs/Header (comments, blank lines and
+//! constants such as `uint8 OK=0`, which are no fields, skipped).
 bool startsWithHeader(const std::string& definition)
 {
   std::istringstream in(definition);
@@ -47,6 +48,8 @@ bool startsWithHeader(const std::string& definition)
   {
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#')
+      continue;
+    if (line.substr(0, line.find('#')).find('=') != std::string::npos)
       continue;
     return line.compare(first, 7, "Header ") == 0 || line.compare(first, 16, "std_msgs/Header ") == 0;
   }
@@ -395,6 +398,23 @@ void BagReplayer::checkOutputs(const ros::Time& stamp, std::size_t expected_coun
                              " within " + std::to_string(opt_.sync_timeout) +
                              " s each: the stack drops the bag's images (see its log and /diagnostics)",
                          3);
+}
+
+bool replayBag(const ros::NodeHandle& nh, const BagReplayOptions& options, BagReplayResult* result,
+               std::string* error)
+{
+  try
+  {
+    BagReplayer replayer(nh, options);
+    replayer.open();
+    *result = replayer.play();
+    return true;
+  }
+  catch (const BagReplayError& e)
+  {
+    *error = e.what();
+    return false;
+  }
 }
 
 BagReplayResult BagReplayer::play()

@@ -206,18 +206,8 @@ TEST(ReplayRegression, ScenarioWithinGoldenBounds)
   }
   options.linger_time = 0.0;
   BagReplayResult played;
-  {
-    BagReplayer replayer(nh, options);
-    try
-    {
-      replayer.open();
-      played = replayer.play();
-    }
-    catch (const BagReplayError& e)
-    {
-      FAIL() << "replay of " << bag_path << " failed: " << e.what();
-    }
-  }
+  std::string replay_error;
+  ASSERT_TRUE(replayBag(nh, options, &played, &replay_error)) << "replay of " << bag_path << " failed: " << replay_error;
   ASSERT_TRUE(ros::ok()) << "interrupted";
   EXPECT_EQ(played.images, recorded.frames) << "every recorded image must be played";
   EXPECT_TRUE(played.sync_topics_skipped.empty())

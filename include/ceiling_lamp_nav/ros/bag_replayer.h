@@ -140,6 +140,11 @@ private:
   BagReplayResult result_;
 };
 
+//! @brief Opens and plays `options.bag_path` with a BagReplayer in one call: false, with the
+//! error's text in `error`, where play() would throw (for tests that must not throw).
+bool replayBag(const ros::NodeHandle& nh, const BagReplayOptions& options, BagReplayResult* result,
+               std::string* error);
+
 //! @brief Strips one leading '/' so that bag topics `/odom` and `odom` compare equal.
 std::string normalizeTopic(const std::string& topic);
 
