@@ -835,13 +835,15 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
         (obs[i].full ? used_full : used_partial)++;
         ++stats_.matched;
         break;
+      // Only lamps that could correct the pose say anything about its health: a partial lamp too
+      // small to use is often ambiguous (its sigma spans two lamps) however good the pose is.
       case LabelOutcome::Ambiguous:
         ++stats_.ambiguous;
-        ++gate_failures;
+        gate_failures += obs[i].usable ? 1 : 0;
         break;
       case LabelOutcome::GateFailed:
         ++stats_.gate_failed;
-        ++gate_failures;
+        gate_failures += obs[i].usable ? 1 : 0;
         break;
       case LabelOutcome::NoCandidate:
         ++stats_.no_candidate;
