@@ -224,13 +224,11 @@ OfflineRunResult runOffline(const OfflineRunOptions& options)
 
   while (true)
   {
-    const double te = sim.nextEncoderTime();
-    const double tf = sim.camera().nextCaptureTime();
-    const double tn = std::min(te, tf);
-    if (tn > sim.endTime() + 1e-9)
+    const Simulator::NextEvents next = sim.nextEvents();
+    if (next.t > sim.endTime() + 1e-9)
       break;
-    sim.advanceTo(tn);
-    if (te <= tn)
+    sim.advanceTo(next.t);
+    if (next.encoder)
     {
       const EncoderSample s = sim.sampleEncoders();
       const double t = rosStamp(s.t);
@@ -241,7 +239,7 @@ OfflineRunResult runOffline(const OfflineRunOptions& options)
       data.truth.push_back(toStamped(t, s.truth));
       ++counts.encoder_samples;
     }
-    if (tf <= tn)
+    if (next.frame)
     {
       const CameraSim& cam = sim.camera();
       const int height = cam.mode().height;

@@ -1,4 +1,5 @@
 // Presentation of a RunScore: golden-bound checks, the "[score] " report, JSON and TUM export.
+#include "ceiling_lamp_nav/eval/json.h"
 #include "ceiling_lamp_nav/eval/run_score.h"
 
 #include <cmath>
@@ -28,21 +29,6 @@ std::string fmt(const char* format, ...)
 std::string jnum(double v)
 {
   return std::isfinite(v) ? fmt("%.9g", v) : "null";
-}
-
-std::string jstr(const std::string& s)
-{
-  std::string out = "\"";
-  for (char c : s)
-  {
-    if (c == '"' || c == '\\')
-      out += '\\', out += c;
-    else if (static_cast<unsigned char>(c) < 0x20)
-      out += fmt("\\u%04x", c);
-    else
-      out += c;
-  }
-  return out + "\"";
 }
 
 std::string jaxis(const AxisStats& a, double scale)
@@ -223,10 +209,10 @@ std::string toJson(const RunScore& score, const std::vector<std::string>& violat
            l.false_detections, l.missed, l.pixel_pairs, jnum(l.pixel_error_mean).c_str(),
            jnum(l.pixel_error_max).c_str());
   for (std::size_t i = 0; i < l.wrong_examples.size(); ++i)
-    o << (i ? ", " : "") << jstr(l.wrong_examples[i]);
+    o << (i ? ", " : "") << jsonString(l.wrong_examples[i]);
   o << "]},\n  \"violations\": [";
   for (std::size_t i = 0; i < violations.size(); ++i)
-    o << (i ? ", " : "") << jstr(violations[i]);
+    o << (i ? ", " : "") << jsonString(violations[i]);
   o << "],\n  \"passed\": " << (violations.empty() ? "true" : "false") << "\n}\n";
   return o.str();
 }

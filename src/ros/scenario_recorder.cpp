@@ -47,13 +47,11 @@ RecordResult recordScenario(const Scenario& scenario, const std::string& bag_pat
   gt.header.frame_id = n.map_frame;
   while (true)
   {
-    const double te = sim.nextEncoderTime();
-    const double tf = sim.camera().nextCaptureTime();
-    const double tn = std::min(te, tf);
-    if (tn > sim.endTime() + 1e-9)
+    const Simulator::NextEvents next = sim.nextEvents();
+    if (next.t > sim.endTime() + 1e-9)
       break;
-    sim.advanceTo(tn);
-    if (te <= tn)
+    sim.advanceTo(next.t);
+    if (next.encoder)
     {
       const EncoderSample s = sim.sampleEncoders();
       const ros::Time stamp(s.t);
@@ -78,7 +76,7 @@ RecordResult recordScenario(const Scenario& scenario, const std::string& bag_pat
       bag.write("/ground_truth/pose", stamp, gt);
       ++result.encoder_samples;
     }
-    if (tf <= tn)
+    if (next.frame)
     {
       sensor_msgs::ImagePtr img = newImageMsg(sim.camera(), n.camera_frame);
       const FrameInfo f = sim.captureFrame(img->data.data(), img->step);

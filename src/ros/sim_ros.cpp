@@ -288,9 +288,8 @@ void SimRos::tickCb(const ros::WallTimerEvent&)
   }
   while (true)
   {
-    const double te = sim_->nextEncoderTime();
-    const double tf = sim_->camera().nextCaptureTime();
-    const double tn = std::min(te, tf);
+    const Simulator::NextEvents next = sim_->nextEvents();
+    const double tn = next.t;
     if (tn > target)
       break;
     if (!sim_->scripted() && tn - last_cmd_t_ > cmd_timeout_)
@@ -304,7 +303,7 @@ void SimRos::tickCb(const ros::WallTimerEvent&)
       clock_pub_.publish(c);
     }
     const ros::Time stamp = toRos(tn);
-    if (te <= tn)
+    if (next.encoder)
     {
       const EncoderSample s = sim_->sampleEncoders();
       sensor_msgs::JointStatePtr js(new sensor_msgs::JointState);
@@ -323,7 +322,7 @@ void SimRos::tickCb(const ros::WallTimerEvent&)
       t.transform.rotation = gt->pose.orientation;
       tf_.sendTransform(t);
     }
-    if (tf <= tn)
+    if (next.frame)
     {
       Pending p;
       p.image = newImageMsg(sim_->camera(), names_.camera_frame);

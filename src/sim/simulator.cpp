@@ -113,4 +113,14 @@ FrameInfo Simulator::captureFrame(uint8_t* out, size_t out_step)
   return camera_.capture(base_.pose(), base_.linearVelocity(), base_.angularVelocity(), out, out_step);
 }
 
+Simulator::NextEvents Simulator::nextEvents() const
+{
+  NextEvents e;
+  const double te = next_encoder_, tf = camera_.nextCaptureTime();
+  e.t = std::min(te, tf);
+  e.encoder = te <= e.t;
+  e.frame = tf <= e.t;
+  return e;
+}
+
 }  // namespace ceiling_lamp_nav

@@ -7,6 +7,7 @@
 // or the camera file cannot be read or an image's size differs from CAMERA.yaml, 2 on usage
 // errors.
 #include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/eval/json.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 
@@ -49,44 +50,6 @@ bool parsePositive(const char* text, double& out)
   char* end = nullptr;
   out = std::strtod(text, &end);
   return end != text && *end == '\0' && std::isfinite(out) && out > 0.0;
-}
-
-std::string jsonString(const std::string& s)
-{
-  std::string out = "\"";
-  for (unsigned char c : s)
-  {
-    switch (c)
-    {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20)
-        {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        }
-        else
-        {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
 }
 
 // At least 6 significant digits in the text itself (9 are written, trailing zeros kept), plain

@@ -17,6 +17,7 @@
 // truth ("truth_id", "error_px"). Exit 0 on success, 1 when the scenario cannot be used, the time
 // is past its end or an image cannot be written, 2 on usage errors.
 
+#include "ceiling_lamp_nav/eval/json.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
@@ -52,28 +53,6 @@ int usageError(const std::string& why)
 {
   std::fprintf(stderr, "render_scenario_frame: %s\n%s", why.c_str(), kUsage);
   return 2;
-}
-
-std::string jsonString(const std::string& s)
-{
-  std::string out = "\"";
-  for (unsigned char c : s)
-  {
-    if (c == '"' || c == '\\')
-    {
-      out += '\\';
-      out += static_cast<char>(c);
-    }
-    else if (c < 0x20)
-    {
-      char buf[8];
-      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-      out += buf;
-    }
-    else
-      out += static_cast<char>(c);
-  }
-  return out + "\"";
 }
 
 std::string num(double x)

@@ -210,11 +210,13 @@ path:
   double last_sample = -1.0;
   while (true)
   {
-    const double tn = std::min(sim.nextEncoderTime(), sim.camera().nextCaptureTime());
-    if (tn > sim.endTime() + 1e-9)
+    const Simulator::NextEvents next = sim.nextEvents();
+    EXPECT_EQ(next.t, std::min(sim.nextEncoderTime(), sim.camera().nextCaptureTime()));
+    EXPECT_TRUE(next.encoder || next.frame);
+    if (next.t > sim.endTime() + 1e-9)
       break;
-    sim.advanceTo(tn);
-    if (sim.nextEncoderTime() <= tn)
+    sim.advanceTo(next.t);
+    if (next.encoder)
     {
       const EncoderSample e = sim.sampleEncoders();
       if (last_sample > 0)
@@ -224,7 +226,7 @@ path:
       last_sample = e.t;
       ++samples;
     }
-    if (sim.camera().nextCaptureTime() <= tn)
+    if (next.frame)
     {
       const FrameInfo f = sim.captureFrame(buf.data(), 88);
       EXPECT_NEAR(f.capture_time, s.start_time + frames / 5.0, 1e-9);

@@ -48,6 +48,15 @@ public:
   //! scenario's camera mode switches run at every step.
   void advanceTo(double t);
 
+  //! @brief The next encoder reading or frame capture, whichever comes first, and which of the
+  //! two are due then (both when they coincide).
+  struct NextEvents
+  {
+    double t = 0.0;  //!< (s)
+    bool encoder = false, frame = false;
+  };
+  NextEvents nextEvents() const;
+
   double nextEncoderTime() const { return next_encoder_; }
   //! @brief Reads the encoders now and schedules the next reading.
   EncoderSample sampleEncoders();
