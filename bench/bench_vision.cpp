@@ -33,22 +33,10 @@ namespace
 
 constexpr double kCameraZ = 0.4;
 
+//! The reference lens at 176x144, 352x288 or 640x480 (a 4:3 sensor of the same lens).
 CameraModel cameraFor(int width)
 {
-  const CameraModel ref = referenceSimCamera();
-  if (width == 640)
-  {
-    CameraModel m = ref;
-    const double s = 640.0 / 352.0;
-    m.width = 640;
-    m.height = 480;
-    m.fx = m.fy = ref.fx * s;
-    m.pfx = m.pfy = ref.pfx * s;
-    m.cx = m.pcx = 319.5;
-    m.cy = m.pcy = 239.5;
-    return m;
-  }
-  return ref.scaled(width / 352.0);
+  return referenceSimCamera(width, width == 640 ? 480 : width * 288 / 352);
 }
 
 struct Truthed
@@ -159,10 +147,10 @@ void BM_Ours(benchmark::State& state)
   accuracyCounters(state, fs, [&](const GrayView& g, std::vector<LampDetection>& l) { det.detect(g, l); });
 }
 
-void BM_OpenCvNaive(benchmark::State& state)
+void runOpenCvBaseline(benchmark::State& state, OpenCvBaseline::Kind kind)
 {
   FrameSet& fs = frames(static_cast<int>(state.range(0)));
-  OpenCvBaseline base(OpenCvBaseline::Kind::kNaive, fs.camera, LampDetectorParams());
+  OpenCvBaseline base(kind, fs.camera, LampDetectorParams());
   std::vector<LampDetection> lamps;
   const GrayView v = view(fs, fs.typical);
   for (auto _ : state)
@@ -173,18 +161,14 @@ void BM_OpenCvNaive(benchmark::State& state)
   accuracyCounters(state, fs, [&](const GrayView& g, std::vector<LampDetection>& l) { base.detect(g, l); });
 }
 
+void BM_OpenCvNaive(benchmark::State& state)
+{
+  runOpenCvBaseline(state, OpenCvBaseline::Kind::kNaive);
+}
+
 void BM_OpenCvComposition(benchmark::State& state)
 {
-  FrameSet& fs = frames(static_cast<int>(state.range(0)));
-  OpenCvBaseline base(OpenCvBaseline::Kind::kComposition, fs.camera, LampDetectorParams());
-  std::vector<LampDetection> lamps;
-  const GrayView v = view(fs, fs.typical);
-  for (auto _ : state)
-  {
-    base.detect(v, lamps);
-    benchmark::DoNotOptimize(lamps.data());
-  }
-  accuracyCounters(state, fs, [&](const GrayView& g, std::vector<LampDetection>& l) { base.detect(g, l); });
+  runOpenCvBaseline(state, OpenCvBaseline::Kind::kComposition);
 }
 
 //! Floor: reading every byte of the frame once.

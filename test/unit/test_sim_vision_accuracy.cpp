@@ -24,23 +24,10 @@ namespace
 
 constexpr double kCameraZ = 0.4;  // lamps 2.5 m above the camera, as in referenceSimCamera()
 
+//! The reference lens at 176x144, 352x288 or 640x480 (a 4:3 sensor of the same lens).
 CameraModel cameraFor(int width)
 {
-  const CameraModel ref = referenceSimCamera();
-  if (width == 640)
-  {
-    // 4:3 sensor of the same lens: same focal length per pixel of width as 352x288
-    CameraModel m = ref;
-    const double s = 640.0 / 352.0;
-    m.width = 640;
-    m.height = 480;
-    m.fx = m.fy = ref.fx * s;
-    m.pfx = m.pfy = ref.pfx * s;
-    m.cx = m.pcx = 319.5;
-    m.cy = m.pcy = 239.5;
-    return m;
-  }
-  return ref.scaled(width / 352.0);
+  return referenceSimCamera(width, width == 640 ? 480 : width * 288 / 352);
 }
 
 struct ErrorStats
