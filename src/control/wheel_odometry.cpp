@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/control/wheel_odometry.h"
 
+#include "ceiling_lamp_nav/map/angles.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -8,12 +10,6 @@ namespace ceiling_lamp_nav
 {
 namespace
 {
-double normalizeAngle(double a)
-{
-  a = std::remainder(a, 2.0 * M_PI);  // [-pi, pi]
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
-
 void checkParam(std::ostringstream& out, const char* name, double value, bool ok, const char* rule)
 {
   if (std::isfinite(value) && ok)
@@ -67,7 +63,7 @@ WheelOdometry::WheelOdometry(const WheelOdometryParams& params) : params_(params
 void WheelOdometry::reset(const Pose2d& pose)
 {
   pose_ = pose;
-  pose_.yaw = normalizeAngle(pose.yaw);
+  pose_.yaw = wrapAngle(pose.yaw);
   cov_.setZero();
   vel_cov_.setZero();
   v_ = w_ = 0.0;
@@ -159,7 +155,7 @@ OdometryUpdate WheelOdometry::update(double t, double left_angle, double right_a
 
   pose_.x += dx;
   pose_.y += dy;
-  pose_.yaw = normalizeAngle(pose_.yaw + dyaw);
+  pose_.yaw = wrapAngle(pose_.yaw + dyaw);
   v_ = ds / dt;
   w_ = dyaw / dt;
   vel_cov_.setZero();

@@ -71,12 +71,6 @@ std::string describeLamp(const ImageLamp& l)
 }
 }  // namespace
 
-double wrapAngle(double a)
-{
-  a = std::remainder(a, 2.0 * M_PI);
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
-
 double percentile(std::vector<double> values, double p)
 {
   if (values.empty())

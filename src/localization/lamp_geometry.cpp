@@ -7,14 +7,6 @@
 namespace ceiling_lamp_nav
 {
 
-double wrapToPi(double a)
-{
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a <= 0.0)
-    a += 2.0 * M_PI;
-  return a - M_PI;
-}
-
 double wrapAxisAngle(double a)
 {
   a = std::fmod(a + M_PI / 2.0, M_PI);

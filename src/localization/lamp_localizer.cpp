@@ -210,7 +210,7 @@ void LampLocalizer::initialize(double t, const Pose2d& pose, const Eigen::Matrix
   initialized_ = true;
   t_ = t;
   x_ = pose;
-  x_.yaw = wrapToPi(x_.yaw);
+  x_.yaw = wrapAngle(x_.yaw);
   // The odometry errors belong to the robot, not to the pose: a re-initialisation keeps their
   // estimate (and its covariance) but forgets their correlation with the old pose.
   StateCov P = StateCov::Zero();
@@ -582,7 +582,7 @@ bool LampLocalizer::filterUpdate(const std::vector<Observation>& obs, const std:
     }
     // Iterated EKF: linearise at the current iterate, keep the prior as the anchor.
     Eigen::Matrix<double, 6, 1> dxp;
-    dxp << xp.x - xi.x, xp.y - xi.y, wrapToPi(xp.yaw - xi.yaw), bp - bi;
+    dxp << xp.x - xi.x, xp.y - xi.y, wrapAngle(xp.yaw - xi.yaw), bp - bi;
     const Eigen::VectorXd innov = r - H * dxp;
     const Eigen::MatrixXd S = H * Pp * H.transpose() + R;
     K = Pp * H.transpose() * S.inverse();
@@ -592,8 +592,8 @@ bool LampLocalizer::filterUpdate(const std::vector<Observation>& obs, const std:
       *dof = n;
     }
     const Eigen::Matrix<double, 6, 1> dx = K * innov;
-    Pose2d next{ xp.x + dx(0), xp.y + dx(1), wrapToPi(xp.yaw + dx(2)) };
-    const double change = std::hypot(next.x - xi.x, next.y - xi.y) + std::abs(wrapToPi(next.yaw - xi.yaw));
+    Pose2d next{ xp.x + dx(0), xp.y + dx(1), wrapAngle(xp.yaw + dx(2)) };
+    const double change = std::hypot(next.x - xi.x, next.y - xi.y) + std::abs(wrapAngle(next.yaw - xi.yaw));
     xi = next;
     bi = bp + dx.tail<3>();
     if (change < 1e-9)
@@ -638,9 +638,9 @@ bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<Observ
   if (use_axis)
   {
     // The axis gives yaw up to pi; the branch nearest the prediction is the one.
-    yaw = wrapToPi(l.yaw - o.z.axis);
-    if (std::abs(wrapToPi(yaw - x->yaw)) > M_PI / 2.0)
-      yaw = wrapToPi(yaw + M_PI);
+    yaw = wrapAngle(l.yaw - o.z.axis);
+    if (std::abs(wrapAngle(yaw - x->yaw)) > M_PI / 2.0)
+      yaw = wrapAngle(yaw + M_PI);
   }
   const double c = std::cos(yaw), s = std::sin(yaw);
   const Eigen::Vector2d zp = o.z.position;

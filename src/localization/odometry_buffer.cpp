@@ -11,13 +11,13 @@ namespace ceiling_lamp_nav
 Pose2d composePose(const Pose2d& a, const Pose2d& b)
 {
   const double c = std::cos(a.yaw), s = std::sin(a.yaw);
-  return Pose2d{ a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrapToPi(a.yaw + b.yaw) };
+  return Pose2d{ a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrapAngle(a.yaw + b.yaw) };
 }
 
 Pose2d invertPose(const Pose2d& a)
 {
   const double c = std::cos(a.yaw), s = std::sin(a.yaw);
-  return Pose2d{ -c * a.x - s * a.y, s * a.x - c * a.y, wrapToPi(-a.yaw) };
+  return Pose2d{ -c * a.x - s * a.y, s * a.x - c * a.y, wrapAngle(-a.yaw) };
 }
 
 Pose2d relativePose(const Pose2d& a, const Pose2d& b)
@@ -75,7 +75,7 @@ std::optional<Pose2d> OdometryBuffer::at(double t, double max_extrapolation) con
   const StampedPose& a = *(it - 1);
   const double f = (t - a.t) / (b.t - a.t);
   return Pose2d{ a.pose.x + f * (b.pose.x - a.pose.x), a.pose.y + f * (b.pose.y - a.pose.y),
-                 wrapToPi(a.pose.yaw + f * wrapToPi(b.pose.yaw - a.pose.yaw)) };
+                 wrapAngle(a.pose.yaw + f * wrapAngle(b.pose.yaw - a.pose.yaw)) };
 }
 
 std::vector<StampedPose> OdometryBuffer::stepsBetween(double t0, double t1, double max_extrapolation, bool hold) const

@@ -2,6 +2,7 @@
 // along them: the paper's first navigation stage, "the result of this plan is a sequence of
 // ceiling lamps that will be met by the robot on its way".
 
+#include "ceiling_lamp_nav/map/angles.h"
 #include "ceiling_lamp_nav/map/map_queries.h"
 
 #include <algorithm>
@@ -15,12 +16,6 @@ namespace ceiling_lamp_nav
 
 namespace
 {
-
-double wrapAngle(double a)
-{
-  a = std::remainder(a, 2.0 * M_PI);  // [-pi, pi]
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
 
 struct Source
 {

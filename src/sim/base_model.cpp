@@ -7,12 +7,6 @@
 namespace ceiling_lamp_nav
 {
 
-double wrapAngle(double a)
-{
-  a = std::remainder(a, 2.0 * M_PI);
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
-}
-
 std::string BaseModelParams::validate() const
 {
   std::ostringstream s;

@@ -208,13 +208,13 @@ struct DriveSim
         const double ds = seg.v * dt, dth = seg.w * dt;
         truth.x += ds * std::cos(truth.yaw + dth / 2);
         truth.y += ds * std::sin(truth.yaw + dth / 2);
-        truth.yaw = wrapToPi(truth.yaw + dth);
+        truth.yaw = wrapAngle(truth.yaw + dth);
         const double ods = ds * (1.0 + scale_error);
         const double odth = dth * (1.0 + rot_scale_error) + drift_deg_per_m * M_PI / 180.0 * ds +
                             yaw_noise * std::sqrt(dt) * n(rng);
         od.x += ods * std::cos(od.yaw + odth / 2);
         od.y += ods * std::sin(od.yaw + odth / 2);
-        od.yaw = wrapToPi(od.yaw + odth);
+        od.yaw = wrapAngle(od.yaw + odth);
         t += dt;
         if (t >= next_odom - 1e-9)
         {
@@ -303,7 +303,7 @@ inline RunScore replay(LampLocalizer& loc, const DriveSim& sim, const Eigen::Mat
       }
     if (ii >= skip_score)
     {
-      const Eigen::Vector3d e(r.pose.x - im.truth.x, r.pose.y - im.truth.y, wrapToPi(r.pose.yaw - im.truth.yaw));
+      const Eigen::Vector3d e(r.pose.x - im.truth.x, r.pose.y - im.truth.y, wrapAngle(r.pose.yaw - im.truth.yaw));
       const double pe = std::hypot(e(0), e(1));
       sc.errors.push_back(pe);
       sq += pe * pe;

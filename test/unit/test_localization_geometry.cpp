@@ -8,8 +8,8 @@ using namespace ceiling_lamp_nav::test;
 
 TEST(LampGeometry, WrapsAnglesAndAxes)
 {
-  EXPECT_NEAR(wrapToPi(3 * M_PI / 2), -M_PI / 2, 1e-12);
-  EXPECT_NEAR(wrapToPi(-M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrapAngle(3 * M_PI / 2), -M_PI / 2, 1e-12);
+  EXPECT_NEAR(wrapAngle(-M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrapAxisAngle(M_PI * 0.75), -M_PI / 4, 1e-12);
   EXPECT_NEAR(wrapAxisAngle(-M_PI / 2), M_PI / 2, 1e-12);
   EXPECT_NEAR(wrapAxisAngle(M_PI + 0.1), 0.1, 1e-12);

@@ -23,6 +23,8 @@
 //!   skipped); consistent when the average lies within the two-sided chi-square bounds of
 //!   averageNeesBounds(N, 3, confidence).
 
+#include "ceiling_lamp_nav/map/angles.h"
+
 #include <Eigen/Core>
 
 #include <cstddef>
@@ -176,9 +178,6 @@ struct ScoreBounds
   bool require_nees_consistent = false;                      //!< average NEES within its bounds for the effective sample count
   std::optional<double> max_nees;                            //!< average NEES upper bound
 };
-
-//! @brief Wraps an angle into (-pi, pi] (rad).
-double wrapAngle(double a);
 
 //! @brief Percentile p in [0, 100] of `values` with linear interpolation between order statistics
 //! (as numpy's default); NaN for an empty vector.

@@ -7,6 +7,7 @@
 //! Units: m, rad, s.
 
 #include "ceiling_lamp_nav/control/wheel_odometry.h"
+#include "ceiling_lamp_nav/map/angles.h"
 
 #include <random>
 #include <string>
@@ -71,8 +72,5 @@ private:
   double distance_ = 0.0;
   std::normal_distribution<double> normal_{ 0.0, 1.0 };
 };
-
-//! @brief Wraps an angle to (-pi, pi].
-double wrapAngle(double a);
 
 }  // namespace ceiling_lamp_nav
