@@ -204,31 +204,48 @@ TEST(LocalizationNodelet, OutputsFollowTheContract)
     EXPECT_TRUE(std::isfinite(t.transform.translation.x) && std::isfinite(t.transform.translation.y));
     EXPECT_NEAR(t.transform.translation.z, 0.0, 1e-9);
   }
-  // map -> base_link at the image stamps (from the second image: before the first map -> odom
-  // there is nothing to interpolate from), and it agrees with localization/pose there.
+  // map -> base_link resolves at the image stamps (from the second image: before the first
+  // map -> odom there is nothing to interpolate from).
   std::size_t looked_up = 0;
   for (std::size_t k = 1; k < n; ++k)
   {
-    const ros::Time t = image_stamps[k];
-    geometry_msgs::TransformStamped tf;
     try
     {
-      tf = tf_buffer.lookupTransform("map", "base_link", t);
+      tf_buffer.lookupTransform("map", "base_link", image_stamps[k]);
+      ++looked_up;
     }
     catch (const tf2::TransformException& e)
     {
-      ADD_FAILURE() << "lookupTransform(map, base_link) at image " << k << " stamp " << t << ": " << e.what();
+      ADD_FAILURE() << "lookupTransform(map, base_link) at image " << k << " stamp " << image_stamps[k] << ": "
+                    << e.what();
+    }
+  }
+  // Each image's map -> odom composed with odom -> base_link at the image stamp is that image's
+  // localization/pose. (A lookup of map -> base_link at the stamp itself interpolates between the
+  // corrections of two images, stamped stamp + tolerance, so it only approximates the pose.)
+  for (const auto& m : c.map_odom)
+  {
+    const ros::Time image_time = m.header.stamp - ros::Duration(tolerance);
+    auto it = pose_at.find(image_time);
+    ASSERT_NE(it, pose_at.end()) << "no localization/pose for the image stamped " << image_time;
+    geometry_msgs::TransformStamped ob;
+    try
+    {
+      ob = tf_buffer.lookupTransform("odom", "base_link", image_time);
+    }
+    catch (const tf2::TransformException& e)
+    {
+      ADD_FAILURE() << "lookupTransform(odom, base_link) at " << image_time << ": " << e.what();
       continue;
     }
-    ++looked_up;
-    auto it = pose_at.find(t);
-    ASSERT_NE(it, pose_at.end()) << "no localization/pose for image " << k << " stamp " << t;
+    const double myaw = tf2::getYaw(m.transform.rotation), oyaw = tf2::getYaw(ob.transform.rotation);
+    const double cm = std::cos(myaw), sm = std::sin(myaw);
+    const double x = m.transform.translation.x + cm * ob.transform.translation.x - sm * ob.transform.translation.y;
+    const double y = m.transform.translation.y + sm * ob.transform.translation.x + cm * ob.transform.translation.y;
     const auto& p = it->second->pose.pose;
-    // map -> odom at t is interpolated between the corrections of images k-1 and k: they differ
-    // by the correction, millimetres in this bag.
-    EXPECT_NEAR(tf.transform.translation.x, p.position.x, 0.03) << "image " << k;
-    EXPECT_NEAR(tf.transform.translation.y, p.position.y, 0.03) << "image " << k;
-    EXPECT_NEAR(wrap(tf2::getYaw(tf.transform.rotation) - tf2::getYaw(p.orientation)), 0.0, 0.01) << "image " << k;
+    EXPECT_NEAR(x, p.position.x, 1e-3) << "image stamped " << image_time;
+    EXPECT_NEAR(y, p.position.y, 1e-3) << "image stamped " << image_time;
+    EXPECT_NEAR(wrap(myaw + oyaw - tf2::getYaw(p.orientation)), 0.0, 1e-3) << "image stamped " << image_time;
   }
   EXPECT_EQ(looked_up, n - 1);
 
