@@ -2,15 +2,15 @@ cmake_minimum_required(VERSION 3.16)
 project(ceiling_lamp_nav)
 
 # ---------------------------------------------------------------------------------------------
-# Build layout (see README, "Architecture"):
-#   src/<area>/*.cpp  -> one ROS-free core library per area, libceiling_lamp_nav_<area>.so
-#   src/ros/*.cpp     -> the one nodelet plugin library (thin *Ros classes + nodelets)
-#   src/tools/*.cpp   -> one command-line tool per file (detect_lamps, check_map, ...)
-#   test/unit/test_<area>_*.cpp -> one gtest per file, linked with that area's library
-#   test/ros/*.test   -> rostests (with test/ros/<name>.cpp as their gtest when present)
-#   test/regression/*.test -> bag regression rostests
-#   bench/bench_*.cpp -> Google Benchmark programs (smoke-run by ctest with a tiny min time)
-# New files are picked up by re-running cmake (globs use CONFIGURE_DEPENDS).
+# Build layout (README, "Architecture"). Every target is listed here with what it links:
+#   core libraries (no ROS), one per area: src/<area>/ + include/ceiling_lamp_nav/<area>/
+#     geometry config capture vision map control localization sim eval
+#   ROS libraries: ros_conversions (message conversions, map markers), nodelets (the *Ros
+#     classes and nodelets: the plugin library), bag (recorder, replayer, trajectories, collector)
+#   src/tools/ master-free command-line tools, src/nodes/ ROS nodes of launch files and tests,
+#   bench/ Google Benchmark programs, test/ unit, rostests and bag regressions.
+# Core libraries see only their own headers, Eigen, OpenCV, ViSP and yaml-cpp (never the ROS
+# include directories); test/lint/core_without_ros.sh keeps ROS headers out of the core sources.
 # ---------------------------------------------------------------------------------------------
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -25,182 +25,171 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 set(CLN_CATKIN_COMPONENTS
-  roscpp nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
-  visualization_msgs diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport
-  cv_bridge camera_info_manager tf2 tf2_ros tf2_geometry_msgs rosbag)
+  roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs nav_msgs visualization_msgs
+  diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport camera_info_manager
+  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(VISP REQUIRED COMPONENTS visp_core)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# For catkin_package(DEPENDS): the <NAME>_INCLUDE_DIRS / <NAME>_LIBRARIES it exports downstream.
+set(EIGEN3_INCLUDE_DIRS ${EIGEN3_INCLUDE_DIR})
+set(YAML_CPP_INCLUDE_DIRS ${YAML_CPP_INCLUDE_DIR})
 
 add_message_files(FILES Lamp.msg LampArray.msg GraphPosition.msg LocalizationStatus.msg)
 add_service_files(FILES SetResolution.srv)
 generate_messages(DEPENDENCIES std_msgs)
+generate_dynamic_reconfigure_options(cfg/Vision.cfg)
 
-file(GLOB CLN_CFG_FILES RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cfg/*.cfg)
-if(CLN_CFG_FILES)
-  generate_dynamic_reconfigure_options(${CLN_CFG_FILES})
-endif()
-
-# Core areas in dependency order, each with the areas and third-party libraries it uses.
-set(CLN_AREAS capture vision calibration map control sim localization navigation eval)
-set(CLN_DEPS_capture     ${OpenCV_LIBS})
-set(CLN_DEPS_vision      capture ${OpenCV_LIBS} ${VISP_LIBRARIES} yaml-cpp)
-set(CLN_DEPS_calibration vision)
-set(CLN_DEPS_map         yaml-cpp)
-set(CLN_DEPS_control     map)
-set(CLN_DEPS_sim         vision map control)
-set(CLN_DEPS_localization map vision)
-set(CLN_DEPS_navigation  map control localization)
-set(CLN_DEPS_eval        map control sim localization vision)
-
-set(CLN_CORE_LIBS)
-foreach(area ${CLN_AREAS})
-  file(GLOB _srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)
-  if(_srcs)
-    list(APPEND CLN_CORE_LIBS ${PROJECT_NAME}_${area})
-  endif()
+set(CLN_CORE_LIBS geometry config capture vision map control localization sim eval)
+set(CLN_ROS_LIBS ros_conversions nodelets bag)
+set(CLN_EXPORTED_LIBS)
+foreach(l ${CLN_CORE_LIBS} ${CLN_ROS_LIBS})
+  list(APPEND CLN_EXPORTED_LIBS ${PROJECT_NAME}_${l})
 endforeach()
-
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${CLN_CORE_LIBS} ${PROJECT_NAME}_nodelets
+  LIBRARIES ${CLN_EXPORTED_LIBS}
   CATKIN_DEPENDS ${CLN_CATKIN_COMPONENTS} message_runtime
-  DEPENDS OpenCV VISP)
+  DEPENDS OpenCV VISP EIGEN3 YAML_CPP)
+
+# catkin puts the devel include directory (the generated message headers) on every target of the
+# directory; only the ROS targets get it (cln_library(... ROS)), so the core cannot reach a message.
+set_property(DIRECTORY PROPERTY INCLUDE_DIRECTORIES "")
 
 set(CLN_WARNINGS -Wall -Wextra -Werror)
-include_directories(include ${catkin_INCLUDE_DIRS})
-include_directories(SYSTEM ${OpenCV_INCLUDE_DIRS} ${VISP_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+set(CLN_GENERATED_INCLUDE ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 
-# --- core libraries (no ROS) -----------------------------------------------------------------
-foreach(area ${CLN_AREAS})
-  file(GLOB _srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)
-  if(NOT _srcs)
-    continue()
-  endif()
-  set(_lib ${PROJECT_NAME}_${area})
-  add_library(${_lib} SHARED ${_srcs})
-  target_compile_options(${_lib} PRIVATE ${CLN_WARNINGS})
-  set(_links)
-  foreach(dep ${CLN_DEPS_${area}})
-    if(TARGET ${PROJECT_NAME}_${dep})
-      list(APPEND _links ${PROJECT_NAME}_${dep})
-    elseif(NOT dep MATCHES "^(capture|vision|calibration|map|control|sim|localization|navigation|eval)$")
-      list(APPEND _links ${dep})
+# cln_library(<area> SOURCES ... [LINK ...] [ROS]): lib${PROJECT_NAME}_<area>.so. LINK names other
+# areas (without the prefix) or third-party targets; ROS adds the catkin include dirs and libraries.
+function(cln_library area)
+  cmake_parse_arguments(A "ROS" "" "SOURCES;LINK" ${ARGN})
+  set(lib ${PROJECT_NAME}_${area})
+  add_library(${lib} SHARED ${A_SOURCES})
+  target_compile_options(${lib} PRIVATE ${CLN_WARNINGS})
+  target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+  target_include_directories(${lib} SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
+  set(links)
+  foreach(l ${A_LINK})
+    if(l IN_LIST CLN_CORE_LIBS OR l IN_LIST CLN_ROS_LIBS)
+      list(APPEND links ${PROJECT_NAME}_${l})
+    else()
+      list(APPEND links ${l})
     endif()
   endforeach()
-  target_link_libraries(${_lib} PUBLIC ${_links})
-  install(TARGETS ${_lib}
-    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-    RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-endforeach()
-
-# --- the nodelet plugin library -----------------------------------------------------------------
-file(GLOB CLN_ROS_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/ros/*.cpp)
-if(CLN_ROS_SRCS)
-  add_library(${PROJECT_NAME}_nodelets SHARED ${CLN_ROS_SRCS})
-  target_compile_options(${PROJECT_NAME}_nodelets PRIVATE ${CLN_WARNINGS})
-  target_link_libraries(${PROJECT_NAME}_nodelets ${CLN_CORE_LIBS} ${catkin_LIBRARIES})
-  add_dependencies(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
-  install(TARGETS ${PROJECT_NAME}_nodelets
-    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-    RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-endif()
-
-# --- command-line tools ---------------------------------------------------------------------------
-file(GLOB CLN_TOOL_SRCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tools/*.cpp)
-foreach(src ${CLN_TOOL_SRCS})
-  get_filename_component(tool ${src} NAME_WE)
-  add_executable(${tool} ${src})
-  target_compile_options(${tool} PRIVATE ${CLN_WARNINGS})
-  target_link_libraries(${tool} ${CLN_CORE_LIBS} ${catkin_LIBRARIES})
-  if(TARGET ${PROJECT_NAME}_nodelets)
-    target_link_libraries(${tool} ${PROJECT_NAME}_nodelets)  # shared ROS helpers (bag writing, conversions)
+  target_link_libraries(${lib} PUBLIC ${links})
+  if(A_ROS)
+    target_include_directories(${lib} SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${CLN_GENERATED_INCLUDE})
+    target_link_libraries(${lib} PUBLIC ${catkin_LIBRARIES})
+    add_dependencies(${lib} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
   endif()
-  add_dependencies(${tool} ${PROJECT_NAME}_generate_messages_cpp)
-  install(TARGETS ${tool} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endforeach()
+  install(TARGETS ${lib}
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+endfunction()
 
-# Python scripts (scripts/ holds set-up shell scripts, nodes/ the installed Python tools)
-file(GLOB CLN_PY_NODES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/nodes/*)
-if(CLN_PY_NODES)
-  catkin_install_python(PROGRAMS ${CLN_PY_NODES} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endif()
+# --- core libraries (no ROS) -----------------------------------------------------------------
+add_library(cln_opencv INTERFACE)
+target_include_directories(cln_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(cln_opencv INTERFACE ${OpenCV_LIBS})
+add_library(cln_visp INTERFACE)
+target_include_directories(cln_visp SYSTEM INTERFACE ${VISP_INCLUDE_DIRS})
+target_link_libraries(cln_visp INTERFACE ${VISP_LIBRARIES})
+add_library(cln_yaml INTERFACE)
+target_include_directories(cln_yaml SYSTEM INTERFACE ${YAML_CPP_INCLUDE_DIR})
+target_link_libraries(cln_yaml INTERFACE yaml-cpp)
+
+cln_library(geometry SOURCES src/geometry/angles.cpp src/geometry/pose2d.cpp)
+cln_library(config SOURCES src/config/yaml_reader.cpp src/config/param_table.cpp LINK cln_yaml)
+cln_library(capture
+  SOURCES src/capture/exposure_controller.cpp src/capture/pixel_format.cpp src/capture/v4l2_camera.cpp
+  LINK cln_opencv)
+cln_library(vision
+  SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp
+          src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
+          src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
+  LINK geometry config capture cln_opencv cln_visp)
+cln_library(map
+  SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
+  LINK geometry config)
+cln_library(control SOURCES src/control/wheel_odometry.cpp LINK geometry)
+cln_library(localization
+  SOURCES src/localization/chi_square.cpp src/localization/lamp_association.cpp
+          src/localization/lamp_geometry.cpp src/localization/lamp_localizer.cpp
+          src/localization/localization_front_end.cpp src/localization/localization_health.cpp
+          src/localization/localization_params.cpp src/localization/odometry_buffer.cpp
+  LINK geometry config map vision)
+cln_library(sim
+  SOURCES src/sim/base_model.cpp src/sim/camera_sim.cpp src/sim/ceiling_renderer.cpp src/sim/path_follower.cpp
+          src/sim/scenario.cpp src/sim/simulator.cpp
+  LINK geometry config vision map control)
+cln_library(eval
+  SOURCES src/eval/json.cpp src/eval/offline_run.cpp src/eval/parameter_docs.cpp src/eval/run_score.cpp src/eval/score_report.cpp
+  LINK geometry map control localization sim vision)
+
+# --- ROS libraries ----------------------------------------------------------------------------
+cln_library(ros_conversions ROS
+  SOURCES src/ros/conversions.cpp src/ros/map_markers.cpp src/ros/param_reader.cpp src/ros/sim_conversions.cpp
+  LINK config capture vision map control sim)
+# The one nodelet plugin library (nodelet_plugins.xml): the *Ros classes and their nodelets.
+cln_library(nodelets ROS
+  SOURCES src/ros/capture_nodelet.cpp src/ros/capture_ros.cpp src/ros/image_sequence_nodelet.cpp
+          src/ros/image_sequence_ros.cpp src/ros/localization_nodelet.cpp src/ros/localization_ros.cpp
+          src/ros/odometry_nodelet.cpp src/ros/odometry_ros.cpp src/ros/sim_nodelet.cpp src/ros/sim_ros.cpp
+          src/ros/vision_nodelet.cpp src/ros/vision_ros.cpp
+  LINK ros_conversions capture vision map control localization sim)
+# Bags for tools and tests: the scenario recorder, the lock-step replayer, reading trajectories
+# back, and the live collector of a run's outputs.
+cln_library(bag ROS
+  SOURCES src/bag/bag_replayer.cpp src/bag/bag_trajectories.cpp src/bag/run_collector.cpp src/bag/scenario_recorder.cpp
+  LINK ros_conversions eval sim)
+
+# --- executables ------------------------------------------------------------------------------
+# cln_executable(<name> <source> LINK ... [ROS]): installed to the package's bin directory.
+function(cln_executable name source)
+  cmake_parse_arguments(A "ROS" "" "LINK" ${ARGN})
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE ${CLN_WARNINGS})
+  set(links)
+  foreach(l ${A_LINK})
+    list(APPEND links ${PROJECT_NAME}_${l})
+  endforeach()
+  target_link_libraries(${name} ${links})
+  if(A_ROS)
+    target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${CLN_GENERATED_INCLUDE})
+    target_link_libraries(${name} ${catkin_LIBRARIES})
+    add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+  endif()
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endfunction()
+
+# master-free command-line tools
+cln_executable(check_map src/tools/check_map.cpp LINK map)
+cln_executable(detect_lamps src/tools/detect_lamps.cpp LINK vision eval)
+cln_executable(localize_scenario src/tools/localize_scenario.cpp LINK eval)
+cln_executable(render_scenario_frame src/tools/render_scenario_frame.cpp LINK sim eval)
+cln_executable(record_scenario src/tools/record_scenario.cpp LINK bag ROS)
+cln_executable(score_run src/tools/score_run.cpp LINK bag eval ROS)
+cln_executable(print_params src/tools/print_params.cpp LINK eval)
+# ROS nodes of the launch files and tests
+cln_executable(demo_monitor src/nodes/demo_monitor.cpp LINK bag eval ROS)
+cln_executable(lamp_printer src/nodes/lamp_printer.cpp ROS)
+cln_executable(replay_player src/nodes/replay_player.cpp LINK bag ROS)
 
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-foreach(dir launch config maps rviz)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${dir})
-    install(DIRECTORY ${dir} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-  endif()
-endforeach()
+install(DIRECTORY launch config maps rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
-# --- tests ------------------------------------------------------------------------------------------
+# --- benchmarks -------------------------------------------------------------------------------------
+# The OpenCV pipelines the vision benchmark and the accuracy test compare against (not installed).
+add_library(${PROJECT_NAME}_opencv_baselines STATIC bench/opencv_baselines.cpp)
+target_compile_options(${PROJECT_NAME}_opencv_baselines PRIVATE ${CLN_WARNINGS})
+target_include_directories(${PROJECT_NAME}_opencv_baselines PUBLIC ${PROJECT_SOURCE_DIR}/bench)
+target_link_libraries(${PROJECT_NAME}_opencv_baselines PUBLIC ${PROJECT_NAME}_vision)
+set_target_properties(${PROJECT_NAME}_opencv_baselines PROPERTIES EXCLUDE_FROM_ALL TRUE)
+
 if(CATKIN_ENABLE_TESTING)
-  # gtests on the core: test/unit/test_<area>_<what>.cpp links libceiling_lamp_nav_<area>
-  file(GLOB CLN_UNIT_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/unit/test_*.cpp)
-  foreach(src ${CLN_UNIT_TESTS})
-    get_filename_component(name ${src} NAME_WE)
-    string(REGEX REPLACE "^test_([a-z]+)_.*$" "\\1" area ${name})
-    catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test)
-    target_compile_options(${name} PRIVATE ${CLN_WARNINGS})
-    target_compile_definitions(${name} PRIVATE CLN_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data"
-      CLN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    # a test file may define its own main(); otherwise gtest_main provides it
-    file(STRINGS ${src} _has_main REGEX "int main\\(")
-    if(NOT _has_main)
-      target_link_libraries(${name} gtest_main)
-    endif()
-    if(TARGET ${PROJECT_NAME}_${area})
-      target_link_libraries(${name} ${PROJECT_NAME}_${area})
-    else()
-      target_link_libraries(${name} ${CLN_CORE_LIBS})
-    endif()
-    # test/unit/test_<area>_ros_*.cpp test message builders of src/ros (still no roscore)
-    if(name MATCHES "^test_[a-z]+_ros_" AND TARGET ${PROJECT_NAME}_nodelets)
-      target_link_libraries(${name} ${PROJECT_NAME}_nodelets ${catkin_LIBRARIES})
-    endif()
-  endforeach()
-
-  find_package(rostest REQUIRED)
-  # rostests: test/ros/<name>.test, with test/ros/<name>.cpp as its gtest node when present
-  file(GLOB CLN_ROS_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test
-                                            ${PROJECT_SOURCE_DIR}/test/regression/*.test)
-  foreach(launch ${CLN_ROS_TESTS})
-    get_filename_component(name ${launch} NAME_WE)
-    get_filename_component(dir ${launch} DIRECTORY)
-    if(EXISTS ${dir}/${name}.cpp)
-      add_rostest_gtest(${name} ${launch} ${dir}/${name}.cpp)
-      target_compile_options(${name} PRIVATE ${CLN_WARNINGS})
-      target_link_libraries(${name} ${CLN_CORE_LIBS} ${catkin_LIBRARIES})
-      add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-      if(TARGET ${PROJECT_NAME}_nodelets)
-        target_link_libraries(${name} ${PROJECT_NAME}_nodelets)
-      endif()
-    else()
-      add_rostest(${launch})
-    endif()
-  endforeach()
-
-  # Benchmarks: built with the tests, smoke-run so they cannot rot (figures: scripts/bench.sh)
-  find_package(benchmark QUIET)
-  if(benchmark_FOUND)
-    file(GLOB CLN_BENCHES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
-    foreach(src ${CLN_BENCHES})
-      get_filename_component(name ${src} NAME_WE)
-      add_executable(${name} EXCLUDE_FROM_ALL ${src})
-      target_compile_options(${name} PRIVATE ${CLN_WARNINGS})
-      target_link_libraries(${name} ${CLN_CORE_LIBS} benchmark::benchmark pthread)
-      if(name STREQUAL "bench_vision" AND TARGET visp_imgproc)
-        # ViSP's connected components (vp::connectedComponents) for the comparison in the bench
-        target_link_libraries(${name} visp_imgproc)
-        target_compile_definitions(${name} PRIVATE CLN_HAVE_VISP_IMGPROC=1)
-      endif()
-      add_dependencies(tests ${name})
-      add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.001)
-    endforeach()
-  endif()
+  include(test/tests.cmake)
 endif()

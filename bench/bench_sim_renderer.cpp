@@ -1,6 +1,7 @@
 // Speed of the ceiling camera renderer (the scenario recorder renders thousands of frames per bag).
 // Run: /tmp/build/devel/lib/ceiling_lamp_nav/bench_sim_renderer (or scripts/bench.sh)
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 
 #include <benchmark/benchmark.h>
 
@@ -35,7 +36,7 @@ CeilingScene corridor()
 
 void renderFrame(benchmark::State& state, double scale, int supersample, double blur)
 {
-  const CameraModel cam = referenceSimCamera().scaled(scale);
+  const CameraModel cam = referenceWideLens().scaled(scale);
   CeilingRenderer renderer(cam, supersample);
   const CeilingScene scene = corridor();
   RenderOptions opt;
@@ -65,7 +66,7 @@ void BM_BuildRays352x288_ss3(benchmark::State& state)
 {
   for (auto _ : state)
   {
-    CeilingRenderer r(referenceSimCamera(), 3);
+    CeilingRenderer r(referenceWideLens(), 3);
     benchmark::DoNotOptimize(&r);
   }
 }

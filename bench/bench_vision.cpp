@@ -6,9 +6,10 @@
 // Run: scripts/bench.sh
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 #include "ceiling_lamp_nav/vision/lens_tables.h"
-#include "ceiling_lamp_nav/vision/opencv_baselines.h"
+#include "opencv_baselines.h"
 #include "ceiling_lamp_nav/vision/run_components.h"
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
 
@@ -36,7 +37,7 @@ constexpr double kCameraZ = 0.4;
 //! The reference lens at 176x144, 352x288 or 640x480 (a 4:3 sensor of the same lens).
 CameraModel cameraFor(int width)
 {
-  return referenceSimCamera(width, width == 640 ? 480 : width * 288 / 352);
+  return referenceWideLens(width, width == 640 ? 480 : width * 288 / 352);
 }
 
 struct Truthed

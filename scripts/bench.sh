@@ -9,7 +9,7 @@ set -euo pipefail
 source "$(dirname "$0")/env.sh"
 cmake -S "$CLN_ROOT" -B "$CLN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 \
-  -DCATKIN_ENABLE_TESTING=ON >"$CLN_BUILD.cmake.log" 2>&1 || { tail -n 40 "$CLN_BUILD.cmake.log"; exit 1; }
+  -DCATKIN_ENABLE_TESTING=ON >"$CLN_BUILD/cmake.log" 2>&1 || { tail -n 40 "$CLN_BUILD/cmake.log"; exit 1; }
 cmake --build "$CLN_BUILD" -j"$(nproc)" --target bench_vision
 bin="$CLN_BUILD/devel/lib/ceiling_lamp_nav/bench_vision"
 [ -x "$bin" ] || bin="$(find "$CLN_BUILD" -name bench_vision -type f -perm -u+x | head -n 1)"

@@ -11,15 +11,19 @@ PACKAGES=(
   python3-roslaunch python3-rostest librostest-dev python3-rosbag python3-rosnode python3-rostopic
   python3-rosservice python3-rosparam python3-rosmsg libroscpp-dev librosbag-dev libtopic-tools-dev
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev
-  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libtf2-eigen-dev python3-tf2-ros tf2-tools
-  libcv-bridge-dev libimage-transport-dev libcamera-info-manager-dev libimage-geometry-dev
+  libtf2-dev libtf2-ros-dev python3-tf2-ros tf2-tools
+  libimage-transport-dev libcamera-info-manager-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  ros-std-msgs ros-std-srvs ros-sensor-msgs ros-geometry-msgs ros-nav-msgs ros-visualization-msgs
+  ros-std-msgs ros-sensor-msgs ros-geometry-msgs ros-nav-msgs ros-visualization-msgs
   ros-diagnostic-msgs ros-tf2-msgs ros-rosgraph-msgs
+  # the commands the README tells users to type: rosrun (rosbash), and the Python message modules
+  # that rostopic echo / rosbag need for the topics of the contract
+  rosbash python3-std-msgs python3-sensor-msgs python3-geometry-msgs python3-nav-msgs
+  python3-visualization-msgs python3-diagnostic-msgs python3-tf2-msgs python3-rosgraph-msgs
   # vision and maths
-  libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev libv4l-dev
-  # tests and benchmarks
-  libgtest-dev googletest libbenchmark-dev
+  libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
+  # tests and benchmarks (python3-venv: scripts/test.sh puts the lizard linter in build/venv)
+  libgtest-dev googletest libbenchmark-dev python3-venv
   # rviz and screenshots (headless)
   rviz xvfb xauth imagemagick
 )

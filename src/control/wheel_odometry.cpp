@@ -1,6 +1,6 @@
 #include "ceiling_lamp_nav/control/wheel_odometry.h"
 
-#include "ceiling_lamp_nav/map/angles.h"
+#include "ceiling_lamp_nav/geometry/angles.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,6 +1,6 @@
 #include "ceiling_lamp_nav/eval/run_score.h"
 
-#include "ceiling_lamp_nav/eval/chi_square.h"
+#include "ceiling_lamp_nav/localization/chi_square.h"
 
 #include <Eigen/Eigenvalues>
 

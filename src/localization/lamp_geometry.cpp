@@ -1,5 +1,9 @@
 #include "ceiling_lamp_nav/localization/lamp_geometry.h"
 
+#include "ceiling_lamp_nav/geometry/angles.h"
+
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -7,12 +11,10 @@
 namespace ceiling_lamp_nav
 {
 
-double wrapAxisAngle(double a)
+double maxPositionSigma(const Eigen::Matrix3d& P)
 {
-  a = std::fmod(a + M_PI / 2.0, M_PI);
-  if (a <= 0.0)
-    a += M_PI;
-  return a - M_PI / 2.0;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(P.topLeftCorner<2, 2>());
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
 }
 
 std::optional<Eigen::Vector3d> backProjectToPlane(const CameraGeometry& camera, double u, double v, double plane_z)

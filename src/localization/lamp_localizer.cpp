@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/localization/lamp_localizer.h"
 
+#include "ceiling_lamp_nav/geometry/angles.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -7,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 namespace ceiling_lamp_nav
 {
@@ -23,104 +24,13 @@ bool parseCorrectionMode(const std::string& s, CorrectionMode* mode)
   return true;
 }
 
-const char* toString(LocalizationState s)
+const char* toString(CorrectionMode m)
 {
-  switch (s)
-  {
-    case LocalizationState::Ok:
-      return "OK";
-    case LocalizationState::Degraded:
-      return "DEGRADED";
-    case LocalizationState::Lost:
-      return "LOST";
-  }
-  return "?";
-}
-
-const char* toString(LabelOutcome o)
-{
-  switch (o)
-  {
-    case LabelOutcome::Matched:
-      return "matched";
-    case LabelOutcome::LabelOnly:
-      return "label_only";
-    case LabelOutcome::TrackKept:
-      return "track_kept";
-    case LabelOutcome::Ambiguous:
-      return "ambiguous";
-    case LabelOutcome::GateFailed:
-      return "gate_failed";
-    case LabelOutcome::NoCandidate:
-      return "no_candidate";
-    case LabelOutcome::ShapeMismatch:
-      return "shape_mismatch";
-    case LabelOutcome::Conflict:
-      return "conflict";
-    case LabelOutcome::Invalid:
-      return "invalid";
-  }
-  return "?";
-}
-
-namespace
-{
-//! Inverse of the standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9).
-double normalQuantile(double p)
-{
-  static const double a[] = { -3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                              1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00 };
-  static const double b[] = { -5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                              6.680131188771972e+01,  -1.328068155288572e+01 };
-  static const double c[] = { -7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                              -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00 };
-  static const double d[] = { 7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
-                              3.754408661907416e+00 };
-  const double plow = 0.02425;
-  if (p < plow)
-  {
-    const double q = std::sqrt(-2 * std::log(p));
-    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
-  }
-  if (p > 1 - plow)
-  {
-    const double q = std::sqrt(-2 * std::log(1 - p));
-    return -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
-  }
-  const double q = p - 0.5, r = q * q;
-  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
-         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
-}
-
-double maxPositionSigma(const Eigen::Matrix3d& P)
-{
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(P.topLeftCorner<2, 2>());
-  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
-}
-
-std::string fmt(double v, int prec = 2)
-{
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
-}  // namespace
-
-double chiSquareQuantile(double p, int dof)
-{
-  const double k = dof;
-  const double z = normalQuantile(p);
-  const double h = 2.0 / (9.0 * k);
-  const double t = 1.0 - h + z * std::sqrt(h);
-  return k * t * t * t;
+  return m == CorrectionMode::Filter ? "filter" : "reset";
 }
 
 LampLocalizer::LampLocalizer(const MapQueries& queries, const LocalizerParams& params)
-  : queries_(queries), map_(queries.map())
+  : queries_(queries), map_(queries.map()), associator_(queries, params.association), health_(params.health)
 {
   setParams(params);
 }
@@ -128,81 +38,9 @@ LampLocalizer::LampLocalizer(const MapQueries& queries, const LocalizerParams& p
 void LampLocalizer::setParams(const LocalizerParams& p)
 {
   params_ = p;
-  gate_chi2_3_ = chiSquareQuantile(p.gate_probability, 3);
-  gate_chi2_2_ = chiSquareQuantile(p.gate_probability, 2);
-  reacq_chi2_3_ = chiSquareQuantile(p.reacquire_gate_probability, 3);
-  reacq_chi2_2_ = chiSquareQuantile(p.reacquire_gate_probability, 2);
+  associator_.setParams(p.association);
+  health_.setParams(p.health);
   odom_.setHistory(p.history);
-}
-
-std::vector<std::string> LampLocalizer::validate(const LocalizerParams& p)
-{
-  std::vector<std::string> e;
-  auto nonneg = [&e](const char* n, double v) {
-    if (!(std::isfinite(v) && v >= 0.0))
-      e.push_back(std::string(n) + ": must be a finite number >= 0, got " + fmt(v, 6));
-  };
-  auto pos = [&e](const char* n, double v) {
-    if (!(std::isfinite(v) && v > 0.0))
-      e.push_back(std::string(n) + ": must be a finite number > 0, got " + fmt(v, 6));
-  };
-  auto prob = [&e](const char* n, double v) {
-    if (!(v > 0.5 && v < 1.0))
-      e.push_back(std::string(n) + ": must be a probability in (0.5, 1), got " + fmt(v, 6));
-  };
-  nonneg("odom_sigma_along_per_sqrt_m", p.odom_sigma_along_per_sqrt_m);
-  nonneg("odom_sigma_cross_per_sqrt_m", p.odom_sigma_cross_per_sqrt_m);
-  nonneg("odom_sigma_yaw_per_sqrt_m", p.odom_sigma_yaw_per_sqrt_m);
-  nonneg("odom_sigma_yaw_per_sqrt_rad", p.odom_sigma_yaw_per_sqrt_rad);
-  nonneg("odom_sigma_xy_per_sqrt_s", p.odom_sigma_xy_per_sqrt_s);
-  nonneg("odom_max_extrapolation", p.odom_max_extrapolation);
-  nonneg("bias_yaw_per_m_sigma", p.bias_yaw_per_m_sigma);
-  nonneg("bias_scale_sigma", p.bias_scale_sigma);
-  nonneg("bias_rot_scale_sigma", p.bias_rot_scale_sigma);
-  nonneg("bias_yaw_per_m_walk", p.bias_yaw_per_m_walk);
-  nonneg("bias_scale_walk", p.bias_scale_walk);
-  nonneg("bias_rot_scale_walk", p.bias_rot_scale_walk);
-  prob("gate_probability", p.gate_probability);
-  prob("reacquire_gate_probability", p.reacquire_gate_probability);
-  if (p.reacquire_gate_probability < p.gate_probability)
-    e.push_back("reacquire_gate_probability: must not be below gate_probability");
-  pos("candidate_radius", p.candidate_radius);
-  nonneg("shape_tolerance", p.shape_tolerance);
-  nonneg("shape_tolerance_px", p.shape_tolerance_px);
-  nonneg("min_axis_ratio", p.min_axis_ratio);
-  pos("track_timeout", p.track_timeout);
-  nonneg("min_reliability", p.min_reliability);
-  nonneg("pose_floor_sigma_xy", p.pose_floor_sigma_xy);
-  nonneg("pose_floor_sigma_yaw", p.pose_floor_sigma_yaw);
-  if (p.iterations < 1 || p.iterations > 20)
-    e.push_back("iterations: must be 1..20, got " + std::to_string(p.iterations));
-  nonneg("reset_reliability", p.reset_reliability);
-  if (!(p.image_margin >= 0.0 && p.image_margin < 0.5))
-    e.push_back("image_margin: must be in [0, 0.5), got " + fmt(p.image_margin, 6));
-  pos("degraded_distance", p.degraded_distance);
-  pos("lost_distance", p.lost_distance);
-  pos("degraded_time", p.degraded_time);
-  if (p.degraded_gate_failures < 1)
-    e.push_back("degraded_gate_failures: must be >= 1");
-  if (p.lost_gate_failures < p.degraded_gate_failures)
-    e.push_back("lost_gate_failures: must be >= degraded_gate_failures");
-  pos("degraded_sigma", p.degraded_sigma);
-  pos("lost_sigma", p.lost_sigma);
-  nonneg("lost_inflate_sigma_xy", p.lost_inflate_sigma_xy);
-  nonneg("lost_inflate_sigma_yaw", p.lost_inflate_sigma_yaw);
-  pos("history", p.history);
-  pos("noise.default_pixel_sigma", p.noise.default_pixel_sigma);
-  pos("noise.default_theta_sigma", p.noise.default_theta_sigma);
-  nonneg("noise.min_pixel_sigma", p.noise.min_pixel_sigma);
-  nonneg("noise.min_theta_sigma", p.noise.min_theta_sigma);
-  nonneg("noise.height_sigma", p.noise.height_sigma);
-  nonneg("noise.tilt_sigma", p.noise.tilt_sigma);
-  nonneg("noise.lamp_position_sigma", p.noise.lamp_position_sigma);
-  nonneg("noise.lamp_yaw_sigma", p.noise.lamp_yaw_sigma);
-  pos("noise.recovered_sigma_scale", p.noise.recovered_sigma_scale);
-  pos("noise.partial_sigma_scale", p.noise.partial_sigma_scale);
-  pos("noise.min_reliability", p.noise.min_reliability);
-  return e;
 }
 
 void LampLocalizer::initialize(double t, const Pose2d& pose, const Eigen::Matrix3d& covariance)
@@ -224,13 +62,8 @@ void LampLocalizer::initialize(double t, const Pose2d& pose, const Eigen::Matrix
   else
     P.bottomRightCorner<3, 3>() = P_.bottomRightCorner<3, 3>();
   P_ = P;
-  tracks_.clear();
-  state_ = LocalizationState::Ok;
-  reason_.clear();
-  last_match_t_ = t;
-  dist_unmatched_expected_ = 0.0;
-  time_unmatched_expected_ = 0.0;
-  gate_failure_streak_ = 0;
+  associator_.clearTracks();
+  health_.reset(t);
   anchor_pending_ = true;
   ++stats_.resets;
   // Anchor now if the odometry covers t (or t is older than everything we keep).
@@ -378,172 +211,8 @@ bool LampLocalizer::predict(double t, Pose2d* pose, Eigen::Matrix3d* cov) const
   return true;
 }
 
-bool LampLocalizer::lampUsesAxis(int index) const
-{
-  const MapLamp& l = map_.lamps[index];
-  return l.width > 0.0 && l.length / l.width >= params_.min_axis_ratio;
-}
-
-void LampLocalizer::innovation(const Observation& obs, int index, const Pose2d& x, bool use_axis, Eigen::Vector3d* nu,
-                               Eigen::Matrix3d* H) const
-{
-  const MapLamp& l = map_.lamps[index];
-  const double c = std::cos(x.yaw), s = std::sin(x.yaw);
-  const double dx = l.x - x.x, dy = l.y - x.y;
-  const double h1 = c * dx + s * dy;
-  const double h2 = -s * dx + c * dy;
-  (*nu)(0) = obs.z.position.x() - h1;
-  (*nu)(1) = obs.z.position.y() - h2;
-  (*nu)(2) = use_axis ? wrapAxisAngle(obs.z.axis - (l.yaw - x.yaw)) : 0.0;
-  *H << -c, -s, h2, s, -c, -h1, 0.0, 0.0, use_axis ? -1.0 : 0.0;
-}
-
-bool LampLocalizer::shapeFits(const LampDetection& d, const CameraGeometry& cam, const LampInBase& z,
-                              int index) const
-{
-  if (d.partial || d.length <= 0.0 || d.width <= 0.0)
-    return true;  // nothing to compare (cut by the border, or the detector gives no size)
-  const MapLamp& l = map_.lamps[index];
-  const Eigen::Vector3d p(z.position.x(), z.position.y(), l.z);
-  const double el = expectedSidePixels(cam, p, l.length);
-  const double ew = expectedSidePixels(cam, p, l.width);
-  auto fits = [&](double meas, double exp) {
-    return std::abs(meas - exp) <= params_.shape_tolerance * exp + params_.shape_tolerance_px;
-  };
-  return fits(d.length, el) && fits(d.width, ew);
-}
-
-void LampLocalizer::associate(const LampImage& image, const std::vector<Observation>& obs, const Pose2d& x,
-                              const Eigen::Matrix3d& P, std::vector<LampLabel>* labels,
-                              std::vector<Candidate>* chosen)
-{
-  const bool lost = state_ == LocalizationState::Lost;
-  const double g3 = lost ? reacq_chi2_3_ : gate_chi2_3_;
-  const double g2 = lost ? reacq_chi2_2_ : gate_chi2_2_;
-  const double radius = params_.candidate_radius + 3.0 * maxPositionSigma(P);
-  const double c = std::cos(x.yaw), s = std::sin(x.yaw);
-  labels->assign(obs.size(), LampLabel{});
-  chosen->assign(obs.size(), Candidate{});
-
-  auto evaluate = [&](const Observation& o, int index, Candidate* cand) {
-    cand->index = index;
-    cand->use_axis = lampUsesAxis(index);
-    Eigen::Matrix3d H;
-    innovation(o, index, x, cand->use_axis, &cand->innovation, &H);
-    Eigen::Matrix3d S = H * P * H.transpose() + o.z.covariance;
-    if (cand->use_axis)
-      cand->d2 = cand->innovation.dot(S.ldlt().solve(cand->innovation));
-    else
-    {
-      const Eigen::Vector2d n = cand->innovation.head<2>();
-      cand->d2 = n.dot(S.topLeftCorner<2, 2>().ldlt().solve(n));
-    }
-    return cand->d2 <= (cand->use_axis ? g3 : g2);
-  };
-
-  for (std::size_t i = 0; i < obs.size(); ++i)
-  {
-    LampLabel& lab = (*labels)[i];
-    if (!obs[i].valid)
-    {
-      lab.outcome = LabelOutcome::Invalid;
-      continue;
-    }
-    const LampDetection& det = image.lamps[i];
-    const Observation& o = obs[i];
-    // A track once labelled keeps its label while it stays consistent (inside the gate).
-    if (!lost && det.track_id != 0)
-    {
-      auto it = tracks_.find(det.track_id);
-      if (it != tracks_.end())
-      {
-        Candidate cand;
-        if (evaluate(o, it->second.index, &cand) && shapeFits(det, image.camera, o.z, cand.index))
-        {
-          lab.outcome = o.usable ? LabelOutcome::TrackKept : LabelOutcome::LabelOnly;
-          lab.map_index = cand.index;
-          lab.mahalanobis2 = cand.d2;
-          (*chosen)[i] = cand;
-          continue;
-        }
-        tracks_.erase(it);  // inconsistent: associate afresh
-      }
-    }
-    const double wx = x.x + c * o.z.position.x() - s * o.z.position.y();
-    const double wy = x.y + s * o.z.position.x() + c * o.z.position.y();
-    int near = 0, shape_ok = 0, passing = 0;
-    Candidate best, nearest;
-    best.d2 = nearest.d2 = std::numeric_limits<double>::infinity();
-    for (int j : queries_.lampsNear(wx, wy, radius))
-    {
-      ++near;
-      if (!shapeFits(det, image.camera, o.z, j))
-        continue;
-      ++shape_ok;
-      Candidate cand;
-      const bool pass = evaluate(o, j, &cand);
-      if (cand.d2 < nearest.d2)
-        nearest = cand;
-      if (pass)
-      {
-        ++passing;
-        if (cand.d2 < best.d2)
-          best = cand;
-      }
-    }
-    if (near == 0)
-      lab.outcome = LabelOutcome::NoCandidate;
-    else if (shape_ok == 0)
-      lab.outcome = LabelOutcome::ShapeMismatch;
-    else if (passing == 0)
-    {
-      lab.outcome = LabelOutcome::GateFailed;
-      lab.mahalanobis2 = nearest.d2;
-    }
-    else if (passing > 1)
-    {
-      lab.outcome = LabelOutcome::Ambiguous;
-      lab.mahalanobis2 = best.d2;
-    }
-    else
-    {
-      lab.outcome = o.usable ? LabelOutcome::Matched : LabelOutcome::LabelOnly;
-      lab.map_index = best.index;
-      lab.mahalanobis2 = best.d2;
-      (*chosen)[i] = best;
-    }
-  }
-  // Two lamps of one image cannot be the same map lamp: the closer one keeps it.
-  for (std::size_t i = 0; i < obs.size(); ++i)
-    for (std::size_t k = i + 1; k < obs.size(); ++k)
-    {
-      LampLabel& a = (*labels)[i];
-      LampLabel& b = (*labels)[k];
-      if (a.map_index < 0 || a.map_index != b.map_index)
-        continue;
-      LampLabel& loser = a.mahalanobis2 <= b.mahalanobis2 ? b : a;
-      loser.outcome = LabelOutcome::Conflict;
-      loser.map_index = -1;
-    }
-  for (std::size_t i = 0; i < obs.size(); ++i)
-  {
-    LampLabel& lab = (*labels)[i];
-    if (lab.map_index >= 0)
-    {
-      // An id says "this is lamp X's centre": a partial detection of a lamp whose centre lies
-      // off the image (a big lamp leaving it) is used as measured but carries no id.
-      if (!(image.lamps[i].partial && !centreInImage(image.camera, x, lab.map_index)))
-        lab.id = map_.lamps[lab.map_index].id;
-      if (image.lamps[i].track_id != 0)
-        tracks_[image.lamps[i].track_id] = TrackLabel{ lab.map_index, image.stamp };
-    }
-    else
-      (*chosen)[i].index = -1;
-  }
-}
-
-bool LampLocalizer::filterUpdate(const std::vector<Observation>& obs, const std::vector<LampLabel>& labels,
-                                 const std::vector<Candidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
+bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
+                                 const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
                                  double* nis, int* dof) const
 {
   std::vector<std::size_t> used;
@@ -572,7 +241,7 @@ bool LampLocalizer::filterUpdate(const std::vector<Observation>& obs, const std:
     {
       Eigen::Vector3d nu;
       Eigen::Matrix3d Hi;
-      innovation(obs[i], chosen[i].index, xi, chosen[i].use_axis, &nu, &Hi);
+      lampInnovation(obs[i], map_.lamps[chosen[i].index], xi, chosen[i].use_axis, &nu, &Hi);
       const int m = chosen[i].use_axis ? 3 : 2;
       r.segment(row, m) = nu.head(m);
       H.block(row, 0, m, 3) = Hi.topRows(m);
@@ -608,8 +277,8 @@ bool LampLocalizer::filterUpdate(const std::vector<Observation>& obs, const std:
   return true;
 }
 
-bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<Observation>& obs,
-                                const std::vector<LampLabel>& labels, const std::vector<Candidate>& chosen, Pose2d* x,
+bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<LampObservation>& obs,
+                                const std::vector<LampLabel>& labels, const std::vector<AssociationCandidate>& chosen, Pose2d* x,
                                 StateCov* P) const
 {
   int best = -1;
@@ -631,7 +300,7 @@ bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<Observ
   }
   if (best < 0)
     return false;
-  const Observation& o = obs[best];
+  const LampObservation& o = obs[best];
   const MapLamp& l = map_.lamps[chosen[best].index];
   const bool use_axis = chosen[best].use_axis;
   double yaw = x->yaw;
@@ -670,20 +339,6 @@ bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<Observ
   return true;
 }
 
-bool LampLocalizer::centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const
-{
-  const MapLamp& l = map_.lamps[index];
-  const double c = std::cos(x.yaw), s = std::sin(x.yaw);
-  const double dx = l.x - x.x, dy = l.y - x.y;
-  const auto px = projectToImage(cam, Eigen::Vector3d(c * dx + s * dy, -s * dx + c * dy, l.z));
-  if (!px)
-    return false;
-  // Raw pixels: the image's own border (barrel distortion pulls rectified points inward).
-  const Point2d raw = cam.intrinsics.rectifiedToRaw(*px);
-  const double w = cam.intrinsics.width, h = cam.intrinsics.height;
-  return raw.x >= -0.5 && raw.x < w - 0.5 && raw.y >= -0.5 && raw.y < h - 0.5;
-}
-
 int LampLocalizer::expectedInView(const CameraGeometry& cam, const Pose2d& x) const
 {
   const double w = cam.intrinsics.width, h = cam.intrinsics.height;
@@ -706,108 +361,28 @@ int LampLocalizer::expectedInView(const CameraGeometry& cam, const Pose2d& x) co
   return n;
 }
 
-void LampLocalizer::updateHealth(double t, double distance, int expected, int used_full, int used_partial,
-                                 int gate_failures, int in_view_observations)
+bool LampLocalizer::predictAt(const LampImage& image, bool force, Prediction* pred) const
 {
-  (void)in_view_observations;
-  const double dt = std::max(0.0, t - t_);
-  const bool matched = used_full + used_partial > 0;
-  if (matched)
-  {
-    last_match_t_ = t;
-    dist_unmatched_expected_ = 0.0;
-    time_unmatched_expected_ = 0.0;
-    gate_failure_streak_ = 0;
-  }
-  else
-  {
-    if (expected > 0)
-    {
-      dist_unmatched_expected_ += distance;
-      time_unmatched_expected_ += dt;
-    }
-    if (gate_failures > 0)
-      ++gate_failure_streak_;
-  }
-  const double sigma = maxPositionSigma(P_.topLeftCorner<3, 3>());
-  std::string lost_reason;
-  if (gate_failure_streak_ >= params_.lost_gate_failures)
-    lost_reason = "innovations too large: lamps in view failed the gate or were ambiguous in " +
-                  std::to_string(gate_failure_streak_) + " consecutive images";
-  else if (dist_unmatched_expected_ >= params_.lost_distance)
-    lost_reason = "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
-  else if (sigma >= params_.lost_sigma)
-    lost_reason = "position uncertainty " + fmt(sigma) + " m (1 sigma) exceeds lost_sigma";
-
-  if (!lost_reason.empty() || (state_ == LocalizationState::Lost && !matched))
-  {
-    if (state_ != LocalizationState::Lost)
-    {
-      ++stats_.lost_events;
-      // Never a confident wrong pose: the covariance says we do not know better than this.
-      const double sxy = params_.lost_inflate_sigma_xy * params_.lost_inflate_sigma_xy;
-      const double syaw = params_.lost_inflate_sigma_yaw * params_.lost_inflate_sigma_yaw;
-      P_(0, 0) = std::max(P_(0, 0), sxy);
-      P_(1, 1) = std::max(P_(1, 1), sxy);
-      P_(2, 2) = std::max(P_(2, 2), syaw);
-      tracks_.clear();
-      reason_ = lost_reason;
-    }
-    else if (!lost_reason.empty())
-      reason_ = lost_reason;
-    state_ = LocalizationState::Lost;
-    return;
-  }
-  std::string deg;
-  if (gate_failure_streak_ >= params_.degraded_gate_failures)
-    deg = "lamps in view failed the gate or were ambiguous in " + std::to_string(gate_failure_streak_) +
-          " consecutive images";
-  else if (dist_unmatched_expected_ >= params_.degraded_distance)
-    deg = "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
-  else if (time_unmatched_expected_ >= params_.degraded_time)
-    deg = "no lamp matched for " + fmt(time_unmatched_expected_, 1) + " s while lamps were expected in view";
-  else if (sigma >= params_.degraded_sigma)
-    deg = "position uncertainty " + fmt(sigma) + " m (1 sigma) exceeds degraded_sigma";
-  else if (used_full == 0 && used_partial > 0)
-    deg = "only partial lamps matched";
-  state_ = deg.empty() ? LocalizationState::Ok : LocalizationState::Degraded;
-  reason_ = deg;
+  pred->old = image.stamp < t_;
+  if (!pred->old)
+    return propagate(t_, x_, P_, image.stamp, force, &pred->x, &pred->P, &pred->odom, &pred->distance);
+  // Older than the state: label from the pose odometry gives at that stamp, no correction.
+  const auto o = odom_.at(image.stamp);
+  if (!o)
+    return false;
+  pred->odom = *o;
+  pred->x = composePose(x_, relativePose(odom_at_t_, pred->odom));
+  pred->P = P_;
+  return true;
 }
 
-bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out, bool force)
+std::vector<LampObservation> LampLocalizer::observe(const LampImage& image, bool old, double plane_z) const
 {
-  if (!initialized_ || anchor_pending_ || odom_.empty() || !std::isfinite(image.stamp))
-    return false;
-  LocalizationResult res;
-  res.stamp = image.stamp;
-  const double plane_z_default = map_.ceiling_height > 0.0 ? map_.ceiling_height
-                                                           : (map_.lamps.empty() ? 0.0 : map_.lamps.front().z);
-
-  Pose2d xp;
-  StateCov Pp;
-  Pose2d odom1;
-  double distance = 0.0;
-  const bool old = image.stamp < t_;
-  if (old)
-  {
-    // Older than the state: label from the pose odometry gives at that stamp, no correction.
-    const auto o = odom_.at(image.stamp);
-    if (!o)
-      return false;
-    odom1 = *o;
-    xp = composePose(x_, relativePose(odom_at_t_, odom1));
-    Pp = P_;
-  }
-  else if (!propagate(t_, x_, P_, image.stamp, force, &xp, &Pp, &odom1, &distance))
-    return false;
-
-  // Measurements in base_link; the plane is the ceiling, refined per candidate lamp below if the
-  // map gives lamps their own z.
-  std::vector<Observation> obs(image.lamps.size());
+  std::vector<LampObservation> obs(image.lamps.size());
   for (std::size_t i = 0; i < image.lamps.size(); ++i)
   {
     const LampDetection& d = image.lamps[i];
-    auto z = measureLamp(d, image.camera, plane_z_default, params_.noise);
+    auto z = measureLamp(d, image.camera, plane_z, params_.noise);
     if (!z)
       continue;
     obs[i].valid = true;
@@ -816,34 +391,40 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
     obs[i].usable = !old && (!d.partial || d.recovered || params_.use_partial_unrecovered) &&
                     !(d.reliability > 0.0 && d.reliability < params_.min_reliability);
   }
-  std::vector<LampLabel> labels;
-  std::vector<Candidate> chosen;
-  associate(image, obs, xp, Pp.topLeftCorner<3, 3>(), &labels, &chosen);
-  // Lamps at their own height: re-measure against the chosen lamp's plane.
-  for (std::size_t i = 0; i < obs.size(); ++i)
-    if (chosen[i].index >= 0 && std::abs(map_.lamps[chosen[i].index].z - plane_z_default) > 1e-4)
-      if (auto z = measureLamp(image.lamps[i], image.camera, map_.lamps[chosen[i].index].z, params_.noise))
-        obs[i].z = *z;
+  return obs;
+}
 
-  int used_full = 0, used_partial = 0, gate_failures = 0;
+void LampLocalizer::remeasureAtLampHeight(const LampImage& image, const std::vector<AssociationCandidate>& chosen,
+                                          double plane_z, std::vector<LampObservation>* obs) const
+{
+  for (std::size_t i = 0; i < obs->size(); ++i)
+    if (chosen[i].index >= 0 && std::abs(map_.lamps[chosen[i].index].z - plane_z) > 1e-4)
+      if (auto z = measureLamp(image.lamps[i], image.camera, map_.lamps[chosen[i].index].z, params_.noise))
+        (*obs)[i].z = *z;
+}
+
+LampLocalizer::LabelCounts LampLocalizer::countOutcomes(const std::vector<LampLabel>& labels,
+                                                        const std::vector<LampObservation>& obs)
+{
+  LabelCounts n;
   for (std::size_t i = 0; i < labels.size(); ++i)
   {
     switch (labels[i].outcome)
     {
       case LabelOutcome::Matched:
       case LabelOutcome::TrackKept:
-        (obs[i].full ? used_full : used_partial)++;
+        (obs[i].full ? n.used_full : n.used_partial)++;
         ++stats_.matched;
         break;
       // Only lamps that could correct the pose say anything about its health: a partial lamp too
       // small to use is often ambiguous (its sigma spans two lamps) however good the pose is.
       case LabelOutcome::Ambiguous:
         ++stats_.ambiguous;
-        gate_failures += obs[i].usable ? 1 : 0;
+        n.gate_failures += obs[i].usable ? 1 : 0;
         break;
       case LabelOutcome::GateFailed:
         ++stats_.gate_failed;
-        gate_failures += obs[i].usable ? 1 : 0;
+        n.gate_failures += obs[i].usable ? 1 : 0;
         break;
       case LabelOutcome::NoCandidate:
         ++stats_.no_candidate;
@@ -858,54 +439,102 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
         break;
     }
   }
+  return n;
+}
+
+bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObservation>& obs,
+                            const std::vector<LampLabel>& labels, const std::vector<AssociationCandidate>& chosen,
+                            Prediction* pred, LocalizationResult* res)
+{
+  bool corrected = false;
+  if (params_.mode == CorrectionMode::Filter)
+    corrected = filterUpdate(obs, labels, chosen, &pred->x, &bias_, &pred->P, &res->nis, &res->nis_dof);
+  else
+    corrected = resetUpdate(image, obs, labels, chosen, &pred->x, &pred->P);
+  if (!corrected)
+    return false;
+  ++stats_.corrections;
+  applyPoseFloor(&pred->P);
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
+    {
+      last_lamp_ = labels[i].id.empty() ? map_.lamps[labels[i].map_index].id : labels[i].id;
+      ++res->used;
+    }
+  return true;
+}
+
+bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out, bool force)
+{
+  if (!initialized_ || anchor_pending_ || odom_.empty() || !std::isfinite(image.stamp))
+    return false;
+  LocalizationResult res;
+  res.stamp = image.stamp;
+  // The plane is the ceiling, refined per chosen lamp if the map gives lamps their own z.
+  const double plane_z_default = map_.ceiling_height > 0.0 ? map_.ceiling_height
+                                                           : (map_.lamps.empty() ? 0.0 : map_.lamps.front().z);
+  Prediction pred;
+  if (!predictAt(image, force, &pred))
+    return false;
+
+  std::vector<LampObservation> obs = observe(image, pred.old, plane_z_default);
+  std::vector<LampLabel> labels;
+  std::vector<AssociationCandidate> chosen;
+  associator_.associate(image, obs, pred.x, pred.P.topLeftCorner<3, 3>(), health_.state() == LocalizationState::Lost,
+                        &labels, &chosen);
+  remeasureAtLampHeight(image, chosen, plane_z_default, &obs);
+  LabelCounts counts = countOutcomes(labels, obs);
   ++stats_.images;
   res.labels = labels;
-  res.expected_in_view = expectedInView(image.camera, xp);
+  res.expected_in_view = expectedInView(image.camera, pred.x);
+  associator_.expireTracks(image.stamp);
 
-  // Forget tracks not seen for a while (the tracker reuses no ids, but keep the map small).
-  for (auto it = tracks_.begin(); it != tracks_.end();)
-    it = image.stamp - it->second.last_seen > params_.track_timeout ? tracks_.erase(it) : std::next(it);
-
-  if (old)
+  if (pred.old)
   {
     ++stats_.out_of_order_images;
     res.out_of_order = true;
-    finishResult(xp, Pp, odom1, &res);
+    finishResult(pred.x, pred.P, pred.odom, &res);
     *out = std::move(res);
     return true;
   }
 
-  bool corrected = false;
-  if (params_.mode == CorrectionMode::Filter)
-    corrected = filterUpdate(obs, labels, chosen, &xp, &bias_, &Pp, &res.nis, &res.nis_dof);
-  else
-    corrected = resetUpdate(image, obs, labels, chosen, &xp, &Pp);
-  if (corrected)
-  {
-    ++stats_.corrections;
-    applyPoseFloor(&Pp);
-    for (std::size_t i = 0; i < labels.size(); ++i)
-      if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
-      {
-        last_lamp_ = labels[i].id.empty() ? map_.lamps[labels[i].map_index].id : labels[i].id;
-        ++res.used;
-      }
-  }
-  else
-    used_full = used_partial = 0;
-
-  x_ = xp;
-  P_ = Pp;
-  updateHealth(image.stamp, distance, res.expected_in_view, used_full, used_partial, gate_failures,
-               static_cast<int>(image.lamps.size()));
+  const bool corrected = correct(image, obs, labels, chosen, &pred, &res);
+  if (!corrected)
+    counts.used_full = counts.used_partial = 0;
+  x_ = pred.x;
+  P_ = pred.P;
+  updateHealth(image.stamp, pred.distance, res.expected_in_view, counts);
   t_ = image.stamp;
-  odom_at_t_ = odom1;
+  odom_at_t_ = pred.odom;
   map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
 
   res.corrected = corrected;
-  finishResult(x_, P_, odom1, &res);
+  finishResult(x_, P_, pred.odom, &res);
   *out = std::move(res);
   return true;
+}
+
+void LampLocalizer::updateHealth(double t, double distance, int expected, const LabelCounts& counts)
+{
+  HealthEvidence e;
+  e.t = t;
+  e.dt = std::max(0.0, t - t_);
+  e.distance = distance;
+  e.expected = expected;
+  e.used_full = counts.used_full;
+  e.used_partial = counts.used_partial;
+  e.gate_failures = counts.gate_failures;
+  e.position_sigma = maxPositionSigma(P_.topLeftCorner<3, 3>());
+  if (!health_.update(e))
+    return;
+  ++stats_.lost_events;
+  // Never a confident wrong pose: the covariance says we do not know better than this.
+  const double sxy = params_.lost_inflate_sigma_xy * params_.lost_inflate_sigma_xy;
+  const double syaw = params_.lost_inflate_sigma_yaw * params_.lost_inflate_sigma_yaw;
+  P_(0, 0) = std::max(P_(0, 0), sxy);
+  P_(1, 1) = std::max(P_(1, 1), sxy);
+  P_(2, 2) = std::max(P_(2, 2), syaw);
+  associator_.clearTracks();
 }
 
 void LampLocalizer::applyPoseFloor(StateCov* P) const
@@ -933,10 +562,10 @@ void LampLocalizer::finishResult(const Pose2d& pose, const StateCov& P, const Po
   res->covariance = P.topLeftCorner<3, 3>();
   res->odom_pose = odom_pose;
   res->map_T_odom = map_T_odom_;
-  res->state = state_;
-  res->reason = reason_;
+  res->state = health_.state();
+  res->reason = health_.reason();
   res->last_lamp = last_lamp_;
-  res->since_last_lamp = std::max(0.0, t_ - last_match_t_);
+  res->since_last_lamp = std::max(0.0, t_ - health_.lastMatchTime());
 }
 
 }  // namespace ceiling_lamp_nav

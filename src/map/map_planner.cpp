@@ -2,7 +2,7 @@
 // along them: the paper's first navigation stage, "the result of this plan is a sequence of
 // ceiling lamps that will be met by the robot on its way".
 
-#include "ceiling_lamp_nav/map/angles.h"
+#include "ceiling_lamp_nav/geometry/angles.h"
 #include "ceiling_lamp_nav/map/map_queries.h"
 
 #include <algorithm>

@@ -5,10 +5,35 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 namespace ceiling_lamp_nav
 {
+
+MapLampSizes mapLampSizes(const TopologicalMap& map)
+{
+  MapLampSizes out;
+  std::map<std::pair<double, double>, int> sizes;
+  std::map<double, int> heights;
+  for (const MapLamp& l : map.lamps)
+  {
+    ++sizes[{ l.length, l.width }];
+    ++heights[l.z];
+  }
+  if (sizes.empty())
+    return out;
+  const auto size = std::max_element(sizes.begin(), sizes.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  const auto height = std::max_element(heights.begin(), heights.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+  out.sizes.push_back(size->first);
+  for (const auto& sz : sizes)
+    if (sz.first != size->first && sz.first.first > 0.0 && sz.first.second > 0.0)
+      out.sizes.push_back(sz.first);
+  out.plane_height = height->first;
+  return out;
+}
 
 const std::vector<Neighbour> MapQueries::kNoNeighbours;
 

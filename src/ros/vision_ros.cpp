@@ -1,8 +1,10 @@
 #include "ceiling_lamp_nav/ros/vision_ros.h"
 
 #include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/map/map_queries.h"
 #include "ceiling_lamp_nav/map/topological_map.h"
 #include "ceiling_lamp_nav/ros/conversions.h"
+#include "ceiling_lamp_nav/ros/param_reader.h"
 
 #include <image_transport/camera_common.h>
 #include <opencv2/core.hpp>
@@ -50,14 +52,14 @@ LampDetectorParams paramsFromConfig(const VisionConfig& c)
   p.adaptive_threshold = c.adaptive_threshold;
   p.adaptive_offset = c.adaptive_offset;
   p.adaptive_min = c.adaptive_min;
-  p.adaptive_max = std::max(c.adaptive_min, c.adaptive_max);
+  p.adaptive_max = c.adaptive_max;
   p.reference_width = c.reference_width;
   p.min_area = c.min_area;
-  p.max_area = std::max(c.min_area, c.max_area);
+  p.max_area = c.max_area;
   p.recovery_min_area = c.recovery_min_area;
   p.morphology_radius = c.morphology_radius;
   p.border_margin = c.border_margin;
-  return p;
+  return orderedDetectorParams(p);
 }
 
 // Same-model test on the fields that define it, so the conversion (and its validation) runs only
@@ -80,28 +82,21 @@ std::string slashed(const std::string& name)
 VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
   : nh_(nh), pnh_(pnh), name_(name), it_(nh), updater_(nh, pnh, slashed(name))
 {
-  const int queue_size = std::max(1, pnh_.param("queue_size", 5));
-  report_address_ = pnh_.param("debug_report_image_address", false);
-  lamp_length_ = pnh_.param("lamp_length", 1.2);
-  lamp_width_ = pnh_.param("lamp_width", 0.3);
-  lamp_distance_ = pnh_.param("lamp_distance", 0.0);
-  base_frame_ = pnh_.param<std::string>("base_frame", "base_link");
-  min_freq_ = pnh_.param("expected_rate_min", 5.0);
-  max_freq_ = pnh_.param("expected_rate_max", 60.0);
-  LampTrackerParams tracker_params;
-  tracker_params.gate_px = pnh_.param("tracker_gate_px", tracker_params.gate_px);
-  tracker_params.partial_gate_px = pnh_.param("tracker_partial_gate_px", tracker_params.partial_gate_px);
-  tracker_params.max_coast_frames = pnh_.param("tracker_max_coast_frames", tracker_params.max_coast_frames);
-  tracker_.setParams(tracker_params);
-  tracker_.reserve(64);
-  track_events_.reserve(128);
-  const std::string map_file = pnh_.param<std::string>("map_file", "");
-  if (!map_file.empty())
-    loadMapShape(map_file);
-  if (!shape_from_map_ && (lamp_length_ <= 0.0 || lamp_width_ <= 0.0))
-    ROS_WARN_STREAM("[" << name_ << "] ~lamp_length " << lamp_length_ << " / ~lamp_width " << lamp_width_
-                        << " m not positive: partial lamps will not be recovered");
-  if (shape_from_map_)
+  // Everything but the detector tunables, which the dynamic_reconfigure server reads below.
+  std::vector<std::string> warnings;
+  for (const std::string& e : readParams(pnh_, visionParamTable(), params_, &warnings,
+                                         [](const ParamSpec& spec) { return !spec.dynamic; }))
+    ROS_ERROR_STREAM("[" << name_ << "] " << e << "; the default is used");
+  for (const std::string& w : warnings)
+    ROS_WARN_STREAM("[" << name_ << "] " << w);
+  pipeline_.setTrackerParams(params_.tracker);
+  pipeline_.setFallbackShape(params_.lamp_length, params_.lamp_width, params_.lamp_distance);
+  if (!params_.map_file.empty())
+    loadMapShape(params_.map_file);
+  if (!pipeline_.shapeFromMap() && (params_.lamp_length <= 0.0 || params_.lamp_width <= 0.0))
+    ROS_WARN_STREAM("[" << name_ << "] ~lamp_length " << params_.lamp_length << " / ~lamp_width "
+                        << params_.lamp_width << " m not positive: partial lamps will not be recovered");
+  if (pipeline_.shapeFromMap())
   {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
@@ -113,22 +108,30 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
   reconfigure_->setCallback([this](VisionConfig& c, uint32_t level) { configCb(c, level); });
   {
     std::lock_guard<std::mutex> lock(config_mutex_);
-    detector_.setParams(pending_params_);
+    pipeline_.setDetectorParams(pending_params_);
     params_dirty_ = false;
   }
+  setUpDiagnostics();
+  advertiseAndSubscribe();
+}
 
-  // Diagnostics.
+void VisionRos::setUpDiagnostics()
+{
+  min_freq_ = params_.expected_rate_min;
+  max_freq_ = params_.expected_rate_max;
   updater_.setHardwareID("none");
   freq_status_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
       diagnostic_updater::FrequencyStatusParam(&min_freq_, &max_freq_, 0.1, 10));
   updater_.add(*freq_status_);
   updater_.add("Lamp detection", this, &VisionRos::diagnose);
-  diag_timer_ = nh_.createTimer(ros::Duration(std::max(0.1, pnh_.param("diagnostic_period", 1.0))),
-                                &VisionRos::diagTimerCb, this);
+  diag_timer_ = nh_.createTimer(ros::Duration(params_.diagnostic_period), &VisionRos::diagTimerCb, this);
+}
 
+void VisionRos::advertiseAndSubscribe()
+{
   // Outputs before inputs, so that the first frame finds them ready.
   lamps_pub_ = nh_.advertise<ceiling_lamp_nav::LampArray>("vision/lamps", 10);
-  if (report_address_)
+  if (params_.debug_report_image_address)
     address_pub_ = nh_.advertise<std_msgs::UInt64MultiArray>("vision/frame_address", 100);
   {
     // The connect callback may run on another thread before advertise() returns; holding the
@@ -137,12 +140,12 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
     auto cb = [this](const image_transport::SingleSubscriberPublisher&) { debugConnectCb(); };
     debug_pub_ = it_.advertise("vision/debug_image", 1, cb, cb);
   }
-
+  const uint32_t queue_size = static_cast<uint32_t>(params_.queue_size);
   image_topic_ = nh_.resolveName("camera/image_raw");
   info_topic_ = image_transport::getCameraInfoTopic(image_topic_);
-  camera_sub_ = it_.subscribeCamera("camera/image_raw", static_cast<uint32_t>(queue_size), &VisionRos::imageCb, this);
+  camera_sub_ = it_.subscribeCamera("camera/image_raw", queue_size, &VisionRos::imageCb, this);
   // Counts every image, matched with camera_info or not (same connection; no extra copy).
-  count_sub_ = it_.subscribe("camera/image_raw", static_cast<uint32_t>(queue_size), &VisionRos::imageCountCb, this);
+  count_sub_ = it_.subscribe("camera/image_raw", queue_size, &VisionRos::imageCountCb, this);
   ROS_INFO_STREAM("[" << name_ << "] lamps from " << image_topic_ << " + " << info_topic_ << " on "
                       << lamps_pub_.getTopic() << " (queue " << queue_size << ")");
 }
@@ -167,36 +170,19 @@ void VisionRos::loadMapShape(const std::string& path)
     return;
   }
   // The most common lamp size and lamp height of the map (lamps may override the defaults).
-  std::map<std::pair<double, double>, int> sizes;
-  std::map<double, int> heights;
-  for (const MapLamp& l : r.map->lamps)
-  {
-    ++sizes[{ l.length, l.width }];
-    ++heights[l.z];
-  }
-  if (sizes.empty())
+  const MapLampSizes sizes = mapLampSizes(*r.map);
+  if (sizes.sizes.empty())
   {
     ROS_WARN_STREAM("[" << name_ << "] map " << path << " has no lamps; lamp shape from parameters");
     return;
   }
-  const auto size = std::max_element(sizes.begin(), sizes.end(),
-                                     [](const auto& a, const auto& b) { return a.second < b.second; });
-  const auto height = std::max_element(heights.begin(), heights.end(),
-                                       [](const auto& a, const auto& b) { return a.second < b.second; });
-  lamp_length_ = size->first.first;
-  lamp_width_ = size->first.second;
-  other_sizes_.clear();
-  for (const auto& sz : sizes)
-    if (sz.first != size->first && sz.first.first > 0.0 && sz.first.second > 0.0)
-      other_sizes_.push_back(sz.first);
-  ceiling_height_ = height->first;
-  shape_from_map_ = true;
+  pipeline_.setMapLampSizes(sizes.sizes, sizes.plane_height);
   std::ostringstream others;
-  for (const auto& sz : other_sizes_)
-    others << ", also " << sz.first << " x " << sz.second << " m";
-  ROS_INFO_STREAM("[" << name_ << "] lamp shape from " << path << ": " << lamp_length_ << " x " << lamp_width_
-                      << " m" << others.str() << " at " << ceiling_height_ << " m; camera height from tf "
-                      << base_frame_ << " -> image frame");
+  for (std::size_t i = 1; i < sizes.sizes.size(); ++i)
+    others << ", also " << sizes.sizes[i].first << " x " << sizes.sizes[i].second << " m";
+  ROS_INFO_STREAM("[" << name_ << "] lamp shape from " << path << ": " << sizes.sizes.front().first << " x "
+                      << sizes.sizes.front().second << " m" << others.str() << " at " << sizes.plane_height
+                      << " m; camera height from tf " << params_.base_frame << " -> image frame");
 }
 
 void VisionRos::configCb(VisionConfig& config, uint32_t)
@@ -225,32 +211,73 @@ void VisionRos::drop(DropCause cause, const std::string& reason)
   stats_.last_drop_reason = std::string(causeName(cause)) + ": " + reason;
 }
 
-std::optional<LampShape> VisionRos::lampShape(const CameraModel& camera, const std_msgs::Header& header)
+std::optional<double> VisionRos::cameraHeight(const std_msgs::Header& header)
 {
-  if (lamp_length_ <= 0.0 || lamp_width_ <= 0.0)
+  if (!pipeline_.shapeFromMap())
     return std::nullopt;
-  double distance = lamp_distance_;
-  if (shape_from_map_)
+  // Camera height above the floor (base_link on the floor plane) from tf at the image time.
+  try
   {
-    // Camera height above the floor (base_link on the floor plane) from tf at the image time.
-    try
-    {
-      const geometry_msgs::TransformStamped t =
-          tf_buffer_->lookupTransform(base_frame_, header.frame_id, header.stamp, ros::Duration(0.0));
-      distance = ceiling_height_ - t.transform.translation.z;
-    }
-    catch (const tf2::TransformException& e)
-    {
-      ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": no tf " << base_frame_ << " -> "
-                                        << header.frame_id << " at the image time (" << e.what()
-                                        << "); partial lamps not recovered until it is available");
-      return std::nullopt;
-    }
+    const geometry_msgs::TransformStamped t =
+        tf_buffer_->lookupTransform(params_.base_frame, header.frame_id, header.stamp, ros::Duration(0.0));
+    return t.transform.translation.z;
   }
-  if (!(distance > 0.0))
+  catch (const tf2::TransformException& e)
+  {
+    ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": no tf " << params_.base_frame << " -> "
+                                      << header.frame_id << " at the image time (" << e.what()
+                                      << "); partial lamps not recovered until it is available");
     return std::nullopt;
-  const double f = 0.5 * (camera.pfx + camera.pfy);
-  return LampShape{ lamp_length_ / distance * f, lamp_width_ / distance * f };
+  }
+}
+
+const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const sensor_msgs::CameraInfo& info,
+                                          PixelFormat* format_out)
+{
+  const auto format = parseEncoding(image.encoding);
+  if (!format)
+  {
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": encoding '" << image.encoding
+                                       << "' is not supported (expected " << supportedEncodings()
+                                       << "); frame dropped. Configure the camera driver for one of those.");
+    drop(DropCause::BadEncoding, "'" + image.encoding + "'");
+    return nullptr;
+  }
+  const std::string geometry = checkImageMsg(image, *format);
+  if (!geometry.empty())
+  {
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": malformed " << image.encoding
+                                       << " image " << image.width << "x" << image.height << ": " << geometry
+                                       << "; frame dropped");
+    drop(DropCause::Malformed, geometry);
+    return nullptr;
+  }
+  if (!last_camera_ || !sameInfo(info, last_info_))
+  {
+    std::string why;
+    auto camera = cameraModelFromMsg(info, &why);
+    if (!camera)
+    {
+      ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << info_topic_ << ": " << why << "; frame dropped");
+      drop(DropCause::BadCameraInfo, why);
+      return nullptr;
+    }
+    last_camera_ = camera;
+    last_info_ = info;
+  }
+  const CameraModel& camera = *last_camera_;
+  if (static_cast<uint32_t>(camera.width) != image.width || static_cast<uint32_t>(camera.height) != image.height)
+  {
+    std::ostringstream s;
+    s << "image " << image.width << "x" << image.height << " but camera_info " << camera.width << "x"
+      << camera.height;
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << s.str()
+                                       << "; frame dropped (camera_info must describe the image it comes with)");
+    drop(DropCause::SizeMismatch, s.str());
+    return nullptr;
+  }
+  *format_out = *format;
+  return &camera;
 }
 
 void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info)
@@ -261,151 +288,26 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.matched;
   }
-  const auto format = parseEncoding(image->encoding);
-  if (!format)
-  {
-    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": encoding '" << image->encoding
-                                       << "' is not supported (expected " << supportedEncodings()
-                                       << "); frame dropped. Configure the camera driver for one of those.");
-    drop(DropCause::BadEncoding, "'" + image->encoding + "'");
-    return;
-  }
-  const std::string geometry = checkImageMsg(*image, *format);
-  if (!geometry.empty())
-  {
-    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": malformed " << image->encoding
-                                       << " image " << image->width << "x" << image->height << ": " << geometry
-                                       << "; frame dropped");
-    drop(DropCause::Malformed, geometry);
-    return;
-  }
-
   std::lock_guard<std::mutex> process_lock(process_mutex_);
-  if (!last_camera_ || !sameInfo(*info, last_info_))
-  {
-    std::string why;
-    auto camera = cameraModelFromMsg(*info, &why);
-    if (!camera)
-    {
-      ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << info_topic_ << ": " << why << "; frame dropped");
-      drop(DropCause::BadCameraInfo, why);
-      return;
-    }
-    last_camera_ = camera;
-    last_info_ = *info;
-  }
-  const CameraModel& camera = *last_camera_;
-  if (static_cast<uint32_t>(camera.width) != image->width || static_cast<uint32_t>(camera.height) != image->height)
-  {
-    std::ostringstream s;
-    s << "image " << image->width << "x" << image->height << " but camera_info " << camera.width << "x"
-      << camera.height;
-    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << s.str()
-                                       << "; frame dropped (camera_info must describe the image it comes with)");
-    drop(DropCause::SizeMismatch, s.str());
+  PixelFormat format = PixelFormat::Mono8;
+  const CameraModel* camera = acceptFrame(*image, *info, &format);
+  if (!camera)
     return;
-  }
-
   try
   {
-    detector_.setCamera(camera);  // rebuilds the tables only when the model changed
     {
       std::lock_guard<std::mutex> lock(config_mutex_);
       if (params_dirty_)
       {
-        detector_.setParams(pending_params_);
+        pipeline_.setDetectorParams(pending_params_);
         params_dirty_ = false;
       }
     }
-    const std::optional<LampShape> shape = lampShape(camera, image->header);
-    const bool shape_changed = shape.has_value() != current_shape_.has_value() ||
-                               (shape && (shape->length_px != current_shape_->length_px ||
-                                          shape->width_px != current_shape_->width_px));
-    if (shape_changed)
-    {
-      // All lamp sizes of the map at this frame's scale (px per m from the most common size).
-      shapes_.clear();
-      if (shape)
-      {
-        shapes_.push_back(*shape);
-        const double px_per_m = shape->length_px / lamp_length_;
-        for (const auto& sz : other_sizes_)
-          shapes_.push_back(LampShape{ sz.first * px_per_m, sz.second * px_per_m });
-      }
-      detector_.setLampShapes(shapes_);
-      current_shape_ = shape;
-    }
-
-    // Zero copy: a packed mono8 frame is read where it lies; anything else is converted once
-    // into luma_, which keeps its allocation while the size stays the same.
-    GrayView view;
-    const bool in_place = *format == PixelFormat::Mono8 && image->step == image->width;
-    if (in_place)
-    {
-      view = grayViewOf(*image);
-    }
-    else
-    {
-      const size_t n = static_cast<size_t>(image->width) * image->height;
-      if (luma_.size() != n)
-        luma_.assign(n, 0);
-      extractLuminance(*format, image->data.data(), static_cast<int>(image->width), static_cast<int>(image->height),
-                       image->step, luma_.data(), image->width);
-      view.data = luma_.data();
-      view.width = static_cast<int>(image->width);
-      view.height = static_cast<int>(image->height);
-      view.step = image->width;
-    }
-
-    detector_.detect(view, lamps_);
-
-    // Track ids: a new resolution or time going backwards (bag restarted) starts afresh.
-    if (camera.width != tracker_width_ || camera.height != tracker_height_ || image->header.stamp < last_stamp_)
-    {
-      tracker_.reset();
-      tracker_.setImageSize(camera.width, camera.height);
-      tracker_width_ = camera.width;
-      tracker_height_ = camera.height;
-    }
-    last_stamp_ = image->header.stamp;
-    tracker_.update(lamps_, image->header.stamp.toSec(), &track_events_);
-    uint64_t started = 0, ended = 0;
-    for (const TrackEvent& e : track_events_)
-      (e.type == TrackEvent::kAppeared ? started : ended) += 1;
-
-    ceiling_lamp_nav::LampArrayPtr out = boost::make_shared<ceiling_lamp_nav::LampArray>();
-    out->header = image->header;
-    lampsToMsg(lamps_, *out);
-    lamps_pub_.publish(out);
-
-    if (report_address_)
-    {
-      std_msgs::UInt64MultiArrayPtr a = boost::make_shared<std_msgs::UInt64MultiArray>();
-      a->data = { image->header.stamp.toNSec(), reinterpret_cast<uint64_t>(image.get()),
-                  reinterpret_cast<uint64_t>(view.data), in_place ? 1u : 0u };
-      address_pub_.publish(a);
-    }
-    if (debug_wanted_)
-      publishDebug(view, *image);
-
-    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    std::lock_guard<std::mutex> lock(stats_mutex_);
-    ++stats_.processed;
-    if (in_place)
-      ++stats_.in_place;
-    ++stats_.window_frames;
-    stats_.window_time_sum_us += us;
-    stats_.window_time_max_us = std::max(stats_.window_time_max_us, us);
-    stats_.total_time_sum_us += us;
-    stats_.detector = detector_.lastStats();
-    stats_.lamps_total += lamps_.size();
-    stats_.tracks_started += started;
-    stats_.tracks_ended += ended;
-    stats_.tracks_active = tracker_.tracks().size();
-    stats_.width = static_cast<int>(image->width);
-    stats_.height = static_cast<int>(image->height);
-    stats_.encoding = image->encoding;
-    stats_.recovery_on = current_shape_.has_value();
+    const FrameView frame{ format, image->data.data(), static_cast<int>(image->width), static_cast<int>(image->height),
+                           image->step };
+    pipeline_.process(frame, *camera, image->header.stamp.toSec(), cameraHeight(image->header));
+    publishLamps(image);
+    recordFrame(*image, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
   catch (const std::exception& e)
   {
@@ -414,12 +316,51 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
   }
 }
 
+void VisionRos::publishLamps(const sensor_msgs::ImageConstPtr& image)
+{
+  ceiling_lamp_nav::LampArrayPtr out = boost::make_shared<ceiling_lamp_nav::LampArray>();
+  out->header = image->header;
+  lampsToMsg(pipeline_.lamps(), *out);
+  lamps_pub_.publish(out);
+  if (params_.debug_report_image_address)
+  {
+    std_msgs::UInt64MultiArrayPtr a = boost::make_shared<std_msgs::UInt64MultiArray>();
+    a->data = { image->header.stamp.toNSec(), reinterpret_cast<uint64_t>(image.get()),
+                reinterpret_cast<uint64_t>(pipeline_.lastView().data), pipeline_.lastFrame().in_place ? 1u : 0u };
+    address_pub_.publish(a);
+  }
+  if (debug_wanted_)
+    publishDebug(pipeline_.lastView(), *image);
+}
+
+void VisionRos::recordFrame(const sensor_msgs::Image& image, double us)
+{
+  const PipelineFrameStats& f = pipeline_.lastFrame();
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.processed;
+  if (f.in_place)
+    ++stats_.in_place;
+  ++stats_.window_frames;
+  stats_.window_time_sum_us += us;
+  stats_.window_time_max_us = std::max(stats_.window_time_max_us, us);
+  stats_.total_time_sum_us += us;
+  stats_.detector = pipeline_.detector().lastStats();
+  stats_.lamps_total += pipeline_.lamps().size();
+  stats_.tracks_started += f.tracks_started;
+  stats_.tracks_ended += f.tracks_ended;
+  stats_.tracks_active = pipeline_.tracker().tracks().size();
+  stats_.width = static_cast<int>(image.width);
+  stats_.height = static_cast<int>(image.height);
+  stats_.encoding = image.encoding;
+  stats_.recovery_on = f.recovery_on;
+}
+
 void VisionRos::publishDebug(const GrayView& view, const sensor_msgs::Image& image)
 {
   const int w = view.width, h = view.height;
   if (rectified_.size() != static_cast<size_t>(w) * h)
     rectified_.assign(static_cast<size_t>(w) * h, 0);
-  detector_.rectify(view, rectified_.data(), static_cast<size_t>(w));
+  pipeline_.detector().rectify(view, rectified_.data(), static_cast<size_t>(w));
 
   // A fresh message per frame: once published it belongs to the subscribers.
   sensor_msgs::ImagePtr out = boost::make_shared<sensor_msgs::Image>();
@@ -435,13 +376,15 @@ void VisionRos::publishDebug(const GrayView& view, const sensor_msgs::Image& ima
   cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
 
   const double scale = std::max(0.35, w / 640.0);
-  for (size_t i = 0; i < lamps_.size(); ++i)
+  const std::vector<LampDetection>& lamps = pipeline_.lamps();
+  const std::vector<LampShape>& shapes = pipeline_.currentShapes();
+  for (size_t i = 0; i < lamps.size(); ++i)
   {
-    const LampDetection& l = lamps_[i];
+    const LampDetection& l = lamps[i];
     const cv::Scalar colour = l.recovered ? cv::Scalar(255, 0, 255) : l.partial ? cv::Scalar(0, 200, 255)
                                                                                   : cv::Scalar(0, 255, 0);
-    const double len = l.length > 0.0 ? l.length : (current_shape_ ? current_shape_->length_px : 0.0);
-    const double wid = l.width > 0.0 ? l.width : (current_shape_ ? current_shape_->width_px : 0.0);
+    const double len = l.length > 0.0 ? l.length : (shapes.empty() ? 0.0 : shapes.front().length_px);
+    const double wid = l.width > 0.0 ? l.width : (shapes.empty() ? 0.0 : shapes.front().width_px);
     const cv::Point2f c(static_cast<float>(l.u), static_cast<float>(l.v));
     if (len > 0.0 && wid > 0.0)
     {

@@ -655,36 +655,4 @@ Eigen::Isometry3d upwardCameraPose(double x, double y, double yaw, double camera
   return world_T_base * upwardCameraMount(camera_z);
 }
 
-CameraModel referenceSimCamera()
-{
-  CameraModel m;
-  m.width = 352;
-  m.height = 288;
-  m.fx = m.fy = 330.0;
-  m.cx = 175.5;
-  m.cy = 143.5;
-  m.k1 = -0.28;
-  m.k2 = 0.07;
-  m.pfx = m.pfy = 285.0;
-  m.pcx = 175.5;
-  m.pcy = 143.5;
-  return m;
-}
-
-CameraModel referenceSimCamera(int width, int height)
-{
-  if (width <= 0 || height <= 0)
-    throw std::invalid_argument("referenceSimCamera: image size " + std::to_string(width) + "x" +
-                                std::to_string(height) + " is not positive");
-  CameraModel m = referenceSimCamera();
-  const double s = static_cast<double>(width) / m.width;
-  m.width = width;
-  m.height = height;
-  m.fx = m.fy = 330.0 * s;
-  m.pfx = m.pfy = 285.0 * s;
-  m.cx = m.pcx = 0.5 * (width - 1);
-  m.cy = m.pcy = 0.5 * (height - 1);
-  return m;
-}
-
 }  // namespace ceiling_lamp_nav

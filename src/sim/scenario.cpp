@@ -4,6 +4,8 @@
 
 #include "ceiling_lamp_nav/sim/scenario.h"
 
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <sys/stat.h>
@@ -17,26 +19,6 @@
 
 namespace ceiling_lamp_nav
 {
-
-CameraModel defaultSimCamera()
-{
-  CameraModel m;
-  m.width = 352;
-  m.height = 288;
-  m.fx = m.fy = 312.0;
-  m.cx = 175.5;
-  m.cy = 143.5;
-  m.k1 = -0.20;
-  m.k2 = 0.05;
-  m.p1 = 0.0005;
-  m.p2 = -0.0003;
-  m.k3 = 0.0;
-  m.pfx = m.fx;
-  m.pfy = m.fy;
-  m.pcx = m.cx;
-  m.pcy = m.cy;
-  return m;
-}
 
 namespace
 {
@@ -262,7 +244,7 @@ PixelFormat readEncoding(Reader& r, const YAML::Node& cam)
 
 CameraModel readIntrinsics(Reader& r, const YAML::Node& n)
 {
-  CameraModel m = defaultSimCamera();
+  CameraModel m = scenarioDefaultLens();
   r.allowKeys(n, "camera.intrinsics", { "width", "height", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3" });
   m.width = static_cast<int>(r.number(n, "width", "camera.intrinsics.width", m.width, "positive", positive));
   m.height = static_cast<int>(r.number(n, "height", "camera.intrinsics.height", m.height, "positive", positive));
@@ -339,7 +321,7 @@ void readCamera(Reader& r, const YAML::Node& cam, Scenario& sc)
   const bool has_intr = cam.IsMap() && cam["intrinsics"].IsDefined();
   if (has_lens && has_intr)
     r.error("camera", "give either lens (a camera yaml) or intrinsics, not both", cam["lens"]);
-  c.model = defaultSimCamera();
+  c.model = scenarioDefaultLens();
   if (has_lens)
   {
     const std::string p = r.resolve(r.string(cam, "lens", "camera.lens", ""), "camera.lens", cam["lens"]);

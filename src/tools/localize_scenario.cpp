@@ -1,8 +1,8 @@
 // localize_scenario: runs a simulation scenario through vision and localization in-process (no
 // ROS master, no bag; eval/offline_run.h) and scores it, for one seed or many (Monte-Carlo NEES).
 // Exit status: 0 done, 1 a run failed (simulator / detector error), 2 bad arguments or configs.
-#include "ceiling_lamp_nav/eval/chi_square.h"
 #include "ceiling_lamp_nav/eval/offline_run.h"
+#include "ceiling_lamp_nav/localization/chi_square.h"
 #include "ceiling_lamp_nav/eval/run_score.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
 
@@ -116,144 +116,109 @@ std::string fmt(const char* format, ...)
   return buf;
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
+struct Arguments
 {
   std::string scenario_path, package_dir, localization_path, vision_path;
   long long seed = -1, seeds = 1;
   double duration = 0.0;
   bool report = false, at_capture = false;
   std::vector<std::pair<std::string, std::string>> sets, vision_sets;
+};
+
+Arguments parseArguments(int argc, char** argv)
+{
+  Arguments a;
   for (int i = 1; i < argc; ++i)
   {
-    const std::string a = argv[i];
+    const std::string o = argv[i];
     auto value = [&]() -> std::string {
       if (i + 1 >= argc)
-        usageError(a + " needs a value");
+        usageError(o + " needs a value");
       return argv[++i];
     };
-    if (a == "--help" || a == "-h")
+    if (o == "--help" || o == "-h")
     {
       std::cout << kUsage;
-      return 0;
+      std::exit(0);
     }
-    else if (a == "--package-dir")
-      package_dir = value();
-    else if (a == "--localization-config")
-      localization_path = value();
-    else if (a == "--vision-config")
-      vision_path = value();
-    else if (a == "--seed")
-      seed = parseInteger(a, value(), 0);
-    else if (a == "--seeds")
-      seeds = parseInteger(a, value(), 1);
-    else if (a == "--duration")
-      duration = parsePositive(a, value());
-    else if (a == "--set")
-      sets.push_back(parseAssignment(a, value()));
-    else if (a == "--vision-set")
-      vision_sets.push_back(parseAssignment(a, value()));
-    else if (a == "--report")
-      report = true;
-    else if (a == "--at-capture")
-      at_capture = true;
-    else if (a.rfind("--", 0) == 0)
-      usageError("unknown option '" + a + "'");
-    else if (scenario_path.empty())
-      scenario_path = a;
+    else if (o == "--package-dir")
+      a.package_dir = value();
+    else if (o == "--localization-config")
+      a.localization_path = value();
+    else if (o == "--vision-config")
+      a.vision_path = value();
+    else if (o == "--seed")
+      a.seed = parseInteger(o, value(), 0);
+    else if (o == "--seeds")
+      a.seeds = parseInteger(o, value(), 1);
+    else if (o == "--duration")
+      a.duration = parsePositive(o, value());
+    else if (o == "--set")
+      a.sets.push_back(parseAssignment(o, value()));
+    else if (o == "--vision-set")
+      a.vision_sets.push_back(parseAssignment(o, value()));
+    else if (o == "--report")
+      a.report = true;
+    else if (o == "--at-capture")
+      a.at_capture = true;
+    else if (o.rfind("--", 0) == 0)
+      usageError("unknown option '" + o + "'");
+    else if (a.scenario_path.empty())
+      a.scenario_path = o;
     else
-      usageError("more than one scenario given ('" + scenario_path + "', '" + a + "')");
+      usageError("more than one scenario given ('" + a.scenario_path + "', '" + o + "')");
   }
-  if (scenario_path.empty())
+  if (a.scenario_path.empty())
     usageError("no scenario given");
-  if (package_dir.empty())
-    package_dir = findPackageDir(scenario_path);
-  if (localization_path.empty() || vision_path.empty())
+  if (a.package_dir.empty())
+    a.package_dir = findPackageDir(a.scenario_path);
+  if (a.localization_path.empty() || a.vision_path.empty())
   {
-    if (package_dir.empty())
-      usageError("no config/localization.yaml found above " + scenario_path +
+    if (a.package_dir.empty())
+      usageError("no config/localization.yaml found above " + a.scenario_path +
                  "; give --package-dir or --localization-config and --vision-config");
-    if (localization_path.empty())
-      localization_path = package_dir + "/config/localization.yaml";
-    if (vision_path.empty())
-      vision_path = package_dir + "/config/vision.yaml";
+    if (a.localization_path.empty())
+      a.localization_path = a.package_dir + "/config/localization.yaml";
+    if (a.vision_path.empty())
+      a.vision_path = a.package_dir + "/config/vision.yaml";
   }
+  return a;
+}
 
-  OfflineRunOptions options;
-  Scenario scenario;
-  try
+//! The two parameter files and the --set overrides, read through the nodelets' parameter tables.
+bool loadConfigs(const Arguments& a, OfflineRunOptions& options)
+{
+  YamlProblems lp(a.localization_path), vp(a.vision_path), sets("--set"), vision_sets("--vision-set");
+  options.localization = loadLocalizationParams(a.localization_path, lp);
+  for (const auto& kv : a.sets)
+    localizationParamTable().applyText(kv.first, kv.second, options.localization, sets);
+  options.vision = loadVisionParams(a.vision_path, vp);
+  for (const auto& kv : a.vision_sets)
+    visionParamTable().applyText(kv.first, kv.second, options.vision, vision_sets);
+  options.vision.detector = orderedDetectorParams(options.vision.detector);
+  bool ok = true;
+  for (const YamlProblems* p : { &lp, &sets, &vp, &vision_sets })
   {
-    options.localization = loadLocalizationConfig(localization_path);
-    for (const auto& kv : sets)
-      setLocalizationKey(options.localization, kv.first, kv.second, "--set");
-    options.vision = loadVisionConfig(vision_path);
-    for (const auto& kv : vision_sets)
-      setVisionKey(options.vision, kv.first, kv.second, "--vision-set");
+    for (const std::string& w : p->warnings())
+      std::cerr << "localize_scenario: warning: " << w << "\n";
+    for (const std::string& e : p->errors())
+      std::cerr << "localize_scenario: " << e << "\n";
+    ok = ok && p->ok();
   }
-  catch (const ConfigError& e)
-  {
-    std::cerr << "localize_scenario: " << e.what() << "\n";
-    return 2;
-  }
-  try
-  {
-    std::vector<std::string> roots;
-    if (!package_dir.empty())
-      roots.push_back(package_dir);
-    scenario = loadScenario(scenario_path, roots);
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "localize_scenario: cannot load scenario " << scenario_path << ":\n" << e.what() << "\n";
-    return 2;
-  }
-  options.scenario = &scenario;
-  options.duration = duration;
-  options.arrive_at_capture = at_capture;
-  const long long first_seed = seed >= 0 ? seed : static_cast<long long>(scenario.seed);
-  std::cout << "[offline] scenario " << scenario.name << " (" << scenario_path << "), map " << scenario.map_file
-            << ", configs " << localization_path << " + " << vision_path;
-  for (const auto& kv : sets)
-    std::cout << ", " << kv.first << "=" << kv.second;
-  for (const auto& kv : vision_sets)
-    std::cout << ", vision " << kv.first << "=" << kv.second;
-  std::cout << "\n";
+  return ok;
+}
 
-  // Aggregate over the runs.
+//! Sums over the runs for the aggregate line.
+struct Aggregate
+{
   double rmse_sum = 0.0, worst_max = 0.0, worst_yaw = 0.0, nees_weighted = 0.0;
   std::size_t nees_samples = 0, consistent = 0, consistent_effective = 0, wrong_total = 0, right_total = 0, runs = 0;
   double effective_samples = 0.0;
-  for (long long k = 0; k < seeds; ++k)
+
+  void add(const RunScore& score)
   {
-    options.seed = first_seed + k;
-    OfflineRunResult run;
-    try
-    {
-      run = runOffline(options);
-    }
-    catch (const std::exception& e)
-    {
-      std::cerr << "localize_scenario: run with seed " << options.seed << " failed: " << e.what() << "\n";
-      return 1;
-    }
-    const RunScore score = scoreRun(run.data);
     const TrajectoryScore& t = score.trajectory;
     const NeesStats& nees = t.nees;
-    const OfflineRunCounts& c = run.counts;
-    std::cout << fmt("[run] %s seed %lld: %zu frames (%zu forced, %zu lost), %zu lamps detected, %zu labelled; "
-                     "RMSE %.2f mm, max %.2f mm, yaw max %.3f deg; labels right %zu wrong %zu; "
-                     "NEES %.3f [%.3f, %.3f] over %zu%s, [%.3f, %.3f] over %.1f effective%s; %.1f m in %.1f s sim, "
-                     "%.2f s wall\n",
-                     scenario.name.c_str(), static_cast<long long>(options.seed), c.frames, c.forced, c.lost_frames,
-                     c.lamps_detected, c.lamps_labelled, t.position.rmse * 1e3, t.position.max_abs * 1e3,
-                     t.yaw.max_abs * 180.0 / M_PI, score.lamps.right, score.lamps.wrong, nees.average, nees.lower,
-                     nees.upper, nees.n, nees.consistent ? " consistent" : " NOT consistent", nees.lower_effective,
-                     nees.upper_effective, nees.effective_n, nees.consistent_effective ? " consistent" : " NOT consistent",
-                     c.distance,
-                     c.sim_seconds, c.wall_seconds);
-    if (report)
-      std::cout << formatReport(score);
     ++runs;
     rmse_sum += std::isfinite(t.position.rmse) ? t.position.rmse : 0.0;
     if (std::isfinite(t.position.max_abs))
@@ -272,23 +237,98 @@ int main(int argc, char** argv)
     wrong_total += score.lamps.wrong;
     right_total += score.lamps.right;
   }
-  if (seeds > 1)
-  {
-    const double nees_mean = nees_samples > 0 ? nees_weighted / static_cast<double>(nees_samples)
+};
+
+void printRun(const std::string& name, long long seed, const OfflineRunResult& run, const RunScore& score)
+{
+  const TrajectoryScore& t = score.trajectory;
+  const NeesStats& nees = t.nees;
+  const OfflineRunCounts& c = run.counts;
+  std::cout << fmt("[run] %s seed %lld: %zu frames (%zu forced, %zu lost), %zu lamps detected, %zu labelled; "
+                   "RMSE %.2f mm, max %.2f mm, yaw max %.3f deg; labels right %zu wrong %zu; "
+                   "NEES %.3f [%.3f, %.3f] over %zu%s, [%.3f, %.3f] over %.1f effective%s; %.1f m in %.1f s sim, "
+                   "%.2f s wall\n",
+                   name.c_str(), seed, c.frames, c.forced, c.lost_frames, c.lamps_detected, c.lamps_labelled,
+                   t.position.rmse * 1e3, t.position.max_abs * 1e3, t.yaw.max_abs * 180.0 / M_PI, score.lamps.right,
+                   score.lamps.wrong, nees.average, nees.lower, nees.upper, nees.n,
+                   nees.consistent ? " consistent" : " NOT consistent", nees.lower_effective, nees.upper_effective,
+                   nees.effective_n, nees.consistent_effective ? " consistent" : " NOT consistent", c.distance,
+                   c.sim_seconds, c.wall_seconds);
+}
+
+void printAggregate(const std::string& name, long long first_seed, long long seeds, const Aggregate& g)
+{
+  const double nees_mean = g.nees_samples > 0 ? g.nees_weighted / static_cast<double>(g.nees_samples)
                                               : std::numeric_limits<double>::quiet_NaN();
-    const auto bounds = averageNeesBounds(nees_samples, 3, 0.95);
-    const bool all_consistent = nees_samples > 0 && nees_mean >= bounds.first && nees_mean <= bounds.second;
-    const auto eff = averageNeesBounds(effective_samples, 3, 0.95);
-    const bool all_consistent_eff = nees_samples > 0 && nees_mean >= eff.first && nees_mean <= eff.second;
-    std::cout << fmt("[aggregate] %s, %zu runs (seeds %lld..%lld): RMSE mean %.2f mm, worst max %.2f mm, worst yaw "
-                     "%.3f deg; labels right %zu wrong %zu; NEES mean %.3f [%.3f, %.3f] over %zu samples%s; "
-                     "%zu of %zu runs consistent; [%.3f, %.3f] over %.1f effective samples%s, %zu of %zu runs "
-                     "consistent for their effective sample counts\n",
-                     scenario.name.c_str(), runs, first_seed, first_seed + seeds - 1, rmse_sum / runs * 1e3,
-                     worst_max * 1e3, worst_yaw * 180.0 / M_PI, right_total, wrong_total, nees_mean, bounds.first,
-                     bounds.second, nees_samples, all_consistent ? " consistent" : " NOT consistent", consistent, runs,
-                     eff.first, eff.second, effective_samples, all_consistent_eff ? " consistent" : " NOT consistent",
-                     consistent_effective, runs);
+  const auto bounds = averageNeesBounds(g.nees_samples, 3, 0.95);
+  const bool all_consistent = g.nees_samples > 0 && nees_mean >= bounds.first && nees_mean <= bounds.second;
+  const auto eff = averageNeesBounds(g.effective_samples, 3, 0.95);
+  const bool all_consistent_eff = g.nees_samples > 0 && nees_mean >= eff.first && nees_mean <= eff.second;
+  std::cout << fmt("[aggregate] %s, %zu runs (seeds %lld..%lld): RMSE mean %.2f mm, worst max %.2f mm, worst yaw "
+                   "%.3f deg; labels right %zu wrong %zu; NEES mean %.3f [%.3f, %.3f] over %zu samples%s; "
+                   "%zu of %zu runs consistent; [%.3f, %.3f] over %.1f effective samples%s, %zu of %zu runs "
+                   "consistent for their effective sample counts\n",
+                   name.c_str(), g.runs, first_seed, first_seed + seeds - 1, g.rmse_sum / g.runs * 1e3,
+                   g.worst_max * 1e3, g.worst_yaw * 180.0 / M_PI, g.right_total, g.wrong_total, nees_mean, bounds.first,
+                   bounds.second, g.nees_samples, all_consistent ? " consistent" : " NOT consistent", g.consistent,
+                   g.runs, eff.first, eff.second, g.effective_samples,
+                   all_consistent_eff ? " consistent" : " NOT consistent", g.consistent_effective, g.runs);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  const Arguments a = parseArguments(argc, argv);
+  OfflineRunOptions options;
+  if (!loadConfigs(a, options))
+    return 2;
+  Scenario scenario;
+  try
+  {
+    std::vector<std::string> roots;
+    if (!a.package_dir.empty())
+      roots.push_back(a.package_dir);
+    scenario = loadScenario(a.scenario_path, roots);
   }
+  catch (const std::exception& e)
+  {
+    std::cerr << "localize_scenario: cannot load scenario " << a.scenario_path << ":\n" << e.what() << "\n";
+    return 2;
+  }
+  options.scenario = &scenario;
+  options.duration = a.duration;
+  options.arrive_at_capture = a.at_capture;
+  const long long first_seed = a.seed >= 0 ? a.seed : static_cast<long long>(scenario.seed);
+  std::cout << "[offline] scenario " << scenario.name << " (" << a.scenario_path << "), map " << scenario.map_file
+            << ", configs " << a.localization_path << " + " << a.vision_path;
+  for (const auto& kv : a.sets)
+    std::cout << ", " << kv.first << "=" << kv.second;
+  for (const auto& kv : a.vision_sets)
+    std::cout << ", vision " << kv.first << "=" << kv.second;
+  std::cout << "\n";
+
+  Aggregate aggregate;
+  for (long long k = 0; k < a.seeds; ++k)
+  {
+    options.seed = first_seed + k;
+    OfflineRunResult run;
+    try
+    {
+      run = runOffline(options);
+    }
+    catch (const std::exception& e)
+    {
+      std::cerr << "localize_scenario: run with seed " << options.seed << " failed: " << e.what() << "\n";
+      return 1;
+    }
+    const RunScore score = scoreRun(run.data);
+    printRun(scenario.name, static_cast<long long>(options.seed), run, score);
+    if (a.report)
+      std::cout << formatReport(score);
+    aggregate.add(score);
+  }
+  if (a.seeds > 1)
+    printAggregate(scenario.name, first_seed, a.seeds, aggregate);
   return 0;
 }

@@ -1,7 +1,7 @@
 // record_scenario SCENARIO.yaml OUT.bag [--seed N] [--duration S]
 // Simulates a scenario in-process (no ROS master) and writes its bag; see scenario_recorder.h.
 
-#include "ceiling_lamp_nav/ros/scenario_recorder.h"
+#include "ceiling_lamp_nav/bag/scenario_recorder.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -2,7 +2,7 @@
 // No ROS master needed. Exit status: 0 scored (and every given bound holds), 1 a bound is
 // violated (each named on a "[score] FAIL" line), 2 bad arguments or unreadable bags.
 #include "ceiling_lamp_nav/eval/run_score.h"
-#include "ceiling_lamp_nav/ros/bag_trajectories.h"
+#include "ceiling_lamp_nav/bag/bag_trajectories.h"
 
 #include <cmath>
 #include <cstdlib>

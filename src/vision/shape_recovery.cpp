@@ -8,18 +8,6 @@
 namespace ceiling_lamp_nav
 {
 
-double wrapAxisAngle(double a)
-{
-  if (!std::isfinite(a))
-    return 0.0;
-  a = std::fmod(a, M_PI);
-  if (a <= -M_PI / 2)
-    a += M_PI;
-  else if (a > M_PI / 2)
-    a -= M_PI;
-  return a;
-}
-
 RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const RectangleEstimate& init, bool fix_size,
                                double outlier_px, int iterations)
 {

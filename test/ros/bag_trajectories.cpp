@@ -1,6 +1,6 @@
 // readRunFromBags on small bags written here: conversions, topic-name normalisation, optional
 // topics, and the errors for a missing topic or a wrong type. Then the scorer on what was read.
-#include "ceiling_lamp_nav/ros/bag_trajectories.h"
+#include "ceiling_lamp_nav/bag/bag_trajectories.h"
 
 #include <gtest/gtest.h>
 #include <ros/ros.h>

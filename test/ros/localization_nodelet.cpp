@@ -14,7 +14,7 @@
 #include "ceiling_lamp_nav/LampArray.h"
 #include "ceiling_lamp_nav/LocalizationStatus.h"
 #include "ceiling_lamp_nav/map/topological_map.h"
-#include "ceiling_lamp_nav/ros/bag_replayer.h"
+#include "ceiling_lamp_nav/bag/bag_replayer.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>

@@ -1,7 +1,7 @@
 // rostest (no master actually needed) for recordScenario: determinism and bag contents.
 
 #include "ceiling_lamp_nav/LampArray.h"
-#include "ceiling_lamp_nav/ros/scenario_recorder.h"
+#include "ceiling_lamp_nav/bag/scenario_recorder.h"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>

@@ -3,6 +3,7 @@
 // and checks vision/lamps, /diagnostics and the lazy debug image. Every wait is bounded and
 // event-based (a message or a counter), never a sleep deciding pass or fail.
 #include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/ros/conversions.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
@@ -117,7 +118,7 @@ Fixture* g_fx = nullptr;
 // The rendered scene: one lamp fully in view, with the simulator's reference wide lens.
 struct Scene
 {
-  CameraModel camera = referenceSimCamera();
+  CameraModel camera = referenceWideLens();
   Eigen::Isometry3d pose = upwardCameraPose(0.0, 0.0, 0.0, 0.4);
   CeilingScene ceiling;
   CeilingLamp lamp;

@@ -70,8 +70,10 @@ OfflineRunOptions shippedOptions(const Scenario& sc)
 {
   OfflineRunOptions o;
   o.scenario = &sc;
-  o.localization = loadLocalizationConfig(kSource + "/config/localization.yaml");
-  o.vision = loadVisionConfig(kSource + "/config/vision.yaml");
+  YamlProblems lp(kSource + "/config/localization.yaml"), vp(kSource + "/config/vision.yaml");
+  o.localization = loadLocalizationParams(lp.file(), lp);
+  o.vision = loadVisionParams(vp.file(), vp);
+  EXPECT_TRUE(lp.ok() && vp.ok()) << lp.joinedErrors() << vp.joinedErrors();
   return o;
 }
 
@@ -143,108 +145,73 @@ TEST(OfflineRun, NoScenarioIsAnError)
   EXPECT_THROW(runOffline(options), std::invalid_argument);
 }
 
-TEST(OfflineConfig, ShippedFilesLoad)
-{
-  EXPECT_NO_THROW(loadLocalizationConfig(kSource + "/config/localization.yaml"));
-  EXPECT_NO_THROW(loadVisionConfig(kSource + "/config/vision.yaml"));
-}
-
 TEST(OfflineConfig, LocalizationKeysMapToTheirFields)
 {
   TempDir dir;
   ASSERT_TRUE(dir.ok());
   const std::string f = dir.write("loc.yaml",
                                   "mode: reset\n"
-                                  "map_frame: world\n"             // ROS-only: accepted, ignored
+                                  "map_frame: world\n"             // ROS-only: read, unused offline
                                   "gate_probability: 0.95\n"
                                   "iterations: 2\n"
                                   "estimate_odometry_bias: false\n"
                                   "reliability_floor: 0.3\n"       // key differs from the field name
                                   "height_sigma: 0.004\n"
                                   "initial_sigma_xy: 0.05\n");
-  const LocalizationConfig c = loadLocalizationConfig(f);
-  EXPECT_EQ(c.params.mode, CorrectionMode::Reset);
-  EXPECT_DOUBLE_EQ(c.params.gate_probability, 0.95);
-  EXPECT_EQ(c.params.iterations, 2);
-  EXPECT_FALSE(c.params.estimate_odometry_bias);
-  EXPECT_DOUBLE_EQ(c.params.noise.min_reliability, 0.3);
-  EXPECT_DOUBLE_EQ(c.params.noise.height_sigma, 0.004);
-  EXPECT_DOUBLE_EQ(c.initial_sigma_xy, 0.05);
-  // untouched keys keep the LocalizerParams defaults
-  EXPECT_DOUBLE_EQ(c.params.candidate_radius, LocalizerParams{}.candidate_radius);
+  YamlProblems p(f);
+  const LocalizationNodeParams c = loadLocalizationParams(f, p);
+  EXPECT_TRUE(p.ok()) << p.joinedErrors();
+  EXPECT_EQ(c.filter.mode, CorrectionMode::Reset);
+  EXPECT_EQ(c.map_frame, "world");
+  EXPECT_DOUBLE_EQ(c.filter.association.gate_probability, 0.95);
+  EXPECT_EQ(c.filter.iterations, 2);
+  EXPECT_FALSE(c.filter.estimate_odometry_bias);
+  EXPECT_DOUBLE_EQ(c.filter.noise.min_reliability, 0.3);
+  EXPECT_DOUBLE_EQ(c.filter.noise.height_sigma, 0.004);
+  EXPECT_DOUBLE_EQ(c.front_end.initial_sigma_xy, 0.05);
+  // untouched keys keep the defaults
+  EXPECT_DOUBLE_EQ(c.filter.association.candidate_radius, LocalizerParams{}.association.candidate_radius);
 
-  LocalizationConfig s = c;
-  setLocalizationKey(s, "candidate_radius", "2.5");
-  EXPECT_DOUBLE_EQ(s.params.candidate_radius, 2.5);
-  setLocalizationKey(s, "mode", "filter");
-  EXPECT_EQ(s.params.mode, CorrectionMode::Filter);
+  LocalizationNodeParams s = c;
+  YamlProblems sets("--set");
+  localizationParamTable().applyText("candidate_radius", "2.5", s, sets);
+  localizationParamTable().applyText("mode", "filter", s, sets);
+  EXPECT_TRUE(sets.ok()) << sets.joinedErrors();
+  EXPECT_DOUBLE_EQ(s.filter.association.candidate_radius, 2.5);
+  EXPECT_EQ(s.filter.mode, CorrectionMode::Filter);
 }
 
-TEST(OfflineConfig, UnknownKeyIsRejectedNamingFileAndKey)
+TEST(OfflineConfig, UnknownKeysAndBadValuesAreRejectedNamingFileKeyAndLine)
 {
   TempDir dir;
   ASSERT_TRUE(dir.ok());
-  const std::string f = dir.write("loc.yaml", "gate_probability: 0.99\nodom_sigma_bogus_per_sqrt_m: 0.01\n");
-  try
-  {
-    loadLocalizationConfig(f);
-    FAIL() << "an unknown key was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(f), std::string::npos) << what;
-    EXPECT_NE(what.find("'odom_sigma_bogus_per_sqrt_m'"), std::string::npos) << what;
-  }
-  LocalizationConfig c;
-  try
-  {
-    setLocalizationKey(c, "no_such_key", "1", "--set");
-    FAIL() << "an unknown --set key was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("'no_such_key'"), std::string::npos) << e.what();
-  }
+  const std::string f = dir.write("loc.yaml", "gate_probability: 0.99\nodom_sigma_bogus_per_sqrt_m: 0.01\n"
+                                              "iterations: three\nmode: kalman\n");
+  YamlProblems p(f);
+  loadLocalizationParams(f, p);
+  ASSERT_EQ(p.errors().size(), 3u) << p.joinedErrors();
+  EXPECT_EQ(p.errors()[0].rfind(f + ": odom_sigma_bogus_per_sqrt_m: unknown key", 0), 0u) << p.errors()[0];
+  EXPECT_NE(p.errors()[0].find("(line 2)"), std::string::npos) << p.errors()[0];
+  EXPECT_EQ(p.errors()[1], f + ": iterations: expected an integer, got \"three\" (line 3)");
+  EXPECT_EQ(p.errors()[2], f + ": mode: must be one of filter, reset, got \"kalman\" (line 4)");
+
+  LocalizationNodeParams c;
+  YamlProblems sets("--set");
+  localizationParamTable().applyText("no_such_key", "1", c, sets);
+  ASSERT_EQ(sets.errors().size(), 1u);
+  EXPECT_EQ(sets.errors()[0].rfind("--set: no_such_key: unknown key", 0), 0u) << sets.errors()[0];
 
   const std::string v = dir.write("vision.yaml", "min_area: 100\ntracker_gate_pixels: 12\n");
-  try
-  {
-    loadVisionConfig(v);
-    FAIL() << "an unknown vision key was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(v), std::string::npos) << what;
-    EXPECT_NE(what.find("'tracker_gate_pixels'"), std::string::npos) << what;
-  }
-}
+  YamlProblems vp(v);
+  loadVisionParams(v, vp);
+  ASSERT_EQ(vp.errors().size(), 1u) << vp.joinedErrors();
+  EXPECT_EQ(vp.errors()[0].rfind(v + ": tracker_gate_pixels: unknown key (expected one of: queue_size, ", 0), 0u)
+      << vp.errors()[0];
+  EXPECT_NE(vp.errors()[0].find("tracker_gate_px"), std::string::npos) << vp.errors()[0];
 
-TEST(OfflineConfig, WrongTypesAndInvalidValuesAreRejected)
-{
-  TempDir dir;
-  ASSERT_TRUE(dir.ok());
-  try
-  {
-    loadLocalizationConfig(dir.write("a.yaml", "iterations: three\n"));
-    FAIL() << "a non-integer iterations was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("'iterations'"), std::string::npos) << e.what();
-  }
-  try
-  {
-    loadLocalizationConfig(dir.write("b.yaml", "mode: kalman\n"));
-    FAIL() << "mode kalman was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("kalman"), std::string::npos) << e.what();
-  }
-  EXPECT_THROW(loadLocalizationConfig(dir.write("c.yaml", "gate_probability: 1.5\n")), ConfigError);
-  EXPECT_THROW(loadLocalizationConfig("/nonexistent_cln_dir/localization.yaml"), ConfigError);
+  YamlProblems missing("/nonexistent_cln_dir/localization.yaml");
+  loadLocalizationParams(missing.file(), missing);
+  EXPECT_FALSE(missing.ok());
 }
 
 TEST(OfflineConfig, VisionKeysAsTheNodeletReadsThem)
@@ -256,10 +223,15 @@ TEST(OfflineConfig, VisionKeysAsTheNodeletReadsThem)
                                   "threshold: 999\n"           // dynamic_reconfigure clamps to 255
                                   "adaptive_threshold: false\n"
                                   "min_area: 5000\n"
-                                  "max_area: 100\n"            // paramsFromConfig: max(min_area, max_area)
+                                  "max_area: 100\n"            // put in order: max(min_area, max_area)
                                   "tracker_gate_px: 12\n"
                                   "tracker_max_coast_frames: 4\n");
-  const VisionOfflineConfig c = loadVisionConfig(f);
+  YamlProblems p(f);
+  const VisionNodeParams c = loadVisionParams(f, p);
+  EXPECT_TRUE(p.ok()) << p.joinedErrors();
+  ASSERT_EQ(p.warnings().size(), 1u);
+  EXPECT_EQ(p.warnings()[0], f + ": threshold: 999 is outside in [1, 255], clamped to 255 (line 2)");
+  EXPECT_EQ(c.queue_size, 9);
   EXPECT_EQ(c.detector.threshold, 255);
   EXPECT_FALSE(c.detector.adaptive_threshold);
   EXPECT_DOUBLE_EQ(c.detector.min_area, 5000.0);

@@ -333,8 +333,8 @@ TEST(LocalizerParams, ValidationNamesEveryBadParameter)
 {
   LocalizerParams p;
   EXPECT_TRUE(LampLocalizer::validate(p).empty());
-  p.gate_probability = 1.5;
-  p.lost_distance = -1;
+  p.association.gate_probability = 1.5;
+  p.health.lost_distance = -1;
   p.iterations = 0;
   const auto e = LampLocalizer::validate(p);
   ASSERT_GE(e.size(), 3u);

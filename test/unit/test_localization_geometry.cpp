@@ -1,4 +1,5 @@
 // Lamp geometry (pixel -> base_link), the odometry buffer and the chi-square quantiles.
+#include "ceiling_lamp_nav/localization/chi_square.h"
 #include "localization_test_support.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,4 @@
-// check_map: exit codes and output, in-process (checkMapMain) and as the built binary.
-
-#include "ceiling_lamp_nav/map/check_map.h"
+// check_map: exit codes and output of the built binary.
 
 #include <gtest/gtest.h>
 
@@ -15,8 +13,6 @@
 #include <string>
 #include <vector>
 
-using namespace ceiling_lamp_nav;
-
 namespace
 {
 
@@ -26,14 +22,51 @@ struct ToolRun
   std::string out, err;
 };
 
+std::string shellQuote(const std::string& s)
+{
+  std::string q = "'";
+  for (char c : s)
+    q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const std::string& path)
+{
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+//! The built tool (the test target depends on it): a missing binary is a failure, never a skip.
+const std::string kTool = std::string(CLN_TOOL_DIR) + "/check_map";
+
+//! Runs the check_map binary with `args`, capturing its exit status and both streams.
 ToolRun run(const std::vector<std::string>& args)
 {
-  std::vector<const char*> argv = { "check_map" };
+  struct stat st;
+  if (::stat(kTool.c_str(), &st) != 0)
+  {
+    ADD_FAILURE() << kTool << " is not built (the test depends on the check_map target)";
+    return { -1, "", "" };
+  }
+  char tmpl[] = "/tmp/test_map_check_tool_run_XXXXXX";
+  const char* d = mkdtemp(tmpl);
+  if (!d)
+  {
+    ADD_FAILURE() << "cannot create a temporary directory";
+    return { -1, "", "" };
+  }
+  const std::string dir = d, out = dir + "/out", err = dir + "/err";
+  std::string cmd = shellQuote(kTool);
   for (const auto& a : args)
-    argv.push_back(a.c_str());
-  std::ostringstream out, err;
-  const int status = checkMapMain(static_cast<int>(argv.size()), argv.data(), out, err);
-  return { status, out.str(), err.str() };
+    cmd += " " + shellQuote(a);
+  const int rc = std::system((cmd + " >" + out + " 2>" + err).c_str());
+  ToolRun r{ WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err) };
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  ::rmdir(dir.c_str());
+  return r;
 }
 
 std::vector<std::string> lines(const std::string& s)
@@ -169,30 +202,15 @@ TEST(CheckMap, UsageErrors)
 }
 
 // The installed tool itself: built next to this test (devel/lib/ceiling_lamp_nav).
-TEST(CheckMap, BinarySmoke)
+TEST(CheckMap, BinaryThroughTheShell)
 {
-  char self[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
-  ASSERT_GT(n, 0);
-  self[n] = '\0';
-  std::string dir(self);
-  dir = dir.substr(0, dir.rfind('/'));
-  const std::string bin = dir + "/check_map";
-  struct stat st;
-  if (::stat(bin.c_str(), &st) != 0)
-    GTEST_SKIP() << bin << " is not built (build the check_map target)";
+  const std::string bin = kTool;
   TempFiles t;
   const std::string errf = t.write("stderr.txt", "");
   const std::string outf = t.write("stdout.txt", "");
   auto sh = [&](const std::string& args) {
     const int rc = std::system((bin + " " + args + " >" + outf + " 2>" + errf).c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  };
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
   };
   EXPECT_EQ(sh(kL), 0);
   EXPECT_EQ(slurp(outf), kL + ": 9 lamps, 3 nodes, 2 edges\n");

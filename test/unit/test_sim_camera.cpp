@@ -3,6 +3,7 @@
 // ground truth of a lamp straight above, and automatic exposure.
 
 #include "ceiling_lamp_nav/sim/camera_sim.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
 
 #include <gtest/gtest.h>
@@ -17,7 +18,7 @@ namespace
 CameraSimConfig config(PixelFormat enc = PixelFormat::Mono8)
 {
   CameraSimConfig c;
-  c.model = defaultSimCamera();
+  c.model = scenarioDefaultLens();
   c.modes = { { "low", 176, 144, 6.0 }, { "high", 352, 288, 3.0 } };
   c.initial_mode = "low";
   c.encoding = enc;
@@ -56,7 +57,7 @@ TEST(SimCamera, ModesSetSizeRateAndScaledIntrinsics)
   CameraSim cam(config(), 1);
   cam.start(10.0);
   EXPECT_EQ(cam.mode().width, 176);
-  EXPECT_NEAR(cam.model().fx, defaultSimCamera().fx / 2, 1e-12);
+  EXPECT_NEAR(cam.model().fx, scenarioDefaultLens().fx / 2, 1e-12);
   const Shot a = shoot(cam);
   EXPECT_EQ(a.info.width, 176);
   EXPECT_EQ(a.info.height, 144);
@@ -67,7 +68,7 @@ TEST(SimCamera, ModesSetSizeRateAndScaledIntrinsics)
   const Shot b = shoot(cam);
   EXPECT_EQ(b.info.width, 352);
   EXPECT_EQ(b.info.height, 288);
-  EXPECT_EQ(cam.model(b.info.mode), defaultSimCamera());
+  EXPECT_EQ(cam.model(b.info.mode), scenarioDefaultLens());
   EXPECT_FALSE(cam.setMode("ultra", 11.0));
   EXPECT_EQ(cam.mode().name, "high");
 }

@@ -2,6 +2,7 @@
 // CameraModel, appearance (louvre bars, halo, saturation, switched-off lamps, extras) and sensor
 // effects (vignetting, noise determinism, motion blur, response curve).
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 
 #include <gtest/gtest.h>
 
@@ -20,7 +21,7 @@ constexpr double kCameraZ = 0.4;  // camera 2.5 m below the lamps
 
 CameraModel pinholeCamera()
 {
-  CameraModel m = referenceSimCamera();
+  CameraModel m = referenceWideLens();
   m.k1 = m.k2 = 0.0;
   m.pfx = m.fx;
   m.pfy = m.fy;
@@ -124,7 +125,7 @@ int countComponents(const Frame& f, int threshold, int min_area)
 class SimRenderer : public ::testing::Test
 {
 protected:
-  static CeilingRenderer& reference(int supersample) { return cached(referenceCache(), referenceSimCamera(), supersample); }
+  static CeilingRenderer& reference(int supersample) { return cached(referenceCache(), referenceWideLens(), supersample); }
   static CeilingRenderer& pinhole(int supersample) { return cached(pinholeCache(), pinholeCamera(), supersample); }
   static void TearDownTestSuite()
   {
@@ -189,7 +190,7 @@ TEST_F(SimRenderer, LampRendersAtProjectedCentreWithPinholeLens)
 
 TEST_F(SimRenderer, ProjectLampAgreesWithCameraModel)
 {
-  const CameraModel cam = referenceSimCamera();
+  const CameraModel cam = referenceWideLens();
   const Eigen::Isometry3d pose = upwardCameraPose(1.0, 2.0, 0.3, kCameraZ);
   const CeilingLamp lamp = lampAt(1.4, 2.2, 1.0);
   const LampTruth t = projectLamp(cam, pose, lamp);
@@ -234,7 +235,7 @@ TEST_F(SimRenderer, ProjectLampAgreesWithCameraModel)
 
 TEST_F(SimRenderer, UpwardCameraImageIsNotMirrored)
 {
-  const CameraModel cam = referenceSimCamera();
+  const CameraModel cam = referenceWideLens();
   const Eigen::Isometry3d pose = upwardCameraPose(0.0, 0.0, 0.0, kCameraZ);
   // forward (+x) appears toward the image top, left (+y) toward the image right
   const LampTruth ahead = projectLamp(cam, pose, lampAt(0.5, 0.0, 0.0));
@@ -600,10 +601,10 @@ TEST_F(SimRenderer, RaysPointingDownSeeBlack)
 
 TEST_F(SimRenderer, RejectsBadInput)
 {
-  CameraModel bad = referenceSimCamera();
+  CameraModel bad = referenceWideLens();
   bad.fx = 0.0;
   EXPECT_THROW(CeilingRenderer{ bad }, std::invalid_argument);
-  EXPECT_THROW(CeilingRenderer(referenceSimCamera(), 0), std::invalid_argument);
+  EXPECT_THROW(CeilingRenderer(referenceWideLens(), 0), std::invalid_argument);
   CeilingRenderer& renderer = reference(1);
   RenderOptions opt;
   opt.supersample = 1;
@@ -724,7 +725,7 @@ TEST_F(SimRenderer, ShotNoiseGrowsWithSignal)
 
 TEST_F(SimRenderer, MotionBlurFromPoses)
 {
-  const CameraModel cam = referenceSimCamera();
+  const CameraModel cam = referenceWideLens();
   // forward by 2 cm during the exposure, 2.5 m below the ceiling: 330 * 0.02 / 2.5 = 2.64 px
   const Eigen::Vector2d b = motionBlurPx(cam, upwardCameraPose(0.0, 0.0, 0.0, kCameraZ),
                                          upwardCameraPose(0.02, 0.0, 0.0, kCameraZ), kCeiling);
@@ -756,17 +757,17 @@ TEST_F(SimRenderer, FactoryExtras)
 
 TEST_F(SimRenderer, ReferenceCameraAtOtherSizes)
 {
-  const CameraModel a = referenceSimCamera(352, 288);
-  EXPECT_EQ(a, referenceSimCamera());
-  const CameraModel vga = referenceSimCamera(640, 480);
+  const CameraModel a = referenceWideLens(352, 288);
+  EXPECT_EQ(a, referenceWideLens());
+  const CameraModel vga = referenceWideLens(640, 480);
   EXPECT_EQ(vga.validate(), "");
   EXPECT_NEAR(vga.fx, 600.0, 1e-9);
   EXPECT_NEAR(vga.cx, 319.5, 1e-9);
   EXPECT_NEAR(vga.cy, 239.5, 1e-9);
-  const CameraModel qcif = referenceSimCamera(176, 144);
-  EXPECT_NEAR(qcif.fx, referenceSimCamera().scaled(0.5).fx, 1e-9);
-  EXPECT_NEAR(qcif.cx, referenceSimCamera().scaled(0.5).cx, 1e-9);
-  EXPECT_THROW(referenceSimCamera(0, 10), std::invalid_argument);
+  const CameraModel qcif = referenceWideLens(176, 144);
+  EXPECT_NEAR(qcif.fx, referenceWideLens().scaled(0.5).fx, 1e-9);
+  EXPECT_NEAR(qcif.cx, referenceWideLens().scaled(0.5).cx, 1e-9);
+  EXPECT_THROW(referenceWideLens(0, 10), std::invalid_argument);
   // a lamp 2.5 m above the centre covers about the paper's 6300 px at 352x288
   RenderOptions opt = cleanOptions();
   CeilingScene scene = flatScene();

@@ -4,8 +4,9 @@
 // and printed for comparison (README accuracy table).
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
-#include "ceiling_lamp_nav/vision/opencv_baselines.h"
+#include "opencv_baselines.h"
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
 
 #include <gtest/gtest.h>
@@ -22,12 +23,12 @@ using namespace ceiling_lamp_nav;
 namespace
 {
 
-constexpr double kCameraZ = 0.4;  // lamps 2.5 m above the camera, as in referenceSimCamera()
+constexpr double kCameraZ = 0.4;  // lamps 2.5 m above the camera, as in referenceWideLens()
 
 //! The reference lens at 176x144, 352x288 or 640x480 (a 4:3 sensor of the same lens).
 CameraModel cameraFor(int width)
 {
-  return referenceSimCamera(width, width == 640 ? 480 : width * 288 / 352);
+  return referenceWideLens(width, width == 640 ? 480 : width * 288 / 352);
 }
 
 struct ErrorStats

@@ -3,6 +3,7 @@
 // fringes, fixed and adaptive thresholds, the rectified debug image, bad input.
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
 
@@ -30,7 +31,7 @@ struct Rendered
 };
 
 Rendered render(const CeilingScene& scene, const Eigen::Isometry3d& pose, const RenderOptions& opt = RenderOptions(),
-                const CameraModel& cam = referenceSimCamera(), unsigned seed = 5)
+                const CameraModel& cam = referenceWideLens(), unsigned seed = 5)
 {
   Rendered r;
   r.cam = cam;
@@ -211,7 +212,7 @@ TEST(LampDetectorSim, FixedThresholdAndResolutions)
 {
   for (double s : { 0.5, 1.0 })
   {
-    const CameraModel cam = referenceSimCamera().scaled(s);
+    const CameraModel cam = referenceWideLens().scaled(s);
     const Rendered r = render(lamps({ at(-0.2, 0.4, 1.0) }), upwardCameraPose(0, 0, 0, kCameraZ), RenderOptions(), cam);
     LampDetector det;
     LampDetectorParams p;
@@ -274,7 +275,7 @@ TEST(LampDetectorSim, BadInputIsRefusedWithAReason)
   std::vector<uint8_t> px(352 * 288, 0);
   const GrayView v{ px.data(), 352, 288, 352 };
   EXPECT_THROW(det.detect(v, out), std::logic_error);
-  CameraModel bad = referenceSimCamera();
+  CameraModel bad = referenceWideLens();
   bad.fx = 0;
   try
   {
@@ -285,7 +286,7 @@ TEST(LampDetectorSim, BadInputIsRefusedWithAReason)
   {
     EXPECT_NE(std::string(e.what()).find("fx"), std::string::npos) << e.what();
   }
-  det.setCamera(referenceSimCamera());
+  det.setCamera(referenceWideLens());
   const GrayView small{ px.data(), 176, 144, 176 };
   EXPECT_THROW(det.detect(small, out), std::invalid_argument);
   const GrayView short_step{ px.data(), 352, 288, 100 };

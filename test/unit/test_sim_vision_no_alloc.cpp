@@ -3,6 +3,7 @@
 // border, reflections and noise).
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 #include "ceiling_lamp_nav/vision/lamp_tracker.h"
 
@@ -42,7 +43,7 @@ using namespace ceiling_lamp_nav;
 
 TEST(VisionNoAlloc, DetectAndTrackAllocateNothingOnceWarm)
 {
-  const CameraModel cam = referenceSimCamera();
+  const CameraModel cam = referenceWideLens();
   CeilingScene scene;
   CeilingLamp a, b, glint;
   b.x = 2.4;

@@ -13,6 +13,7 @@
 // error and 0.5 deg max orientation error, recovered partial lamps 2 px mean.
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
 #include "ceiling_lamp_nav/sim/simulator.h"
@@ -314,7 +315,7 @@ ScenarioRun runScenario(const Scenario& sc, int max_frames, int every)
 //! grid of image positions and angles, default RenderOptions.
 Figures unitFrames(int width)
 {
-  const CameraModel cam = referenceSimCamera().scaled(width / 352.0);
+  const CameraModel cam = referenceWideLens().scaled(width / 352.0);
   CeilingScene scene;
   scene.lamps.push_back(CeilingLamp{});
   const double camera_z = 0.4;

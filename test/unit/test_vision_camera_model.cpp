@@ -1,4 +1,5 @@
 #include "ceiling_lamp_nav/vision/camera_model.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 
 #include <gtest/gtest.h>
 
@@ -9,32 +10,11 @@
 
 using ceiling_lamp_nav::CameraModel;
 using ceiling_lamp_nav::Point2d;
-
-namespace
-{
-CameraModel wideLens()
-{
-  CameraModel m;
-  m.width = 352;
-  m.height = 288;
-  m.fx = m.fy = 300.0;
-  m.cx = 175.5;
-  m.cy = 143.5;
-  m.k1 = -0.28;
-  m.k2 = 0.07;
-  m.p1 = 0.001;
-  m.p2 = -0.0005;
-  m.k3 = 0.0;
-  m.pfx = m.pfy = 260.0;
-  m.pcx = 175.5;
-  m.pcy = 143.5;
-  return m;
-}
-}  // namespace
+using ceiling_lamp_nav::decenteredWideLens;
 
 TEST(CameraModel, RawToNormalizedInvertsForwardModelOverTheWholeImage)
 {
-  const CameraModel m = wideLens();
+  const CameraModel m = decenteredWideLens();
   double worst = 0.0;
   for (int v = 0; v < m.height; v += 7)
     for (int u = 0; u < m.width; u += 7)
@@ -48,7 +28,7 @@ TEST(CameraModel, RawToNormalizedInvertsForwardModelOverTheWholeImage)
 
 TEST(CameraModel, BarrelDistortionPullsCornersInward)
 {
-  const CameraModel m = wideLens();
+  const CameraModel m = decenteredWideLens();
   const Point2d corner = m.rectifiedToRaw({ 0.0, 0.0 });
   // with k1 < 0 the rectified corner maps closer to the centre in the raw image
   EXPECT_GT(corner.x, 0.0);
@@ -57,7 +37,7 @@ TEST(CameraModel, BarrelDistortionPullsCornersInward)
 
 TEST(CameraModel, ScaledKeepsPixelCentreConvention)
 {
-  const CameraModel m = wideLens();
+  const CameraModel m = decenteredWideLens();
   const CameraModel h = m.scaled(0.5);
   EXPECT_EQ(h.width, 176);
   EXPECT_EQ(h.height, 144);
@@ -71,14 +51,14 @@ TEST(CameraModel, ScaledKeepsPixelCentreConvention)
 
 TEST(CameraModel, ValidateNamesDegenerateIntrinsics)
 {
-  CameraModel m = wideLens();
+  CameraModel m = decenteredWideLens();
   EXPECT_EQ(m.validate(), "");
   m.fx = 0.0;
   EXPECT_NE(m.validate().find("fx=0"), std::string::npos);
-  m = wideLens();
+  m = decenteredWideLens();
   m.width = 0;
   EXPECT_NE(m.validate().find("image size"), std::string::npos);
-  m = wideLens();
+  m = decenteredWideLens();
   m.k1 = std::nan("");
   EXPECT_NE(m.validate().find("not finite"), std::string::npos);
 }

@@ -2,6 +2,7 @@
 // the raw -> rectified lens tables, the rectangle fit used for recovery, angle wrapping.
 
 #include "ceiling_lamp_nav/vision/lens_tables.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/vision/run_components.h"
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
 
@@ -15,26 +16,6 @@
 
 using namespace ceiling_lamp_nav;
 
-namespace
-{
-CameraModel wideLens()
-{
-  CameraModel m;
-  m.width = 352;
-  m.height = 288;
-  m.fx = m.fy = 330.0;
-  m.cx = 175.5;
-  m.cy = 143.5;
-  m.k1 = -0.28;
-  m.k2 = 0.07;
-  m.p1 = 0.001;
-  m.p2 = -0.0005;
-  m.pfx = m.pfy = 285.0;
-  m.pcx = 175.5;
-  m.pcy = 143.5;
-  return m;
-}
-}  // namespace
 
 TEST(RunLabeler, MatchesOpenCvEightConnectivityOnRandomBlobs)
 {
@@ -100,7 +81,7 @@ TEST(RunLabeler, DiagonalPixelsAreConnectedAndThresholdIsStrict)
 
 TEST(LensTables, PositionsAndJacobianAgreeWithTheCameraModel)
 {
-  const CameraModel m = wideLens();
+  const CameraModel m = decenteredWideLens();
   LensTables t;
   t.build(m, 1.0);
   double worst = 0.0, worst_j = 0.0;
@@ -134,7 +115,7 @@ TEST(LensTables, PositionsAndJacobianAgreeWithTheCameraModel)
 
 TEST(LensTables, ViSPRectifiedCameraAgreesWithTheModel)
 {
-  const CameraModel m = wideLens();
+  const CameraModel m = decenteredWideLens();
   const vpCameraParameters p = rectifiedCameraParameters(m);
   for (const Point2d px : { Point2d{ 0.0, 0.0 }, Point2d{ 175.5, 143.5 }, Point2d{ 351.0, 20.0 } })
   {

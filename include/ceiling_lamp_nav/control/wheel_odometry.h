@@ -13,18 +13,14 @@
 //! depend on the encoder rate): isotropic x,y variance k_distance^2 * |ds| (wheel slip along and
 //! across the track), yaw variance k_rotation^2 * |dyaw| + k_rot_per_m^2 * |ds|.
 
+#include "ceiling_lamp_nav/geometry/pose2d.h"
+
 #include <Eigen/Core>
 
 #include <string>
 
 namespace ceiling_lamp_nav
 {
-
-//! @brief Planar pose (m, m, rad).
-struct Pose2d
-{
-  double x = 0.0, y = 0.0, yaw = 0.0;
-};
 
 struct WheelOdometryParams
 {

@@ -3,7 +3,7 @@
 //! @brief Scoring of a localization run against ground truth, ROS-free.
 //!
 //! Inputs are plain structs so that they can be filled from a bag (see
-//! ceiling_lamp_nav/ros/bag_trajectories.h) or from messages collected live by a test node.
+//! ceiling_lamp_nav/bag/bag_trajectories.h) or from messages collected live by a test node.
 //! Units: metres, radians, seconds, pixels. All errors are estimate minus truth.
 //!
 //! Conventions (also in the README):
@@ -23,7 +23,7 @@
 //!   skipped); consistent when the average lies within the two-sided chi-square bounds of
 //!   averageNeesBounds(N, 3, confidence).
 
-#include "ceiling_lamp_nav/map/angles.h"
+#include "ceiling_lamp_nav/geometry/angles.h"
 
 #include <Eigen/Core>
 

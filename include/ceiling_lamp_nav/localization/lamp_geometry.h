@@ -7,7 +7,7 @@
 //! direction) in base_link, as tf gives it: it may be tilted and offset. base_link is taken to lie
 //! in the floor plane of the map (z = 0), so a lamp at map height `z` is the plane z in base_link.
 
-#include "ceiling_lamp_nav/map/angles.h"
+#include "ceiling_lamp_nav/geometry/angles.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
 #include "ceiling_lamp_nav/vision/lamp_detection.h"
 
@@ -54,8 +54,9 @@ struct LampInBase
   double metres_per_pixel = 0.0;     //!< size of one pixel at the lamp (m)
 };
 
-//! @brief Wraps an axis angle (defined modulo pi) to (-pi/2, pi/2].
-double wrapAxisAngle(double a);
+//! @brief Largest position 1-sigma (m) of a pose covariance (x, y, yaw): the square root of the
+//! largest eigenvalue of its position block.
+double maxPositionSigma(const Eigen::Matrix3d& P);
 
 //! @brief Intersects the ray of rectified pixel (u, v) with the horizontal plane at height
 //! `plane_z` in base_link. nullopt when the ray is parallel to the plane or points away from it.

@@ -3,7 +3,7 @@
 //! @brief The localization estimator (ROS-free): base_link pose in the map from wheel odometry
 //! and ceiling lamps that all look alike. Units: seconds, metres, radians.
 //!
-//! How it works (see the README, "Localization"):
+//! How it works (see doc/localization.md):
 //!  - State: pose (x, y, yaw) of base_link in the map, augmented with three systematic odometry
 //!    errors (heading drift per metre driven, distance scale error, rotation scale error), with
 //!    the 6x6 covariance, held at the stamp of the last processed image together with the
@@ -17,23 +17,21 @@
 //!    through the heading), and in yaw per metre driven and per radian turned.
 //!  - Measurement: each lamp gives its centre and long axis in base_link (lamp_geometry.h);
 //!    h(x) = R(yaw)^T (p_lamp - p_robot), axis = lamp_yaw - yaw (mod pi).
-//!  - Association: by predicted position, never by counting: each observed lamp is compared with
-//!    every map lamp near its predicted place; Mahalanobis gate with the predicted covariance;
-//!    rejected when two lamps pass (ambiguous), when no map lamp is near, or when its size does not
-//!    fit; the pi ambiguity of the axis is resolved by the prediction (innovation wrapped mod pi).
-//!    A tracker track once labelled keeps its label while it stays inside the gate.
+//!  - Association: LampAssociator (lamp_association.h), by predicted position, never by counting.
 //!  - Correction: `filter` (iterated EKF, all matched lamps of an image in one stacked update,
 //!    Joseph form) or the paper's `reset` (pose set to the one derived from the most reliable lamp
 //!    whose reliability exceeds a threshold, covariance set to that measurement's).
 //!  - map->odom = pose(t_image) ⊕ odom(t_image)^-1, so later odometry carries the correction forward.
-//!  - Health: OK / DEGRADED / LOST with a reason (lamps expected but none matched for a distance,
-//!    consecutive images whose lamps fail the gate, position uncertainty); entering LOST inflates
-//!    the covariance; re-acquisition uses a wider gate and only unambiguous matches.
+//!  - Health: LocalizationHealth (localization_health.h): OK / DEGRADED / LOST with a reason;
+//!    entering LOST inflates the covariance; re-acquisition uses a wider gate and only
+//!    unambiguous matches.
 //!  - An image older than the last processed one is not used for correction (its lamps are
 //!    labelled from the pose predicted at its stamp, counted in `out_of_order_images`).
 
-#include "ceiling_lamp_nav/control/wheel_odometry.h"
+#include "ceiling_lamp_nav/geometry/pose2d.h"
+#include "ceiling_lamp_nav/localization/lamp_association.h"
 #include "ceiling_lamp_nav/localization/lamp_geometry.h"
+#include "ceiling_lamp_nav/localization/localization_health.h"
 #include "ceiling_lamp_nav/localization/odometry_buffer.h"
 #include "ceiling_lamp_nav/map/map_queries.h"
 #include "ceiling_lamp_nav/map/topological_map.h"
@@ -42,8 +40,6 @@
 #include <Eigen/Core>
 
 #include <cstdint>
-#include <deque>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -57,20 +53,14 @@ enum class CorrectionMode
 };
 //! @brief "filter" / "reset"; false for any other text.
 bool parseCorrectionMode(const std::string& s, CorrectionMode* mode);
-
-//! @brief Values of LocalizationStatus.state.
-enum class LocalizationState : uint8_t
-{
-  Ok = 0,
-  Degraded = 1,
-  Lost = 2,
-};
-const char* toString(LocalizationState s);
+const char* toString(CorrectionMode m);
 
 struct LocalizerParams
 {
   CorrectionMode mode = CorrectionMode::Filter;
   LampNoiseParams noise;
+  AssociationParams association;
+  HealthParams health;
 
   // --- process noise: variance grows linearly with motion (random walk) -------------------------
   //! (m/sqrt(m)) position noise along the direction of travel (wheel slip in the distance driven)
@@ -92,14 +82,7 @@ struct LocalizerParams
   double bias_scale_walk = 0.001;             //!< (1/sqrt(m)) random walk of the scale error per metre
   double bias_rot_scale_walk = 0.001;         //!< (1/sqrt(rad)) random walk of the rotation scale per radian
 
-  // --- association --------------------------------------------------------------------------------
-  double gate_probability = 0.99;        //!< Mahalanobis gate: chi-square quantile (3 dof; 2 without axis)
-  double reacquire_gate_probability = 0.999;  //!< wider gate while LOST
-  double candidate_radius = 3.0;         //!< (m) map lamps farther than this from the predicted place are not candidates
-  double shape_tolerance = 0.35;         //!< relative tolerance of a full lamp's length and width (px) to the map's
-  double shape_tolerance_px = 2.5;       //!< (px) absolute allowance added to shape_tolerance (small images)
-  double min_axis_ratio = 1.3;           //!< map lamps with length/width below this give no axis measurement
-  double track_timeout = 2.0;            //!< (s) a track label is forgotten after this long unseen
+  // --- measurements -----------------------------------------------------------------------------
   bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
   double min_reliability = 0.2;          //!< detections below this (and > 0; 0 = not given) are labelled only
   int iterations = 3;                    //!< iterated-EKF iterations (1 = plain EKF)
@@ -113,50 +96,12 @@ struct LocalizerParams
 
   // --- health -----------------------------------------------------------------------------------------
   double image_margin = 0.08;            //!< fraction of the image size a predicted lamp centre must be inside to count as expected in view
-  double degraded_distance = 1.5;        //!< (m) travelled with lamps expected in view and none matched -> DEGRADED
-  double lost_distance = 5.0;            //!< (m) same -> LOST
-  double degraded_time = 5.0;            //!< (s) without a matched lamp while lamps are expected -> DEGRADED
-  int degraded_gate_failures = 1;        //!< consecutive images whose in-view lamps all fail the gate -> DEGRADED
-  int lost_gate_failures = 5;            //!< ... -> LOST
-  double degraded_sigma = 0.10;          //!< (m) position 1-sigma (largest axis) above this -> DEGRADED
-  double lost_sigma = 0.60;              //!< (m) ... -> LOST
   //! (m) position sigma at least this on entering LOST. Small enough that neighbours one lamp
   //! spacing (2.4 m) apart stay separable by the widened gate, so an unambiguous lamp re-acquires;
   //! an error of half a spacing stays ambiguous and is never locked onto the wrong lamp.
   double lost_inflate_sigma_xy = 0.35;
   double lost_inflate_sigma_yaw = 0.10;  //!< (rad) yaw sigma at least this on entering LOST
   double history = 10.0;                 //!< (s) odometry kept for late images
-};
-
-//! @brief What happened to one observed lamp.
-enum class LabelOutcome
-{
-  Matched,         //!< labelled and used for correction
-  LabelOnly,       //!< labelled, not used (partial unrecovered, low reliability, out-of-order image)
-  TrackKept,       //!< label kept from its track, used
-  Ambiguous,       //!< two map lamps pass the gate
-  GateFailed,      //!< a map lamp is near but outside the gate
-  NoCandidate,     //!< no map lamp near: not a lamp of the map
-  ShapeMismatch,   //!< wrong size for a map lamp (skylight, exit sign)
-  Conflict,        //!< another lamp of this image took the same map lamp with a smaller distance
-  Invalid,         //!< the measurement cannot be computed (ray misses the plane, NaN)
-};
-const char* toString(LabelOutcome o);
-
-struct LampLabel
-{
-  int map_index = -1;          //!< into TopologicalMap::lamps, -1 when unidentified
-  std::string id;              //!< map lamp id, empty when unidentified
-  LabelOutcome outcome = LabelOutcome::NoCandidate;
-  double mahalanobis2 = 0.0;   //!< squared Mahalanobis distance to the chosen / nearest lamp
-};
-
-//! @brief One image's lamps with its stamp and camera.
-struct LampImage
-{
-  double stamp = 0.0;  //!< (s) the image's capture time
-  CameraGeometry camera;
-  std::vector<LampDetection> lamps;
 };
 
 //! @brief Estimator output for one processed image.
@@ -187,16 +132,14 @@ struct LocalizerStats
            shape_mismatch = 0, conflicts = 0, out_of_order_images = 0, lost_events = 0, resets = 0;
 };
 
-//! @brief Chi-square quantile (Wilson-Hilferty approximation, good to ~1 % for dof >= 2).
-double chiSquareQuantile(double p, int dof);
-
 class LampLocalizer
 {
 public:
   //! @brief `queries` (the map) must outlive the localizer (a reference is kept).
   LampLocalizer(const MapQueries& queries, const LocalizerParams& params);
 
-  //! @brief Validation of the parameters: empty when fine, else every problem, "name: why".
+  //! @brief Validation of the parameters: empty when fine, else every problem, "name: why"
+  //! (the names of config/localization.yaml; localization_params.h).
   static std::vector<std::string> validate(const LocalizerParams& p);
 
   //! @brief Sets the pose at time `t` (start node, initialpose). The odom pose at `t` comes from
@@ -228,8 +171,8 @@ public:
   double stamp() const { return t_; }
   //! @brief map->odom from the last processed image (identity-anchored at initialization).
   const Pose2d& mapToOdom() const { return map_T_odom_; }
-  LocalizationState state() const { return state_; }
-  const std::string& reason() const { return reason_; }
+  LocalizationState state() const { return health_.state(); }
+  const std::string& reason() const { return health_.reason(); }
   const LocalizerStats& stats() const { return stats_; }
   const LocalizerParams& params() const { return params_; }
   //! @brief Swap in new tunables (dynamic reconfigure); the state is kept.
@@ -240,48 +183,50 @@ public:
 
 private:
   using StateCov = Eigen::Matrix<double, 6, 6>;
-  struct Candidate
+  //! The prediction at an image's stamp.
+  struct Prediction
   {
-    int index = -1;
-    double d2 = 0.0;
-    Eigen::Vector3d innovation = Eigen::Vector3d::Zero();
-    bool use_axis = true;
+    Pose2d x;
+    StateCov P;
+    Pose2d odom;            //!< base_link in odom at the stamp
+    double distance = 0.0;  //!< (m) driven since the state's stamp
+    bool old = false;       //!< the image is older than the state: label only
   };
-  struct Observation
+  //! Outcome counts of one image's labels.
+  struct LabelCounts
   {
-    bool valid = false;
-    LampInBase z;
-    bool usable = true;  // may correct the state
-    bool full = true;    // whole lamp seen (not partial)
+    int used_full = 0, used_partial = 0, gate_failures = 0;
   };
 
   bool propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1, StateCov* P1,
                  Pose2d* odom1, double* distance) const;
-  //! Innovation and Jacobian of observing map lamp `index` from pose x.
-  void innovation(const Observation& obs, int index, const Pose2d& x, bool use_axis, Eigen::Vector3d* nu,
-                  Eigen::Matrix3d* H) const;
-  bool shapeFits(const LampDetection& d, const CameraGeometry& cam, const LampInBase& z, int index) const;
-  void associate(const LampImage& image, const std::vector<Observation>& obs, const Pose2d& x,
-                 const Eigen::Matrix3d& P, std::vector<LampLabel>* labels, std::vector<Candidate>* chosen);
-  bool filterUpdate(const std::vector<Observation>& obs, const std::vector<LampLabel>& labels,
-                    const std::vector<Candidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P, double* nis,
-                    int* dof) const;
-  bool resetUpdate(const LampImage& image, const std::vector<Observation>& obs, const std::vector<LampLabel>& labels,
-                   const std::vector<Candidate>& chosen, Pose2d* x, StateCov* P) const;
+  bool predictAt(const LampImage& image, bool force, Prediction* pred) const;
+  std::vector<LampObservation> observe(const LampImage& image, bool old, double plane_z) const;
+  void remeasureAtLampHeight(const LampImage& image, const std::vector<AssociationCandidate>& chosen, double plane_z,
+                             std::vector<LampObservation>* obs) const;
+  LabelCounts countOutcomes(const std::vector<LampLabel>& labels, const std::vector<LampObservation>& obs);
+  bool correct(const LampImage& image, const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
+               const std::vector<AssociationCandidate>& chosen, Prediction* pred, LocalizationResult* res);
+  bool filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
+                    const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
+                    double* nis, int* dof) const;
+  bool resetUpdate(const LampImage& image, const std::vector<LampObservation>& obs,
+                   const std::vector<LampLabel>& labels, const std::vector<AssociationCandidate>& chosen, Pose2d* x,
+                   StateCov* P) const;
   StateCov biasPrior() const;
   //! @brief Fills the pose, covariance, frames and health of a result (both processing paths).
   void finishResult(const Pose2d& pose, const StateCov& P, const Pose2d& odom_pose, LocalizationResult* res) const;
   int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
-  //! @brief Whether map lamp `index`'s centre, seen from pose x, falls inside the raw image.
-  bool centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const;
-  void updateHealth(double t, double distance, int expected, int used_full, int used_partial, int gate_failures,
-                    int in_view_observations);
-  bool lampUsesAxis(int index) const;
+  //! @brief Health from this image; on entering LOST the covariance is inflated and tracks forgotten.
+  void updateHealth(double t, double distance, int expected, const LabelCounts& counts);
+  //! Applies pose_floor_sigma_xy / _yaw to P.
+  void applyPoseFloor(StateCov* P) const;
 
   const MapQueries& queries_;
   const TopologicalMap& map_;
   LocalizerParams params_;
-  double gate_chi2_3_ = 0.0, gate_chi2_2_ = 0.0, reacq_chi2_3_ = 0.0, reacq_chi2_2_ = 0.0;
+  LampAssociator associator_;
+  LocalizationHealth health_;
 
   OdometryBuffer odom_;
   bool initialized_ = false;
@@ -293,24 +238,7 @@ private:
   bool bias_initialized_ = false;
   Pose2d odom_at_t_;
   Pose2d map_T_odom_;
-
-  struct TrackLabel
-  {
-    int index = -1;
-    double last_seen = 0.0;
-  };
-  //! Applies pose_floor_sigma_xy / _yaw to P.
-  void applyPoseFloor(StateCov* P) const;
-  std::map<uint32_t, TrackLabel> tracks_;
-
-  // health
-  LocalizationState state_ = LocalizationState::Ok;
-  std::string reason_;
   std::string last_lamp_;
-  double last_match_t_ = 0.0;
-  double dist_unmatched_expected_ = 0.0;
-  double time_unmatched_expected_ = 0.0;
-  int gate_failure_streak_ = 0;
   LocalizerStats stats_;
 };
 

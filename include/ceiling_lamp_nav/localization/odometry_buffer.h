@@ -4,7 +4,7 @@
 //! (ROS-free). Lets each image be paired with the odometry at its own stamp, however late the
 //! image arrives. Units: seconds, metres, radians.
 
-#include "ceiling_lamp_nav/control/wheel_odometry.h"
+#include "ceiling_lamp_nav/geometry/pose2d.h"
 
 #include <deque>
 #include <optional>
@@ -13,13 +13,6 @@
 
 namespace ceiling_lamp_nav
 {
-
-//! @brief Composition a ⊕ b of planar poses (b expressed in a's frame).
-Pose2d composePose(const Pose2d& a, const Pose2d& b);
-//! @brief Inverse of a planar pose.
-Pose2d invertPose(const Pose2d& a);
-//! @brief a⁻¹ ⊕ b: b expressed in a's frame.
-Pose2d relativePose(const Pose2d& a, const Pose2d& b);
 
 struct StampedPose
 {

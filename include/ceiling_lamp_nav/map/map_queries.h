@@ -15,6 +15,16 @@
 namespace ceiling_lamp_nav
 {
 
+//! @brief The lamp sizes a camera will see: (length, width; m) of the map's lamps, the most
+//! common size first, then the other sizes in increasing (length, width); and the most common
+//! lamp height z (m). Empty when the map has no lamps.
+struct MapLampSizes
+{
+  std::vector<std::pair<double, double>> sizes;
+  double plane_height = 0.0;
+};
+MapLampSizes mapLampSizes(const TopologicalMap& map);
+
 //! @brief An edge with a travel direction: forward = from -> to as written in the map.
 struct DirectedEdge
 {

@@ -1,7 +1,8 @@
 #pragma once
 //! @file localization_ros.h
-//! @brief ROS wrapper of LampLocalizer: parameters, topics, tf, diagnostics. Used by
-//! LocalizationNodelet; all estimation lives in the core (localization/lamp_localizer.h).
+//! @brief ROS wrapper of the localization core: parameters (localization_params.h), topics, tf,
+//! diagnostics. Used by LocalizationNodelet; the pending-image queue, the wait for odometry and the
+//! estimation live in the core (LocalizationFrontEnd, LampLocalizer), shared with the offline pipeline.
 //!
 //! In: `vision/lamps` (LampArray, the image's header), `odom` (nav_msgs/Odometry) or tf
 //! odom->base_link (`~odom_source`), `camera/camera_info` (intrinsics P of each image, by stamp),
@@ -12,7 +13,8 @@
 //! /diagnostics. Every parameter is documented in config/localization.yaml.
 
 #include "ceiling_lamp_nav/LampArray.h"
-#include "ceiling_lamp_nav/localization/lamp_localizer.h"
+#include "ceiling_lamp_nav/localization/localization_front_end.h"
+#include "ceiling_lamp_nav/localization/localization_params.h"
 #include "ceiling_lamp_nav/map/map_queries.h"
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -25,6 +27,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -54,12 +57,6 @@ public:
   void initialPoseCb(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
 
 private:
-  struct Pending
-  {
-    ceiling_lamp_nav::LampArrayConstPtr msg;
-    LampImage image;
-    ros::WallTime arrival;
-  };
   struct StampedCamera
   {
     ros::Time stamp;
@@ -68,38 +65,35 @@ private:
   };
 
   void readParams();
-  void processPending(bool force_old);
-  void processOne(Pending& p, bool force);
+  void loadMap();
+  void advertiseAndSubscribe();
   bool cameraFor(const std_msgs::Header& header, CameraGeometry* cam);
   void addOdomFromTf(const ros::Time& stamp);
-  void ensureInitialized(double t);
-  void publish(const Pending& p, const LocalizationResult& r);
+  //! The front end's answer for the oldest pending image.
+  void outputCb(const FrontEndOutput& out);
+  void publish(const ceiling_lamp_nav::LampArray& msg, const LocalizationResult& r);
+  void publishTf(const std_msgs::Header& header, const LocalizationResult& r);
+  void logState(const std_msgs::Header& header, const LocalizationResult& r);
   void publishMarkers(const std::set<std::string>& highlighted, const ros::Time& stamp, bool force);
   void timerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  static double now() { return ros::Time::now().toSec(); }
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
   std::vector<std::string> errors_;
 
-  // parameters
-  std::string map_file_, start_node_, map_frame_, odom_frame_, base_frame_, odom_source_;
-  double transform_tolerance_ = 0.1;
-  double node_radius_ = 0.5;
-  double markers_min_period_ = 0.5;
-  double odom_wait_ = 0.3;
-  double initial_sigma_xy_ = 0.02, initial_sigma_yaw_ = 0.01;
-  bool publish_tf_ = true;
-  LocalizerParams params_;
-
+  LocalizationNodeParams params_;
   std::unique_ptr<MapQueries> queries_;
-  std::unique_ptr<LampLocalizer> localizer_;
+  std::unique_ptr<LocalizationFrontEnd> front_end_;
   Pose2d start_pose_;
+  std::string start_name_;
 
   std::mutex mutex_;
-  std::deque<Pending> pending_;
+  //! The lamps messages of the images the front end holds, oldest first (its outputs come in
+  //! the same order).
+  std::deque<ceiling_lamp_nav::LampArrayConstPtr> pending_msgs_;
   std::deque<StampedCamera> cameras_;
-  bool started_ = false;  // initialized at the start node (first odometry)
   double last_tf_stamp_ = -1.0;
   double last_odom_from_tf_ = -1.0;
   LocalizationState last_state_ = LocalizationState::Ok;
@@ -107,7 +101,7 @@ private:
   ros::Time last_markers_;
   bool markers_dirty_ = false;
   std::set<std::string> markers_pending_;
-  uint64_t images_ = 0, no_camera_ = 0, no_extrinsics_ = 0, forced_ = 0, odom_refused_ = 0;
+  uint64_t no_camera_ = 0, no_extrinsics_ = 0;
   std::string last_problem_;
   LocalizationResult last_result_;
   bool have_result_ = false;

@@ -1,9 +1,10 @@
 #pragma once
 //! @file sim_ros.h
-//! @brief ROS side of the simulator: message conversions shared by the SimNodelet and the
-//! scenario recorder, and SimRos (params, topics, tf, services) around the ROS-free Simulator.
+//! @brief SimRos (params, topics, tf, services) around the ROS-free Simulator; its messages are
+//! built by sim_conversions.h (shared with the scenario recorder).
 
 #include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/ros/sim_conversions.h"
 #include "ceiling_lamp_nav/SetResolution.h"
 #include "ceiling_lamp_nav/control/wheel_odometry.h"
 #include "ceiling_lamp_nav/sim/simulator.h"
@@ -28,34 +29,6 @@
 
 namespace ceiling_lamp_nav
 {
-
-//! @brief Frame and joint names used in the simulator's messages (all are ROS parameters).
-struct SimNames
-{
-  std::string map_frame = "map";
-  std::string odom_frame = "odom";
-  std::string base_frame = "base_link";
-  std::string camera_frame = "camera_optical_frame";
-  std::string ground_truth_frame = "ground_truth";
-  std::string left_joint = "left_wheel_joint";
-  std::string right_joint = "right_wheel_joint";
-};
-
-//! @brief A new image message (ImagePtr) of the current camera mode, buffer sized, header and
-//! encoding set; the caller renders into `data` and publishes the pointer.
-sensor_msgs::ImagePtr newImageMsg(const CameraSim& camera, const std::string& frame_id);
-//! @brief Camera info of a frame's mode with the frame's header.
-sensor_msgs::CameraInfoPtr cameraInfoMsg(const CameraModel& model, const std_msgs::Header& header);
-//! @brief Ground-truth lamps of a frame (id, u, v, theta, length/width in px, partial = not fully
-//! visible, reliability = 1); the header is the image's.
-void frameTruthToMsg(const FrameInfo& frame, const std_msgs::Header& header, LampArray& msg);
-void encoderToMsg(const EncoderSample& s, const ros::Time& stamp, const SimNames& names, sensor_msgs::JointState& msg);
-void poseToMsg(const Pose2d& p, geometry_msgs::Pose& msg);
-geometry_msgs::TransformStamped isometryToTransform(const Eigen::Isometry3d& T, const ros::Time& stamp,
-                                                    const std::string& parent, const std::string& child);
-//! @brief nav_msgs/Odometry from the wheel odometry (6x6 covariances: x, y, yaw from the core,
-//! z/roll/pitch fixed for a planar base).
-void odometryToMsg(const WheelOdometry& odom, const ros::Time& stamp, const SimNames& names, nav_msgs::Odometry& msg);
 
 //! @brief The simulator in a nodelet manager: cmd_vel (or the scenario's scripted path) in;
 //! camera/image_raw + camera_info, joint_states, ground_truth/pose, tf map -> ground_truth and the

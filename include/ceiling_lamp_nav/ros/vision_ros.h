@@ -1,7 +1,8 @@
 #pragma once
 //! @file vision_ros.h
-//! @brief ROS wrapper of the lamp detector: parameters, topics, tf, diagnostics and
-//! dynamic_reconfigure. Used by VisionNodelet; all maths lives in LampDetector.
+//! @brief ROS wrapper of the vision core: parameters (vision_params.h), topics, tf, diagnostics
+//! and dynamic_reconfigure. Used by VisionNodelet; the per-frame path (luminance, detector,
+//! tracker, lamp shapes) is LampPipeline, shared with the offline pipeline and detect_lamps.
 //!
 //! Subscribes `camera/image_raw` + `camera/camera_info` (image_transport, exact stamps), publishes
 //! `vision/lamps` (one LampArray per processed image, the image's header) and, only while someone
@@ -10,8 +11,8 @@
 
 #include "ceiling_lamp_nav/VisionConfig.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
-#include "ceiling_lamp_nav/vision/lamp_detector.h"
-#include "ceiling_lamp_nav/vision/lamp_tracker.h"
+#include "ceiling_lamp_nav/vision/lamp_pipeline.h"
+#include "ceiling_lamp_nav/vision/vision_params.h"
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/update_functions.h>
@@ -88,23 +89,26 @@ private:
   void diagTimerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void drop(DropCause cause, const std::string& reason);
-  std::optional<LampShape> lampShape(const CameraModel& camera, const std_msgs::Header& header);
+  //! The frame's pixel format and camera model, or why it must be dropped (logged and counted).
+  const CameraModel* acceptFrame(const sensor_msgs::Image& image, const sensor_msgs::CameraInfo& info,
+                                 PixelFormat* format);
+  //! (m) camera height above the floor from tf at the image time (map lamp sizes only).
+  std::optional<double> cameraHeight(const std_msgs::Header& header);
+  void publishLamps(const sensor_msgs::ImageConstPtr& image);
+  void recordFrame(const sensor_msgs::Image& image, double us);
   void publishDebug(const GrayView& view, const sensor_msgs::Image& image);
   void loadMapShape(const std::string& path);
+  void setUpDiagnostics();
+  void advertiseAndSubscribe();
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
   std::string image_topic_, info_topic_;
+  VisionNodeParams params_;
 
-  // Detector and per-frame buffers (allocated once, re-allocated on size change only).
+  // The per-frame path and its buffers (allocated once, re-allocated on size change only).
   std::mutex process_mutex_;
-  LampDetector detector_;
-  std::vector<LampDetection> lamps_;
-  LampTracker tracker_;
-  std::vector<TrackEvent> track_events_;
-  int tracker_width_ = 0, tracker_height_ = 0;
-  ros::Time last_stamp_;
-  std::vector<uint8_t> luma_;
+  LampPipeline pipeline_;
   std::vector<uint8_t> rectified_;
   std::optional<CameraModel> last_camera_;  //!< last valid model converted (skip re-conversion)
   sensor_msgs::CameraInfo last_info_;       //!< its message (cheap comparison per frame)
@@ -116,18 +120,9 @@ private:
   LampDetectorParams pending_params_;
   bool params_dirty_ = false;
 
-  // Known lamp shape (recovery of partial lamps).
-  double lamp_length_ = 0.0, lamp_width_ = 0.0, lamp_distance_ = 0.0;  //!< (m)
-  bool shape_from_map_ = false;
-  double ceiling_height_ = 0.0;  //!< (m), from the map
-  std::string base_frame_;
+  // Lamp shapes from the map: the camera height comes from tf.
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  std::optional<LampShape> current_shape_;
-  //! Other lamp sizes of the map (length, width; m), less common than lamp_length_/lamp_width_:
-  //! the detector knows them all (e.g. the lab's wider panels), scaled like current_shape_.
-  std::vector<std::pair<double, double>> other_sizes_;
-  std::vector<LampShape> shapes_;  //!< per-frame scratch (keeps its allocation)
 
   // Topics.
   image_transport::ImageTransport it_;

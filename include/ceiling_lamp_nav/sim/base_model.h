@@ -7,7 +7,7 @@
 //! Units: m, rad, s.
 
 #include "ceiling_lamp_nav/control/wheel_odometry.h"
-#include "ceiling_lamp_nav/map/angles.h"
+#include "ceiling_lamp_nav/geometry/angles.h"
 
 #include <random>
 #include <string>

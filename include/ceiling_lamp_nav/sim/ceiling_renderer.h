@@ -187,13 +187,4 @@ Eigen::Isometry3d upwardCameraPose(double x, double y, double yaw, double camera
 Eigen::Vector2d motionBlurPx(const CameraModel& camera, const Eigen::Isometry3d& camera_start,
                              const Eigen::Isometry3d& camera_end, double plane_z);
 
-//! @brief The simulator's reference webcam at 352x288: fx = fy = 330, cx = 175.5, cy = 143.5,
-//! k1 = -0.28, k2 = 0.07, P fx = fy = 285 with the same centre. A 1.2 x 0.3 m lamp 2.5 m above it
-//! covers ~6300 raw pixels at the image centre, as in the paper. Other sizes: CameraModel::scaled().
-CameraModel referenceSimCamera();
-//! @brief The same lens on a `width` x `height` sensor (e.g. 640x480, 176x144): focal lengths scale
-//! with width/352, principal points at the image centre. Throws std::invalid_argument on a
-//! non-positive size.
-CameraModel referenceSimCamera(int width, int height);
-
 }  // namespace ceiling_lamp_nav

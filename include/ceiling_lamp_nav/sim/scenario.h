@@ -70,8 +70,4 @@ Scenario loadScenarioFromString(const std::string& yaml_text, const std::string&
 //! fastest motion the scenario allows.
 WheelOdometryParams scenarioOdometryParams(const Scenario& scenario, const WheelOdometryParams& base = {});
 
-//! @brief The camera calibration used when a scenario gives none: 352x288, f = 312 px (8 mm per
-//! pixel at 2.5 m, as in the paper), moderate barrel distortion.
-CameraModel defaultSimCamera();
-
 }  // namespace ceiling_lamp_nav

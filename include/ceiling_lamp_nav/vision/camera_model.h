@@ -8,18 +8,14 @@
 //!  - rectified: the pixel frame of camera_info's projection matrix P (what lamps are published in).
 //! Pixel centres are at integer coordinates, origin at the top-left pixel (as image_proc).
 
+#include "ceiling_lamp_nav/geometry/point2d.h"
+
 #include <array>
 #include <string>
 #include <vector>
 
 namespace ceiling_lamp_nav
 {
-
-struct Point2d
-{
-  double x = 0.0;
-  double y = 0.0;
-};
 
 //! @brief Intrinsics of one image resolution, as carried by sensor_msgs/CameraInfo.
 struct CameraModel

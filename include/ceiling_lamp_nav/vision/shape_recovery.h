@@ -4,6 +4,8 @@
 //! recovery of partial lamps from their known shape (section III-B), also used on full lamps to
 //! estimate the measurement's uncertainty.
 
+#include "ceiling_lamp_nav/geometry/angles.h"
+
 #include <cstddef>
 #include <cstdint>
 
@@ -37,8 +39,5 @@ struct RectangleEstimate
 //! beyond `outlier_px` from their side are dropped after the first iterations.
 RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const RectangleEstimate& init, bool fix_size,
                                double outlier_px = 1.5, int iterations = 12);
-
-//! @brief Angle wrapped into (-pi/2, pi/2] (a lamp's axis has no direction).
-double wrapAxisAngle(double a);
 
 }  // namespace ceiling_lamp_nav

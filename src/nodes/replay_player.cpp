@@ -6,7 +6,7 @@
 // image_topic, required_topics, wait_for_subscribers, sync_topics, wait_for_node, wait_timeout,
 // sync_timeout, max_consecutive_missing,
 // settle_time, linger_time, clock_period, odom_frame.
-#include "ceiling_lamp_nav/ros/bag_replayer.h"
+#include "ceiling_lamp_nav/bag/bag_replayer.h"
 
 #include <ros/ros.h>
 

@@ -1,4 +1,4 @@
-#include "ceiling_lamp_nav/ros/bag_replayer.h"
+#include "ceiling_lamp_nav/bag/bag_replayer.h"
 
 #include <ros/master.h>
 #include <rosbag/exceptions.h>

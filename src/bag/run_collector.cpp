@@ -1,6 +1,6 @@
-#include "ceiling_lamp_nav/ros/run_collector.h"
+#include "ceiling_lamp_nav/bag/run_collector.h"
 
-#include "ceiling_lamp_nav/ros/bag_trajectories.h"
+#include "ceiling_lamp_nav/bag/bag_trajectories.h"
 
 #include <cmath>
 #include <utility>

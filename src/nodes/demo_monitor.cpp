@@ -10,7 +10,7 @@
 // clearly failed (no frame, no lamp, no pose while localization runs, or a pose error above
 // ~max_pose_error); it is also written to ~status_file when given. Parameters: config/demo.yaml.
 #include "ceiling_lamp_nav/eval/run_score.h"
-#include "ceiling_lamp_nav/ros/run_collector.h"
+#include "ceiling_lamp_nav/bag/run_collector.h"
 
 #include <ros/ros.h>
 

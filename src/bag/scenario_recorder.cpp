@@ -1,6 +1,8 @@
-#include "ceiling_lamp_nav/ros/scenario_recorder.h"
+#include "ceiling_lamp_nav/bag/scenario_recorder.h"
 
 #include <rosbag/bag.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <sensor_msgs/Image.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Chi-square quantiles against reference values (Boost.Math 1.74 / standard tables).
-#include "ceiling_lamp_nav/eval/chi_square.h"
+#include "ceiling_lamp_nav/localization/chi_square.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "ceiling_lamp_nav/vision/opencv_baselines.h"
+#include "opencv_baselines.h"
 
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
 

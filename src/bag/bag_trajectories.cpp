@@ -1,4 +1,4 @@
-#include "ceiling_lamp_nav/ros/bag_trajectories.h"
+#include "ceiling_lamp_nav/bag/bag_trajectories.h"
 
 #include <ros/message_traits.h>
 #include <rosbag/bag.h>

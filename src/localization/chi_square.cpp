@@ -1,4 +1,4 @@
-#include "ceiling_lamp_nav/eval/chi_square.h"
+#include "ceiling_lamp_nav/localization/chi_square.h"
 
 #include <algorithm>
 #include <cmath>

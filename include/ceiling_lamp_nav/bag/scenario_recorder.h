@@ -10,7 +10,7 @@
 //! /ground_truth/pose (base_link in map, at the encoder rate), /ground_truth/lamps (LampArray
 //! with the image's header: lit map lamps in view, true id, u, v, theta, partial).
 
-#include "ceiling_lamp_nav/ros/sim_ros.h"
+#include "ceiling_lamp_nav/ros/sim_conversions.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
 
 #include <cstddef>

@@ -1,0 +1,101 @@
+#pragma once
+//! @file lamp_pipeline.h
+//! @brief The per-frame vision path, ROS-free: a luminance view of the frame in any accepted
+//! encoding (read in place when it is packed mono8, converted once otherwise), the lamp detector,
+//! the lamp tracker, and the known lamp shapes in pixels that partial-lamp recovery needs. The
+//! vision nodelet, the offline pipeline and detect_lamps all run frames through this class.
+//!
+//! Lamp shapes: with the map's lamp sizes (setMapLampSizes) the shapes follow the camera's height
+//! above the floor, given per frame (tf at the image time in the nodelet; the camera mount
+//! offline): distance = lamp plane height - camera height. Without a map the fallback size and
+//! distance are used (setFallbackShape). A shape in pixels is length / distance * f with f the
+//! mean rectified focal length (pinhole); the map's other lamp sizes are scaled likewise.
+
+#include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/vision/camera_model.h"
+#include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/vision/lamp_tracker.h"
+
+#include <cstdint>
+#include <optional>
+#include <utility>
+#include <vector>
+
+namespace ceiling_lamp_nav
+{
+
+//! @brief One frame as it arrives: pixels in `format`, rows `step` bytes apart.
+struct FrameView
+{
+  PixelFormat format = PixelFormat::Mono8;
+  const uint8_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  std::size_t step = 0;
+};
+
+//! @brief What one process() call did, for diagnostics.
+struct PipelineFrameStats
+{
+  bool in_place = false;            //!< the detector read the frame's own pixels (no conversion)
+  std::size_t tracks_started = 0;   //!< lamps that appeared
+  std::size_t tracks_ended = 0;     //!< lamps that disappeared
+  bool recovery_on = false;         //!< a lamp shape was known (partial lamps can be completed)
+};
+
+class LampPipeline
+{
+public:
+  LampPipeline();
+
+  void setDetectorParams(const LampDetectorParams& params) { detector_.setParams(params); }
+  void setTrackerParams(const LampTrackerParams& params) { tracker_.setParams(params); }
+  //! @brief Lamp sizes (length, width; m) of the map, the most common first, and the height (m)
+  //! of the most common lamp plane above the floor. Empty `sizes`: back to the fallback shape.
+  void setMapLampSizes(const std::vector<std::pair<double, double>>& sizes, double plane_height);
+  //! @brief Lamp size (m) and camera-to-lamp distance (m) used without map sizes; a size or
+  //! distance <= 0 turns recovery off.
+  void setFallbackShape(double length, double width, double distance);
+  bool shapeFromMap() const { return !map_sizes_.empty(); }
+
+  //! @brief Detects and tracks the lamps of one frame. `camera` describes this frame (its size
+  //! must equal the frame's; throws std::invalid_argument otherwise, or what the detector throws);
+  //! `stamp` (s) orders the frames (time going back restarts the tracks, as does a new size);
+  //! `camera_height` (m above the floor) is needed with map sizes: without it no lamp shape is
+  //! known for this frame. The result stays valid until the next call.
+  const std::vector<LampDetection>& process(const FrameView& frame, const CameraModel& camera, double stamp,
+                                            std::optional<double> camera_height);
+
+  //! @brief The lamp shapes in pixels for `camera` (empty: recovery off), as process() sets them.
+  std::vector<LampShape> shapesFor(const CameraModel& camera, std::optional<double> camera_height) const;
+
+  const std::vector<LampDetection>& lamps() const { return lamps_; }
+  const PipelineFrameStats& lastFrame() const { return frame_stats_; }
+  //! @brief The luminance the detector read in the last process() call (the frame itself or the
+  //! converted copy); valid until the next call.
+  const GrayView& lastView() const { return view_; }
+  const std::vector<LampShape>& currentShapes() const { return shapes_; }
+  const LampDetector& detector() const { return detector_; }
+  const LampTracker& tracker() const { return tracker_; }
+
+private:
+  void computeShapes(const CameraModel& camera, std::optional<double> camera_height, std::vector<LampShape>& out) const;
+
+  LampDetector detector_;
+  LampTracker tracker_;
+  std::vector<LampDetection> lamps_;
+  std::vector<TrackEvent> events_;
+  std::vector<uint8_t> luma_;
+  GrayView view_;
+  PipelineFrameStats frame_stats_;
+
+  std::vector<std::pair<double, double>> map_sizes_;  //!< (m), most common first
+  double plane_height_ = 0.0;                         //!< (m)
+  double fallback_length_ = 0.0, fallback_width_ = 0.0, fallback_distance_ = 0.0;  //!< (m)
+  std::vector<LampShape> shapes_, scratch_shapes_;
+  bool shapes_set_ = false;
+  int tracker_width_ = -1, tracker_height_ = -1;
+  double last_stamp_ = -1e300;
+};
+
+}  // namespace ceiling_lamp_nav

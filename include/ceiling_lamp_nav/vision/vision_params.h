@@ -1,0 +1,47 @@
+#pragma once
+//! @file vision_params.h
+//! @brief Every parameter of the vision nodelet, in one table (config/param_table.h): the nodelet
+//! reads them from its private namespace (the detector tunables through dynamic_reconfigure,
+//! whose ranges in cfg/Vision.cfg a test keeps equal to these), the offline pipeline from
+//! config/vision.yaml, and doc/parameters.md is generated from it.
+
+#include "ceiling_lamp_nav/config/param_table.h"
+#include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/vision/lamp_tracker.h"
+
+#include <string>
+
+namespace ceiling_lamp_nav
+{
+
+//! @brief What config/vision.yaml sets.
+struct VisionNodeParams
+{
+  LampDetectorParams detector;   //!< live-tunable (dynamic_reconfigure)
+  LampTrackerParams tracker;
+  double lamp_length = 1.2;      //!< (m) used when no map gives lamp sizes; <= 0 disables recovery
+  double lamp_width = 0.3;       //!< (m)
+  double lamp_distance = 0.0;    //!< (m) camera to lamp plane without a map (0 = unknown: no recovery)
+  // read by the ROS node only
+  std::string map_file;          //!< map for the lamp sizes and heights
+  std::string base_frame = "base_link";
+  int queue_size = 5;
+  double diagnostic_period = 1.0;
+  double expected_rate_min = 5.0;
+  double expected_rate_max = 60.0;
+  bool debug_report_image_address = false;
+};
+
+//! @brief The table of every vision parameter. Rows of the detector tunables are marked `clamp`:
+//! out-of-range values are clamped into the range of cfg/Vision.cfg, as dynamic_reconfigure does.
+const ParamTable<VisionNodeParams>& visionParamTable();
+
+//! @brief The min/max pairs of the detector put in order (adaptive_max >= adaptive_min,
+//! max_area >= min_area), as the nodelet applies live values.
+LampDetectorParams orderedDetectorParams(LampDetectorParams p);
+
+//! @brief Reads a vision parameter file over the defaults (then orderedDetectorParams); every
+//! problem goes to `problems`. An empty file sets nothing.
+VisionNodeParams loadVisionParams(const std::string& path, YamlProblems& problems);
+
+}  // namespace ceiling_lamp_nav

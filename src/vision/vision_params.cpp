@@ -1,0 +1,132 @@
+#include "ceiling_lamp_nav/vision/vision_params.h"
+
+#include <algorithm>
+
+namespace ceiling_lamp_nav
+{
+
+namespace
+{
+using C = VisionNodeParams;
+
+ParamSpec spec(const char* name, const char* unit, const char* meaning, ParamRange range = ParamRange::any())
+{
+  ParamSpec s;
+  s.name = name;
+  s.unit = unit;
+  s.meaning = meaning;
+  s.range = range;
+  return s;
+}
+
+//! A detector tunable of cfg/Vision.cfg: live-tunable, clamped into its range.
+ParamSpec live(const char* name, const char* unit, const char* meaning, ParamRange range = ParamRange::any())
+{
+  ParamSpec s = spec(name, unit, meaning, range);
+  s.clamp = true;
+  s.dynamic = true;
+  return s;
+}
+
+ParamSpec rosOnly(ParamSpec s)
+{
+  s.ros_only = true;
+  return s;
+}
+
+ParamTable<C> makeTable()
+{
+  ParamTable<C> t;
+  t.section("Input")
+      .add(rosOnly([] {
+             ParamSpec s = spec("queue_size", "messages", "image and camera_info queue and exact-stamp matching window; raise it for bag replay at high rates", ParamRange::atLeast(1));
+             s.clamp = true;
+             return s;
+           }()),
+           [](C& c) -> int& { return c.queue_size; });
+  t.section("Lamp detector (live-tunable: dynamic_reconfigure, cfg/Vision.cfg)")
+      .add(live("threshold", "grey level", "fixed luminance threshold, used when adaptive_threshold is false", ParamRange::closed(1, 255)),
+           [](C& c) -> int& { return c.detector.threshold; })
+      .add(live("adaptive_threshold", "bool", "threshold = background + adaptive_offset"),
+           [](C& c) -> bool& { return c.detector.adaptive_threshold; })
+      .add(live("adaptive_offset", "grey levels", "above the measured background brightness", ParamRange::closed(0.0, 255.0)),
+           [](C& c) -> double& { return c.detector.adaptive_offset; })
+      .add(live("adaptive_min", "grey level", "lowest adaptive threshold", ParamRange::closed(1, 255)),
+           [](C& c) -> int& { return c.detector.adaptive_min; })
+      .add(live("adaptive_max", "grey level", "highest adaptive threshold", ParamRange::closed(1, 255)),
+           [](C& c) -> int& { return c.detector.adaptive_max; })
+      .add(live("reference_width", "px", "image width the areas below are given for; they scale with (width / reference_width)^2", ParamRange::closed(16.0, 4096.0)),
+           [](C& c) -> double& { return c.detector.reference_width; })
+      .add(live("min_area", "px at reference width", "smaller bright components are reflections (paper: lamps ~6300 px at 352x288)", ParamRange::closed(0.0, 1.0e6)),
+           [](C& c) -> double& { return c.detector.min_area; })
+      .add(live("max_area", "px at reference width", "larger ones are not lamps", ParamRange::closed(0.0, 1.0e7)),
+           [](C& c) -> double& { return c.detector.max_area; })
+      .add(live("recovery_min_area", "px at reference width", "a partial lamp with more visible pixels is completed from the known lamp shape", ParamRange::closed(0.0, 1.0e6)),
+           [](C& c) -> double& { return c.detector.recovery_min_area; })
+      .add(live("morphology_radius", "px", "erosion then dilation radius; 0 = off", ParamRange::closed(0, 5)),
+           [](C& c) -> int& { return c.detector.morphology_radius; })
+      .add(live("border_margin", "px", "a component this close to the image border or the edge of the valid undistorted region is partial", ParamRange::closed(0.0, 20.0)),
+           [](C& c) -> double& { return c.detector.border_margin; });
+  t.section("Known lamp shape (partial-lamp recovery)")
+      .add(spec("lamp_length", "m", "long side of the lamps without a map; <= 0 disables recovery"),
+           [](C& c) -> double& { return c.lamp_length; })
+      .add(spec("lamp_width", "m", "short side of the lamps without a map"), [](C& c) -> double& { return c.lamp_width; })
+      .add(spec("lamp_distance", "m", "camera to lamp plane without a map (0 = unknown: partial lamps flagged but not recovered)"),
+           [](C& c) -> double& { return c.lamp_distance; })
+      .add(rosOnly(spec("map_file", "path", "when set, lamp sizes and heights come from this map and the camera height from tf base_frame -> the image's frame_id at the image time")),
+           [](C& c) -> std::string& { return c.map_file; })
+      .add(rosOnly(spec("base_frame", "frame", "robot frame (on the floor) for the camera height")),
+           [](C& c) -> std::string& { return c.base_frame; });
+  t.section("Lamp tracker (track_id in vision/lamps)")
+      .add(spec("tracker_gate_px", "px", "max distance between a track's prediction and a detection for them to be the same lamp", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.tracker.gate_px; })
+      .add(spec("tracker_partial_gate_px", "px", "same for partial, unrecovered lamps", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.tracker.partial_gate_px; })
+      .add(spec("tracker_max_coast_frames", "frames", "a track survives this many frames unseen", ParamRange::atLeast(0)),
+           [](C& c) -> int& { return c.tracker.max_coast_frames; });
+  t.section("Diagnostics and test hooks")
+      .add(rosOnly([] {
+             ParamSpec s = spec("diagnostic_period", "s", "period of the /diagnostics status", ParamRange::atLeast(0.1));
+             s.clamp = true;
+             return s;
+           }()),
+           [](C& c) -> double& { return c.diagnostic_period; })
+      .add(rosOnly(spec("expected_rate_min", "Hz", "frame rate below this is a diagnostics warning", ParamRange::atLeast(0.0))),
+           [](C& c) -> double& { return c.expected_rate_min; })
+      .add(rosOnly(spec("expected_rate_max", "Hz", "frame rate above this is a diagnostics warning", ParamRange::atLeast(0.0))),
+           [](C& c) -> double& { return c.expected_rate_max; })
+      .add(rosOnly(spec("debug_report_image_address", "bool", "publish vision/frame_address (stamp, message and pixel addresses, read in place) for the zero-copy rostest; leave off in production")),
+           [](C& c) -> bool& { return c.debug_report_image_address; });
+  return t;
+}
+}  // namespace
+
+const ParamTable<VisionNodeParams>& visionParamTable()
+{
+  static const ParamTable<VisionNodeParams> table = makeTable();
+  return table;
+}
+
+LampDetectorParams orderedDetectorParams(LampDetectorParams p)
+{
+  p.adaptive_max = std::max(p.adaptive_min, p.adaptive_max);
+  p.max_area = std::max(p.min_area, p.max_area);
+  return p;
+}
+
+VisionNodeParams loadVisionParams(const std::string& path, YamlProblems& problems)
+{
+  VisionNodeParams p;
+  const YAML::Node root = loadYamlFile(path, problems, true);
+  if (root.IsDefined() && !root.IsNull())
+  {
+    if (!root.IsMap())
+      problems.fileError("expected a mapping of key: value, got " + describeYaml(root));
+    else
+      visionParamTable().applyYaml(YamlMap(root, "", problems), p);
+  }
+  p.detector = orderedDetectorParams(p.detector);
+  return p;
+}
+
+}  // namespace ceiling_lamp_nav

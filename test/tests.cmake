@@ -1,0 +1,131 @@
+# Tests of ceiling_lamp_nav, included by CMakeLists.txt when CATKIN_ENABLE_TESTING. Every test is
+# listed with what it links. `cmake --build build --target tests` builds them, ctest runs them.
+
+find_package(rostest REQUIRED)
+set(CLN_TEST_DEFINITIONS
+  CLN_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data"
+  CLN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CLN_TOOL_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+
+# cln_unit_test(<name> LINK <areas...> [TOOLS <executables run by the test>] [ROS] [OWN_MAIN]):
+# test/unit/<name>.cpp as a gtest on the core (no roscore). OWN_MAIN: the file defines main().
+function(cln_unit_test name)
+  cmake_parse_arguments(A "ROS;OWN_MAIN" "" "LINK;TOOLS;EXTRA" ${ARGN})
+  catkin_add_gtest(${name} test/unit/${name}.cpp WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test)
+  target_compile_options(${name} PRIVATE ${CLN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE ${CLN_TEST_DEFINITIONS})
+  set(links)
+  foreach(l ${A_LINK})
+    list(APPEND links ${PROJECT_NAME}_${l})
+  endforeach()
+  target_link_libraries(${name} ${links} ${A_EXTRA})
+  if(NOT A_OWN_MAIN)
+    target_link_libraries(${name} gtest_main)
+  endif()
+  if(A_ROS)
+    target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${CLN_GENERATED_INCLUDE})
+    target_link_libraries(${name} ${catkin_LIBRARIES})
+  endif()
+  foreach(t ${A_TOOLS})
+    add_dependencies(${name} ${t})
+  endforeach()
+endfunction()
+
+# --- gtests on the core ---------------------------------------------------------------------------
+cln_unit_test(test_config_yaml_reader LINK config)
+cln_unit_test(test_config_param_table LINK config)
+cln_unit_test(test_capture_exposure_controller LINK capture)
+cln_unit_test(test_capture_pixel_format LINK capture)
+cln_unit_test(test_capture_v4l2_camera LINK capture)
+cln_unit_test(test_control_wheel_odometry LINK control)
+cln_unit_test(test_localization_chi_square LINK localization)
+cln_unit_test(test_localization_association LINK localization)
+cln_unit_test(test_localization_filter LINK localization)
+cln_unit_test(test_localization_geometry LINK localization)
+cln_unit_test(test_localization_front_end LINK localization)
+cln_unit_test(test_localization_params LINK eval)
+cln_unit_test(test_map_check_tool LINK map TOOLS check_map)
+cln_unit_test(test_map_loader LINK map)
+cln_unit_test(test_map_planner LINK map)
+cln_unit_test(test_map_queries LINK map)
+cln_unit_test(test_vision_camera_model LINK vision)
+cln_unit_test(test_vision_components LINK vision)
+cln_unit_test(test_vision_tracker LINK vision)
+cln_unit_test(test_vision_lamp_pipeline LINK vision)
+cln_unit_test(test_vision_detect_lamps_tool TOOLS detect_lamps EXTRA ${OpenCV_LIBS})
+cln_unit_test(test_sim_base_model LINK sim)
+cln_unit_test(test_sim_camera LINK sim)
+cln_unit_test(test_sim_renderer LINK sim)
+cln_unit_test(test_sim_scenario LINK sim)
+cln_unit_test(test_sim_vision_accuracy LINK sim EXTRA ${PROJECT_NAME}_opencv_baselines)
+cln_unit_test(test_sim_vision_detector LINK sim)
+cln_unit_test(test_sim_vision_no_alloc LINK sim)
+cln_unit_test(test_sim_vision_on_scenarios LINK sim)
+cln_unit_test(test_eval_offline_run LINK eval)
+cln_unit_test(test_eval_run_score LINK eval)
+# message builders and the parameter reader of the ROS layer (still no roscore)
+cln_unit_test(test_ros_map_markers LINK ros_conversions ROS)
+cln_unit_test(test_ros_vision_cfg LINK vision ROS)
+target_include_directories(test_vision_detect_lamps_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The core never sees ROS: no ROS header in src/<core area>/ or include/ceiling_lamp_nav/<core area>/.
+add_test(NAME core_without_ros COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/core_without_ros.sh ${PROJECT_SOURCE_DIR})
+# No function longer than 120 lines in src/ and include/ (skipped with a note where lizard is missing).
+add_test(NAME function_length COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/function_length.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/venv/bin/lizard)
+set_tests_properties(function_length PROPERTIES SKIP_RETURN_CODE 77)
+
+# --- rostests: nodelets in a manager ----------------------------------------------------------------
+# cln_rostest(<name> [LINK ...]): test/ros/<name>.test with test/ros/<name>.cpp as its gtest node.
+function(cln_rostest name)
+  cmake_parse_arguments(A "" "DIR" "LINK" ${ARGN})
+  if(NOT A_DIR)
+    set(A_DIR test/ros)
+  endif()
+  add_rostest_gtest(${name} ${A_DIR}/${name}.test ${A_DIR}/${name}.cpp)
+  target_compile_options(${name} PRIVATE ${CLN_WARNINGS})
+  target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${CLN_GENERATED_INCLUDE})
+  set(links)
+  foreach(l ${A_LINK})
+    list(APPEND links ${PROJECT_NAME}_${l})
+  endforeach()
+  target_link_libraries(${name} ${links} ${catkin_LIBRARIES})
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_nodelets)
+endfunction()
+
+cln_rostest(bag_trajectories LINK bag)
+cln_rostest(capture_nodelet)
+cln_rostest(localization_invalid_map)
+cln_rostest(localization_nodelet LINK bag map)
+cln_rostest(odometry_nodelet)
+cln_rostest(replay_launch)
+cln_rostest(sim_nodelet)
+cln_rostest(sim_recorder LINK bag)
+cln_rostest(vision_nodelet LINK ros_conversions sim)
+cln_rostest(zero_copy)
+add_dependencies(replay_launch replay_player)
+
+# --- bag regressions: scenario bags generated at test time, replayed through stack.launch ----------
+cln_rostest(replay_regression DIR test/regression LINK bag eval sim)
+foreach(scenario bright_non_lamps faculty_corridor late_frames localization_l_corridor_fast_low
+                 localization_l_corridor_high localization_table1_rotate localization_table1_translate_y
+                 slow_high_door t_junction parity_offline)
+  add_rostest(test/regression/${scenario}.test DEPENDENCIES replay_regression)
+endforeach()
+
+# --- benchmarks: built with the tests and smoke-run so they cannot rot (figures: scripts/bench.sh) ----
+find_package(benchmark REQUIRED)
+add_executable(bench_vision EXCLUDE_FROM_ALL bench/bench_vision.cpp)
+target_compile_options(bench_vision PRIVATE ${CLN_WARNINGS})
+target_link_libraries(bench_vision ${PROJECT_NAME}_sim ${PROJECT_NAME}_opencv_baselines benchmark::benchmark pthread)
+if(TARGET visp_imgproc)
+  # ViSP's connected components (vp::connectedComponents) for the comparison in the bench
+  target_link_libraries(bench_vision visp_imgproc)
+  target_compile_definitions(bench_vision PRIVATE CLN_HAVE_VISP_IMGPROC=1)
+endif()
+add_executable(bench_sim_renderer EXCLUDE_FROM_ALL bench/bench_sim_renderer.cpp)
+target_compile_options(bench_sim_renderer PRIVATE ${CLN_WARNINGS})
+target_link_libraries(bench_sim_renderer ${PROJECT_NAME}_sim benchmark::benchmark pthread)
+foreach(b bench_vision bench_sim_renderer)
+  add_dependencies(tests ${b})
+  add_test(NAME ${b}_smoke COMMAND ${b} --benchmark_min_time=0.001)
+endforeach()
