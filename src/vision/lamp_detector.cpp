@@ -80,6 +80,30 @@ void dilateSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, in
   }
 }
 
+//! dst = src opened (chessboard erosion, then dilation, radius r; src itself when r = 0), clipped
+//! to src; `scratch` receives the erosion.
+void openSpans(const std::vector<Span>& src, std::vector<Span>& scratch, std::vector<Span>& dst, int r, int lo,
+               int hi, int width)
+{
+  if (r > 0)
+  {
+    erodeSpans(src, scratch, r, lo, hi);
+    dilateSpans(scratch, dst, r, lo, hi, width);
+    for (int y = lo; y <= hi; ++y)
+    {
+      Span& s = dst[y];
+      if (!s.empty())
+      {
+        s.a = std::max(s.a, src[y].a);
+        s.b = std::min(s.b, src[y].b);
+      }
+    }
+  }
+  else
+    for (int y = lo; y <= hi; ++y)
+      dst[y] = src[y];
+}
+
 //! Least-squares plane I = p0 + p1 x + p2 y over samples (x, y relative to a reference); plain
 //! sums, this runs for every ring pixel.
 struct PlaneFit
@@ -119,6 +143,77 @@ struct RingSample
   uint8_t outside;  //!< 1: background ring, 0: lamp ring
 };
 
+//! Rows lo..hi and columns wx0..wx1 around one component (its bounding box grown by 4 px,
+//! clipped to the image); (xc, yc) is the origin of its level planes (raw px).
+struct Window
+{
+  int lo, hi, wx0, wx1;
+  int ww;  //!< wx1 - wx0 + 1
+  double xc, yc;
+};
+
+Window componentWindow(const RunComponent& comp, int W, int H)
+{
+  const int pad = 4;
+  Window win;
+  win.lo = std::max(0, comp.y_min - pad);
+  win.hi = std::min(H - 1, comp.y_max + pad);
+  win.wx0 = std::max(0, comp.x_min - pad);
+  win.wx1 = std::min(W - 1, comp.x_max + pad);
+  win.ww = win.wx1 - win.wx0 + 1;
+  win.xc = 0.5 * (win.wx0 + win.wx1);
+  win.yc = 0.5 * (win.lo + win.hi);
+  return win;
+}
+
+bool anySpan(const std::vector<Span>& spans, const Window& win)
+{
+  bool any = false;
+  for (int y = win.lo; y <= win.hi && !any; ++y)
+    any = !spans[y].empty();
+  return any;
+}
+
+//! Local lamp level L and background level B (grey levels), each a plane p0 + p1 x + p2 y over
+//! raw px relative to the window's (xc, yc).
+struct Levels
+{
+  Eigen::Vector3d lamp = Eigen::Vector3d(255.0, 0, 0);
+  Eigen::Vector3d background = Eigen::Vector3d(0, 0, 0);
+};
+
+//! Sums over one lamp in the rectified frame, about `ref` (the rectified position of the
+//! component's bounding-box centre).
+struct RegionMoments
+{
+  Point2d ref;
+  double m0 = 0, mu = 0, mv = 0, muu = 0, muv = 0, mvv = 0;  //!< coverage x rectified area
+  double y0 = 0, yu = 0, yv = 0;  //!< luminance x rectified area over the detection mask (eq. 6)
+  bool partial = false;           //!< the outline touches the image border or the valid edge
+};
+
+//! The visible part of a partial lamp in the frame of its moment axis (a along, b across, origin
+//! at the moment centre): extent of the outline points, mean position of the cut points.
+struct VisiblePart
+{
+  double c = 1.0, s = 0.0;  //!< cos, sin of the axis angle
+  double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
+  double ca = 0.0, cb = 0.0;
+};
+
+//! Smallest grey level whose cumulative count exceeds q * n.
+int histogramQuantile(const std::array<uint32_t, 256>& h, uint32_t n, double q)
+{
+  const uint32_t target = static_cast<uint32_t>(q * n);
+  uint32_t acc = 0;
+  for (int i = 0; i < 256; ++i)
+  {
+    acc += h[i];
+    if (acc > target)
+      return i;
+  }
+  return 255;
+}
 }  // namespace
 
 int chooseThreshold(const GrayView& img, const LampDetectorParams& params, uint32_t* histogram, double* background)
@@ -216,23 +311,201 @@ public:
     return s * s;
   }
 
+  //! Measures one component; false when nothing of it survives as a lamp.
   bool measure(const GrayView& img, const RunComponent& comp, LampDetection& out);
+
+private:
+  // The steps of measure(), in order. They pass their results through the scratch spans above
+  // (hull, opened, refined, their rings), `coverage`, `edges` and `cut_points`.
+  void rowHull(const RunComponent& comp, const Window& win);
+  void fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
+  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels);
+  void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
+  Point2d rectifiedCentre(const RunComponent& comp) const;
+  void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
+  void coverageMoments(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
+  void collectEdgePoints(const Window& win, int width, int height);
+  void rowEdgePoints(const Window& win, int width);
+  void columnEdgePoints(const Window& win, int height);
+  void describeByMoments(const RunComponent& comp, const RegionMoments& m, LampDetection& out) const;
+  void scoreWholeLamp(LampDetection& out) const;
+  void scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const;
+  VisiblePart visiblePart(const LampDetection& out) const;
+  bool fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
+                     const LampShape*& chosen) const;
+
+  // Level planes from the rings in \ in_core (lamp) and out \ out_core (background).
   void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                 const std::vector<Span>& out, const std::vector<Span>& out_core, int lo, int hi, double xc, double yc,
-                 Eigen::Vector3d& plane_l, Eigen::Vector3d& plane_b, int passes);
+                 const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win, Levels& levels,
+                 int passes);
+  void collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
+                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win);
+  void startLevels(Levels& levels);
+  void refitLevels(const Window& win, Levels& levels, int passes) const;
+
+  bool nearEdge(int x, int y) const { return (tables.flags[tables.index(x, y)] & kLensNearEdge) != 0; }
+  float coverageAt(const Window& win, int x, int y) const
+  {
+    return coverage[static_cast<size_t>(y - win.lo) * win.ww + (x - win.wx0)];
+  }
+  void addEdge(double x, double y, uint8_t kind)
+  {
+    if (edges.size() >= edges.capacity())
+      return;
+    const Point2d r = tables.rawToRectified(x, y);
+    edges.push_back(EdgePoint{ r.x, r.y, kind });
+  }
 };
 
+// --- one component --------------------------------------------------------------------------------
+
+bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, LampDetection& out)
+{
+  const Window win = componentWindow(comp, img.width, img.height);
+  const int mr = std::max(0, params.morphology_radius);
+
+  // 1. Row hull of the component, then the paper's erosion + dilation (an opening, which
+  //    removes fringes thinner than 2r+1 px), on spans: O(rows).
+  rowHull(comp, win);
+  openSpans(hull, tmp, opened, mr, win.lo, win.hi, img.width);
+  if (!anySpan(opened, win))
+    return false;
+
+  // 2. Local lamp level L and background level B as planes over the component (vignetting
+  //    varies across a lamp), first from rings around the detection mask.
+  Levels levels;
+  fitLevelsNearMask(img, win, levels);
+
+  // 3. Refined outline: the global threshold only detects; with a bright halo its mask reaches
+  //    several px beyond the tube (the halo at the edge is ~1/3 of the way from ceiling to tube).
+  //    The edge is where the luminance crosses the local midpoint (L + B) / 2; each row's span
+  //    is trimmed to the outermost pixels above it, then opened again against fringes. The
+  //    levels are fitted again on rings of this outline.
+  trimToMidpoint(img, win, levels);
+  openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
+  if (!anySpan(refined, win))
+    return false;
+  fitLevelsNearOutline(img, win, levels);
+
+  // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
+  //    CoG) over the detection mask.
+  RegionMoments moments;
+  moments.ref = rectifiedCentre(comp);
+  luminanceMoments(img, win, moments);
+  coverageMoments(img, win, levels, moments);
+  if (!(moments.m0 > 0.0) || !(moments.y0 > 0.0))
+    return false;
+
+  // 5. Sub-pixel outline points for the rectangle fit.
+  collectEdgePoints(win, img.width, img.height);
+
+  // 6. Results: the region moments, checked by a rectangle fit of the outline, or for a partial
+  //    lamp the known rectangle fitted to its visible sides.
+  describeByMoments(comp, moments, out);
+  if (moments.partial)
+    scorePartialLamp(comp, moments.m0, out);
+  else
+    scoreWholeLamp(out);
+  return true;
+}
+
+//! hull = per row of the window, the span from the component's leftmost to its rightmost pixel.
+void LampDetectorImpl::rowHull(const RunComponent& comp, const Window& win)
+{
+  for (int y = win.lo; y <= win.hi; ++y)
+    hull[y] = Span();
+  for (int32_t r = comp.first_run; r >= 0; r = labeler.runs()[r].next)
+  {
+    const PixelRun& run = labeler.runs()[r];
+    Span& s = hull[run.y];
+    if (s.empty())
+      s = Span{ run.x0, run.x1 - 1 };
+    else
+    {
+      s.a = std::min(s.a, run.x0);
+      s.b = std::max(s.b, run.x1 - 1);
+    }
+  }
+}
+
+//! L from a ring 2..3 px inside the opened mask, B from a ring 3 px outside; each fitted twice,
+//! the second time without samples far from the first plane (louvre bars and the halo rim
+//! inside the detection mask for L; tile seams and reflections for B). Only for the midpoint.
+void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels)
+{
+  erodeSpans(opened, e2, 2, win.lo, win.hi);
+  erodeSpans(opened, e4, 4, win.lo, win.hi);
+  dilateSpans(opened, d2, 2, win.lo, win.hi, img.width);
+  dilateSpans(opened, d3, 3, win.lo, win.hi, img.width);
+  fitLevels(img, e2, e4, d3, d2, win, levels, 1);
+}
+
+//! tmp = each row of `opened` trimmed to its outermost pixels brighter than (L + B) / 2.
+void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels)
+{
+  const Eigen::Vector3d& plane_l = levels.lamp;
+  const Eigen::Vector3d& plane_b = levels.background;
+  const double xc = win.xc, yc = win.yc;
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    Span r;
+    const Span& s0 = opened[y];
+    if (!s0.empty())
+    {
+      const uint8_t* row = img.row(y);
+      const double yy = y - yc;
+      auto mid = [&](int x) {
+        const double xx = x - xc;
+        return 0.5 * (plane_l(0) + plane_l(1) * xx + plane_l(2) * yy + plane_b(0) + plane_b(1) * xx + plane_b(2) * yy);
+      };
+      int a = s0.a, b = s0.b;
+      while (a <= b && row[a] <= mid(a))
+        ++a;
+      while (b >= a && row[b] <= mid(b))
+        --b;
+      if (a <= b)
+        r = Span{ a, b };
+    }
+    tmp[y] = r;
+  }
+}
+
+//! Rings of the refined outline: interior E1, band D1 \ E1 (every pixel a sharp edge crosses is
+//! within one pixel of the midpoint outline), lamp ring E1 \ E3, background ring D2 \ D1 (as
+//! close to the edge as possible: the halo falls off outward). The levels are refitted three
+//! times, each time without samples far from the previous planes.
+void LampDetectorImpl::fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels)
+{
+  erodeSpans(refined, e1, 1, win.lo, win.hi);
+  erodeSpans(refined, e3, 3, win.lo, win.hi);
+  dilateSpans(refined, d1, 1, win.lo, win.hi, img.width);
+  dilateSpans(refined, d2, 2, win.lo, win.hi, img.width);
+  fitLevels(img, e1, e3, d2, d1, win, levels, 3);
+}
+
+// --- level planes ---------------------------------------------------------------------------------
+
+//! Lamp plane from the ring in \ in_core, background plane from the ring out \ out_core.
 void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                                 const std::vector<Span>& out, const std::vector<Span>& out_core, int lo, int hi,
-                                 double xc, double yc, Eigen::Vector3d& plane_l, Eigen::Vector3d& plane_b,
-                                 int passes)
+                                 const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win,
+                                 Levels& levels, int passes)
+{
+  collectRing(img, in, in_core, out, out_core, win);
+  startLevels(levels);
+  refitLevels(win, levels, passes);
+}
+
+//! ring = the pixels of in \ in_core (lamp ring) and of out \ out_core (background ring), as
+//! many as it holds.
+void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
+                                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win)
 {
   ring.clear();
   auto push = [&](int x, int y, uint8_t value, uint8_t outside) {
     if (ring.size() < ring.capacity())
       ring.push_back(RingSample{ static_cast<int16_t>(x), static_cast<int16_t>(y), value, outside });
   };
-  for (int y = lo; y <= hi; ++y)
+  for (int y = win.lo; y <= win.hi; ++y)
   {
     const uint8_t* row = img.row(y);
     for (int x = in[y].a; x <= in[y].b; ++x)
@@ -242,6 +515,11 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
       if (!out_core[y].contains(x))
         push(x, y, row[x], 1);
   }
+}
+
+//! Each plane's start: a constant, from the histogram of its ring.
+void LampDetectorImpl::startLevels(Levels& levels)
+{
   // Robust start: the lamp level is a high quantile of the inner ring (louvre bars and a halo
   // rim inside the detection mask are darker), the background the median of the outer ring.
   std::array<uint32_t, 256>& hin = histogram;
@@ -261,21 +539,19 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
       ++nin;
     }
   }
-  auto quantile = [](const std::array<uint32_t, 256>& h, uint32_t n, double q) {
-    const uint32_t target = static_cast<uint32_t>(q * n);
-    uint32_t acc = 0;
-    for (int i = 0; i < 256; ++i)
-    {
-      acc += h[i];
-      if (acc > target)
-        return i;
-    }
-    return 255;
-  };
   if (nin > 0)
-    plane_l = Eigen::Vector3d(quantile(hin, nin, 0.9), 0.0, 0.0);
+    levels.lamp = Eigen::Vector3d(histogramQuantile(hin, nin, 0.9), 0.0, 0.0);
   if (nout > 0)
-    plane_b = Eigen::Vector3d(quantile(hout, nout, 0.5), 0.0, 0.0);
+    levels.background = Eigen::Vector3d(histogramQuantile(hout, nout, 0.5), 0.0, 0.0);
+}
+
+//! `passes` least-squares refits of both planes over their rings, each without the samples
+//! farther than 15 % of the contrast from the previous plane.
+void LampDetectorImpl::refitLevels(const Window& win, Levels& levels, int passes) const
+{
+  Eigen::Vector3d& plane_l = levels.lamp;
+  Eigen::Vector3d& plane_b = levels.background;
+  const double xc = win.xc, yc = win.yc;
   for (int pass = 0; pass < passes; ++pass)
   {
     PlaneFit fl, fb;
@@ -304,133 +580,23 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
   }
 }
 
-bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, LampDetection& out)
+// --- moments --------------------------------------------------------------------------------------
+
+//! Rectified position of the component's bounding-box centre pixel.
+Point2d LampDetectorImpl::rectifiedCentre(const RunComponent& comp) const
 {
-  const int W = img.width, H = img.height;
-  const int pad = 4;
-  const int lo = std::max(0, comp.y_min - pad), hi = std::min(H - 1, comp.y_max + pad);
-  const int wx0 = std::max(0, comp.x_min - pad), wx1 = std::min(W - 1, comp.x_max + pad);
-  const int ww = wx1 - wx0 + 1;
+  return { tables.rect_u[tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2)],
+           tables.rect_v[tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2)] };
+}
 
-  // 1. Row hull of the component, then the paper's erosion + dilation (an opening, which
-  //    removes fringes thinner than 2r+1 px), on spans: O(rows).
-  for (int y = lo; y <= hi; ++y)
-    hull[y] = Span();
-  for (int32_t r = comp.first_run; r >= 0; r = labeler.runs()[r].next)
-  {
-    const PixelRun& run = labeler.runs()[r];
-    Span& s = hull[run.y];
-    if (s.empty())
-      s = Span{ run.x0, run.x1 - 1 };
-    else
-    {
-      s.a = std::min(s.a, run.x0);
-      s.b = std::max(s.b, run.x1 - 1);
-    }
-  }
-  const int mr = std::max(0, params.morphology_radius);
-  if (mr > 0)
-  {
-    erodeSpans(hull, tmp, mr, lo, hi);
-    dilateSpans(tmp, opened, mr, lo, hi, W);
-    for (int y = lo; y <= hi; ++y)
-    {
-      Span& s = opened[y];
-      if (!s.empty())
-      {
-        s.a = std::max(s.a, hull[y].a);
-        s.b = std::min(s.b, hull[y].b);
-      }
-    }
-  }
-  else
-    for (int y = lo; y <= hi; ++y)
-      opened[y] = hull[y];
-  bool any = false;
-  for (int y = lo; y <= hi && !any; ++y)
-    any = !opened[y].empty();
-  if (!any)
-    return false;
-
-  // 2. Local lamp level L and background level B as planes over the component (vignetting
-  //    varies across a lamp). L from a ring 2..3 px inside, B from a ring 3 px outside; each
-  //    fitted twice, the second time without samples far from the first plane (louvre bars and
-  //    the halo rim inside the detection mask for L; tile seams and reflections for B).
-  erodeSpans(opened, e2, 2, lo, hi);
-  erodeSpans(opened, e4, 4, lo, hi);
-  dilateSpans(opened, d2, 2, lo, hi, W);
-  dilateSpans(opened, d3, 3, lo, hi, W);
-  const double xc = 0.5 * (wx0 + wx1), yc = 0.5 * (lo + hi);
-  Eigen::Vector3d plane_l(255.0, 0, 0), plane_b(0, 0, 0);
-  fitLevels(img, e2, e4, d3, d2, lo, hi, xc, yc, plane_l, plane_b, 1);  // only for the midpoint
-
-  // 3. Refined outline: the global threshold only detects; with a bright halo its mask reaches
-  //    several px beyond the tube (the halo at the edge is ~1/3 of the way from ceiling to tube).
-  //    The edge is where the luminance crosses the local midpoint (L + B) / 2; each row's span
-  //    is trimmed to the outermost pixels above it, then opened again against fringes.
-  for (int y = lo; y <= hi; ++y)
-  {
-    Span r;
-    const Span& s0 = opened[y];
-    if (!s0.empty())
-    {
-      const uint8_t* row = img.row(y);
-      const double yy = y - yc;
-      auto mid = [&](int x) {
-        const double xx = x - xc;
-        return 0.5 * (plane_l(0) + plane_l(1) * xx + plane_l(2) * yy + plane_b(0) + plane_b(1) * xx + plane_b(2) * yy);
-      };
-      int a = s0.a, b = s0.b;
-      while (a <= b && row[a] <= mid(a))
-        ++a;
-      while (b >= a && row[b] <= mid(b))
-        --b;
-      if (a <= b)
-        r = Span{ a, b };
-    }
-    tmp[y] = r;
-  }
-  if (mr > 0)
-  {
-    erodeSpans(tmp, e1, mr, lo, hi);
-    dilateSpans(e1, refined, mr, lo, hi, W);
-    for (int y = lo; y <= hi; ++y)
-      if (!refined[y].empty())
-        refined[y] = Span{ std::max(refined[y].a, tmp[y].a), std::min(refined[y].b, tmp[y].b) };
-  }
-  else
-    for (int y = lo; y <= hi; ++y)
-      refined[y] = tmp[y];
-  any = false;
-  for (int y = lo; y <= hi && !any; ++y)
-    any = !refined[y].empty();
-  if (!any)
-    return false;
-
-  // Rings of the refined outline: interior E1, band D1 \ E1 (every pixel a sharp edge crosses
-  // is within one pixel of the midpoint outline), lamp ring E1 \ E3, background ring D2 \ D1
-  // (as close to the edge as possible: the halo falls off outward).
-  erodeSpans(refined, e1, 1, lo, hi);
-  erodeSpans(refined, e3, 3, lo, hi);
-  dilateSpans(refined, d1, 1, lo, hi, W);
-  dilateSpans(refined, d2, 2, lo, hi, W);
-  fitLevels(img, e1, e3, d2, d1, lo, hi, xc, yc, plane_l, plane_b, 3);
-
-  // 4. Coverage and moments in the rectified frame. Interior pixels weigh 1 (louvre bars and
-  //    vignetting inside the lamp do not matter), band pixels their covered fraction
-  //    (I - B) / (L - B); each pixel contributes its rectified area (Jacobian) at its rectified
-  //    position. The paper's eq. 6 (luminance-weighted CoG) is accumulated alongside over the
-  //    detection mask.
-  const Point2d ref = { tables.rect_u[tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2)],
-                        tables.rect_v[tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2)] };
-  double m0 = 0, mu = 0, mv = 0, muu = 0, muv = 0, mvv = 0;
+//! Paper eq. 6: luminance-weighted sums over the opened detection mask, each pixel at its
+//! rectified position with its rectified area.
+void LampDetectorImpl::luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const
+{
+  const Point2d ref = m.ref;
   double y0 = 0, yu = 0, yv = 0;
-  bool partial = false;
-  cut_points.clear();
-  for (int y = lo; y <= hi; ++y)
+  for (int y = win.lo; y <= win.hi; ++y)
   {
-    float* cov = coverage.data() + static_cast<size_t>(y - lo) * ww;  // cov[x - wx0]
-    std::fill(cov, cov + ww, 0.0f);
     const uint8_t* row = img.row(y);
     const Span& s0 = opened[y];
     for (int x = s0.a; x <= s0.b; ++x)
@@ -441,9 +607,36 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
       yu += wy * (tables.rect_u[i] - ref.x);
       yv += wy * (tables.rect_v[i] - ref.y);
     }
+  }
+  m.y0 = y0;
+  m.yu = yu;
+  m.yv = yv;
+}
+
+//! Coverage of every band pixel and the coverage moments. Interior pixels weigh 1 (louvre bars
+//! and vignetting inside the lamp do not matter), band pixels their covered fraction
+//! (I - B) / (L - B); each pixel contributes its rectified area (Jacobian) at its rectified
+//! position. Outline pixels on the image border or the valid edge make the lamp partial and
+//! are kept as cut points.
+void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, const Levels& levels,
+                                       RegionMoments& m)
+{
+  const Eigen::Vector3d& plane_l = levels.lamp;
+  const Eigen::Vector3d& plane_b = levels.background;
+  const int wx0 = win.wx0, ww = win.ww;
+  const double xc = win.xc, yc = win.yc;
+  const Point2d ref = m.ref;
+  double m0 = 0, mu = 0, mv = 0, muu = 0, muv = 0, mvv = 0;
+  bool partial = false;
+  cut_points.clear();
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    float* cov = coverage.data() + static_cast<size_t>(y - win.lo) * ww;  // cov[x - wx0]
+    std::fill(cov, cov + ww, 0.0f);
     const Span& band = d1[y];
     if (band.empty())
       continue;
+    const uint8_t* row = img.row(y);
     const Span& in = e1[y];
     const Span& s = refined[y];
     const double yy = y - yc;
@@ -482,32 +675,37 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
       mvv += w * dv * dv;
     }
   }
-  if (!(m0 > 0.0) || !(y0 > 0.0))
-    return false;
-  const double cu = mu / m0, cv = mv / m0;
-  const double c20 = muu / m0 - cu * cu, c11 = muv / m0 - cu * cv, c02 = mvv / m0 - cv * cv;
-  const double theta_m = wrapAxisAngle(0.5 * std::atan2(2.0 * c11, c20 - c02));
-  const double tr = c20 + c02, dd = std::sqrt(std::max(0.0, 0.25 * (c20 - c02) * (c20 - c02) + c11 * c11));
-  const double lam1 = 0.5 * tr + dd, lam2 = std::max(0.0, 0.5 * tr - dd);
+  m.m0 = m0;
+  m.mu = mu;
+  m.mv = mv;
+  m.muu = muu;
+  m.muv = muv;
+  m.mvv = mvv;
+  m.partial = partial;
+}
 
-  // 5. Sub-pixel outline points (for the rectangle fit): along each row the covered length
-  //    left / right of the interior gives the crossing; along each column the same for the
-  //    top / bottom sides. Points next to the image border or the valid edge are cuts, not sides.
+// --- outline points -------------------------------------------------------------------------------
+
+//! edges = sub-pixel outline points: along each row the covered length left / right of the
+//! interior gives the crossing; along each column the same for the top / bottom sides. Points
+//! next to the image border or the valid edge are cuts, not sides, and are left out.
+void LampDetectorImpl::collectEdgePoints(const Window& win, int width, int height)
+{
   edges.clear();
-  auto nearEdge = [&](int x, int y) { return (tables.flags[tables.index(x, y)] & kLensNearEdge) != 0; };
-  auto covAt = [&](int x, int y) { return coverage[static_cast<size_t>(y - lo) * ww + (x - wx0)]; };
-  auto addEdge = [&](double x, double y, uint8_t kind) {
-    if (edges.size() >= edges.capacity())
-      return;
-    const Point2d r = tables.rawToRectified(x, y);
-    edges.push_back(EdgePoint{ r.x, r.y, kind });
-  };
-  for (int x = wx0; x <= wx1; ++x)
+  for (int x = win.wx0; x <= win.wx1; ++x)
   {
-    col_in_top[x] = col_band_top[x] = H;
+    col_in_top[x] = col_band_top[x] = height;
     col_in_bot[x] = col_band_bot[x] = -1;
   }
-  for (int y = lo; y <= hi; ++y)
+  rowEdgePoints(win, width);
+  columnEdgePoints(win, height);
+}
+
+//! Left and right crossings of every row; records on the way the first and last row of each
+//! column's interior and band, for columnEdgePoints().
+void LampDetectorImpl::rowEdgePoints(const Window& win, int width)
+{
+  for (int y = win.lo; y <= win.hi; ++y)
   {
     const Span& in = e1[y];
     const Span& band = d1[y];
@@ -528,141 +726,196 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
     {
       double sum = 0.0;
       for (int x = band.a; x < in.a; ++x)
-        sum += covAt(x, y);
+        sum += coverageAt(win, x, y);
       addEdge(in.a - 0.5 - sum, y, 0);
     }
-    if (!nearEdge(s.b, y) && s.b < W - 1)
+    if (!nearEdge(s.b, y) && s.b < width - 1)
     {
       double sum = 0.0;
       for (int x = in.b + 1; x <= band.b; ++x)
-        sum += covAt(x, y);
+        sum += coverageAt(win, x, y);
       addEdge(in.b + 0.5 + sum, y, 0);
     }
   }
-  for (int x = wx0; x <= wx1; ++x)
+}
+
+//! Top and bottom crossings of every column with an interior.
+void LampDetectorImpl::columnEdgePoints(const Window& win, int height)
+{
+  for (int x = win.wx0; x <= win.wx1; ++x)
   {
     if (col_in_bot[x] < 0)
       continue;
     const int top = col_in_top[x], bot = col_in_bot[x];
     // outermost mask pixel of this column, to recognise cuts
     int s_top = top, s_bot = bot;
-    while (s_top - 1 >= lo && refined[s_top - 1].contains(x))
+    while (s_top - 1 >= win.lo && refined[s_top - 1].contains(x))
       --s_top;
-    while (s_bot + 1 <= hi && refined[s_bot + 1].contains(x))
+    while (s_bot + 1 <= win.hi && refined[s_bot + 1].contains(x))
       ++s_bot;
     if (!nearEdge(x, s_top) && s_top > 0)
     {
       double sum = 0.0;
       for (int y = col_band_top[x]; y < top; ++y)
-        sum += covAt(x, y);
+        sum += coverageAt(win, x, y);
       addEdge(x, top - 0.5 - sum, 1);
     }
-    if (!nearEdge(x, s_bot) && s_bot < H - 1)
+    if (!nearEdge(x, s_bot) && s_bot < height - 1)
     {
       double sum = 0.0;
       for (int y = bot + 1; y <= col_band_bot[x]; ++y)
-        sum += covAt(x, y);
+        sum += coverageAt(win, x, y);
       addEdge(x, bot + 0.5 + sum, 1);
     }
   }
+}
 
-  // 6. Results.
+// --- results --------------------------------------------------------------------------------------
+
+//! out = the component's box and the lamp as its coverage moments give it (centroid, axis, and
+//! the sides of the rectangle with the same second moments).
+void LampDetectorImpl::describeByMoments(const RunComponent& comp, const RegionMoments& m, LampDetection& out) const
+{
+  const double m0 = m.m0;
+  const double cu = m.mu / m0, cv = m.mv / m0;
+  const double c20 = m.muu / m0 - cu * cu, c11 = m.muv / m0 - cu * cv, c02 = m.mvv / m0 - cv * cv;
+  const double theta_m = wrapAxisAngle(0.5 * std::atan2(2.0 * c11, c20 - c02));
+  const double tr = c20 + c02, dd = std::sqrt(std::max(0.0, 0.25 * (c20 - c02) * (c20 - c02) + c11 * c11));
+  const double lam1 = 0.5 * tr + dd, lam2 = std::max(0.0, 0.5 * tr - dd);
   out = LampDetection();
   out.area = comp.area;
   out.bbox_x = comp.x_min;
   out.bbox_y = comp.y_min;
   out.bbox_w = comp.x_max - comp.x_min + 1;
   out.bbox_h = comp.y_max - comp.y_min + 1;
-  out.cog_u = ref.x + yu / y0;
-  out.cog_v = ref.y + yv / y0;
-  out.partial = partial;
-  out.u = ref.x + cu;
-  out.v = ref.y + cv;
+  out.cog_u = m.ref.x + m.yu / m.y0;
+  out.cog_v = m.ref.y + m.yv / m.y0;
+  out.partial = m.partial;
+  out.u = m.ref.x + cu;
+  out.v = m.ref.y + cv;
   out.theta = theta_m;
   out.length = std::sqrt(12.0 * lam1);
   out.width = std::sqrt(12.0 * lam2);
+}
 
+//! Sigmas and reliability of a fully visible lamp.
+void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
+{
+  // Region moments are the estimate; the free rectangle fit of the outline only tells how
+  // rectangular the blob is and how well the centre is determined.
   RectangleEstimate init;
   init.u = out.u;
   init.v = out.v;
   init.theta = out.theta;
   init.length = out.length;
   init.width = out.width;
-  if (!partial)
+  const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, false, 1.5, 4);
+  double su = 0.05, sv = 0.05, st = 0.0005;
+  double rel = 0.9;
+  if (fit.ok)
   {
-    // Region moments are the estimate; the free rectangle fit of the outline only tells how
-    // rectangular the blob is and how well the centre is determined.
-    const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, false, 1.5, 4);
-    double su = 0.05, sv = 0.05, st = 0.0005;
-    double rel = 0.9;
-    if (fit.ok)
-    {
-      su = std::max(su, std::sqrt(std::max(0.0, fit.cov[0][0])));
-      sv = std::max(sv, std::sqrt(std::max(0.0, fit.cov[1][1])));
-      st = std::max(st, std::sqrt(std::max(0.0, fit.cov[2][2])));
-      rel = std::exp(-0.5 * fit.rms * fit.rms) * (fit.inliers > 0 ? 1.0 : 0.5);
-    }
-    else
-      rel = 0.5;
-    // Size check against the nearest known lamp size: a wider lamp of the map is no outlier.
-    double best_size_d2 = std::numeric_limits<double>::infinity();
-    for (const LampShape& sh : shapes)
-    {
-      const double dl = (out.length - sh.length_px) / sh.length_px;
-      const double dw = (out.width - sh.width_px) / sh.width_px;
-      best_size_d2 = std::min(best_size_d2, dl * dl + dw * dw);
-    }
-    if (!shapes.empty())
-      rel *= std::exp(-0.5 * best_size_d2 / (0.1 * 0.1));
-    out.reliability = std::clamp(rel, 0.0, 1.0);
-    out.sigma_u = su;
-    out.sigma_v = sv;
-    out.sigma_theta = st;
-    return true;
+    su = std::max(su, std::sqrt(std::max(0.0, fit.cov[0][0])));
+    sv = std::max(sv, std::sqrt(std::max(0.0, fit.cov[1][1])));
+    st = std::max(st, std::sqrt(std::max(0.0, fit.cov[2][2])));
+    rel = std::exp(-0.5 * fit.rms * fit.rms) * (fit.inliers > 0 ? 1.0 : 0.5);
   }
+  else
+    rel = 0.5;
+  // Size check against the nearest known lamp size: a wider lamp of the map is no outlier.
+  double best_size_d2 = std::numeric_limits<double>::infinity();
+  for (const LampShape& sh : shapes)
+  {
+    const double dl = (out.length - sh.length_px) / sh.length_px;
+    const double dw = (out.width - sh.width_px) / sh.width_px;
+    best_size_d2 = std::min(best_size_d2, dl * dl + dw * dw);
+  }
+  if (!shapes.empty())
+    rel *= std::exp(-0.5 * best_size_d2 / (0.1 * 0.1));
+  out.reliability = std::clamp(rel, 0.0, 1.0);
+  out.sigma_u = su;
+  out.sigma_v = sv;
+  out.sigma_theta = st;
+}
 
-  // Partial lamp: the visible part's moments are biased toward the visible side.
+//! Sigmas and reliability of a partial lamp, whose visible part's moments are biased toward the
+//! visible side; then, when a lamp size is known and enough of it is visible, recovery (paper
+//! III-B): the known rectangle fitted to the visible sides replaces the moments.
+void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const
+{
   const double min_rec = params.recovery_min_area * areaScale();
   const LampShape* primary = shapes.empty() ? nullptr : &shapes.front();
-  const double visible0 = primary ? std::min(1.0, m0 / (primary->length_px * primary->width_px)) : 0.5;
+  const double visible0 = primary ? std::min(1.0, visible_area / (primary->length_px * primary->width_px)) : 0.5;
   out.reliability = 0.2 * visible0;
   out.sigma_u = out.sigma_v = 0.5 * std::max(out.length, out.width) * (1.0 - visible0) + 1.0;
   out.sigma_theta = 0.2;
   if (!primary || comp.area < min_rec)
-    return true;
+    return;
 
-  // Recovery (paper III-B): the known rectangle fitted to the visible sides. Start from the
-  // visible axis and slide the rectangle away from the cut along each axis that is too short.
-  const double c = std::cos(theta_m), s = std::sin(theta_m);
-  double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
+  if (edges.size() < 8)
+    return;
+  const VisiblePart vp = visiblePart(out);
+  RectangleEstimate fit;
+  const LampShape* chosen = nullptr;
+  if (!fitKnownShape(vp, out, fit, chosen))
+    return;
+  const double L = chosen->length_px, Wd = chosen->width_px;
+  const double visible = std::min(1.0, visible_area / (L * Wd));
+  out.u = fit.u;
+  out.v = fit.v;
+  out.theta = fit.theta;
+  out.length = L;
+  out.width = Wd;
+  out.recovered = true;
+  out.sigma_u = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[0][0])));
+  out.sigma_v = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[1][1])));
+  out.sigma_theta = std::max(0.005, std::sqrt(std::max(0.0, fit.cov[2][2])));
+  out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
+}
+
+//! The outline and cut points of `out` in the frame of its moment axis.
+VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
+{
+  VisiblePart vp;
+  const double c = std::cos(out.theta), s = std::sin(out.theta);
+  vp.c = c;
+  vp.s = s;
   for (const EdgePoint& p : edges)
   {
     const double a = c * (p.u - out.u) + s * (p.v - out.v), b = -s * (p.u - out.u) + c * (p.v - out.v);
-    amin = std::min(amin, a);
-    amax = std::max(amax, a);
-    bmin = std::min(bmin, b);
-    bmax = std::max(bmax, b);
+    vp.amin = std::min(vp.amin, a);
+    vp.amax = std::max(vp.amax, a);
+    vp.bmin = std::min(vp.bmin, b);
+    vp.bmax = std::max(vp.bmax, b);
   }
-  double ca = 0.0, cb = 0.0;
   for (const EdgePoint& p : cut_points)
   {
-    ca += c * (p.u - out.u) + s * (p.v - out.v);
-    cb += -s * (p.u - out.u) + c * (p.v - out.v);
+    vp.ca += c * (p.u - out.u) + s * (p.v - out.v);
+    vp.cb += -s * (p.u - out.u) + c * (p.v - out.v);
   }
   if (!cut_points.empty())
   {
-    ca /= cut_points.size();
-    cb /= cut_points.size();
+    vp.ca /= cut_points.size();
+    vp.cb /= cut_points.size();
   }
-  if (edges.size() < 8)
-    return true;
-  // With several lamp sizes, a size is a candidate only if the visible part fits inside it and
-  // every axis it would extend is cut on that side (an end cut must not widen a narrow lamp);
-  // of the candidates the best fit wins, and two sizes that fit equally well but put the centre
-  // in different places leave the lamp unrecovered (a wrong centre would mislabel the lamp).
+  return vp;
+}
+
+//! Fits each known lamp size to the visible sides, starting from the visible axis with the
+//! rectangle slid away from the cut along each axis that is too short. With several sizes, a
+//! size is a candidate only if the visible part fits inside it and every axis it would extend
+//! is cut on that side (an end cut must not widen a narrow lamp); of the candidates the best fit
+//! wins, and two sizes that fit equally well but put the centre in different places leave the
+//! lamp unrecovered (a wrong centre would mislabel the lamp). True with `fit` and `chosen` set
+//! when one size wins.
+bool LampDetectorImpl::fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
+                                     const LampShape*& chosen) const
+{
+  const double c = vp.c, s = vp.s;
+  const double amin = vp.amin, amax = vp.amax, bmin = vp.bmin, bmax = vp.bmax, ca = vp.ca, cb = vp.cb;
   const bool several = shapes.size() > 1;
-  RectangleEstimate fit;
-  const LampShape* chosen = nullptr;
+  RectangleEstimate init;
+  init.theta = out.theta;
+  chosen = nullptr;
   bool ambiguous = false;
   for (const LampShape& sh : shapes)
   {
@@ -711,21 +964,7 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
       chosen = &sh;
     }
   }
-  if (!chosen || ambiguous)
-    return true;
-  const double L = chosen->length_px, Wd = chosen->width_px;
-  const double visible = std::min(1.0, m0 / (L * Wd));
-  out.u = fit.u;
-  out.v = fit.v;
-  out.theta = fit.theta;
-  out.length = L;
-  out.width = Wd;
-  out.recovered = true;
-  out.sigma_u = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[0][0])));
-  out.sigma_v = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[1][1])));
-  out.sigma_theta = std::max(0.005, std::sqrt(std::max(0.0, fit.cov[2][2])));
-  out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
-  return true;
+  return chosen && !ambiguous;
 }
 
 // --- LampDetector ---------------------------------------------------------------------------------

@@ -59,7 +59,17 @@ void LampTracker::update(std::vector<LampDetection>& lamps, double stamp, std::v
 {
   if (events)
     events->clear();
-  // 1. Predict every track into this frame.
+  predictTracks();
+  associate(lamps);
+  updateMatchedTracks(lamps, stamp);
+  endLostTracks(stamp, events);
+  startNewTracks(lamps, stamp, events);
+}
+
+//! Moves every track into this frame: by the given prediction (consumed), else by its own
+//! image velocity.
+void LampTracker::predictTracks()
+{
   const double rot = has_prediction_ ? std::atan2(prediction_.linear()(1, 0), prediction_.linear()(0, 0)) : 0.0;
   for (LampTrack& t : tracks_)
   {
@@ -77,8 +87,12 @@ void LampTracker::update(std::vector<LampDetection>& lamps, double stamp, std::v
     }
   }
   has_prediction_ = false;
+}
 
-  // 2. Global greedy nearest neighbour: all gated pairs, shortest first.
+//! Global greedy nearest neighbour: all gated pairs, shortest first. Fills lamp_track_ (track
+//! index per lamp, -1 = none) and track_matched_.
+void LampTracker::associate(const std::vector<LampDetection>& lamps)
+{
   pairs_.clear();
   if (pairs_.capacity() < tracks_.size() * lamps.size())
     pairs_.reserve(tracks_.size() * lamps.size());  // grows only beyond every earlier frame
@@ -107,8 +121,12 @@ void LampTracker::update(std::vector<LampDetection>& lamps, double stamp, std::v
     track_matched_[p.track] = 1;
     lamp_track_[p.lamp] = p.track;
   }
+}
 
-  // 3. Update matched tracks.
+//! Matched tracks take their detection (and smooth their image velocity); the detections take
+//! the track ids.
+void LampTracker::updateMatchedTracks(std::vector<LampDetection>& lamps, double stamp)
+{
   for (size_t li = 0; li < lamps.size(); ++li)
   {
     const int ti = lamp_track_[li];
@@ -134,8 +152,11 @@ void LampTracker::update(std::vector<LampDetection>& lamps, double stamp, std::v
     t.last_seen = stamp;
     l.track_id = t.id;
   }
+}
 
-  // 4. Unmatched tracks coast, or end (missed too often, or predicted out of the image).
+//! Unmatched tracks coast, or end (missed too often, or predicted out of the image).
+void LampTracker::endLostTracks(double stamp, std::vector<TrackEvent>* events)
+{
   size_t keep = 0;
   for (size_t ti = 0; ti < tracks_.size(); ++ti)
   {
@@ -155,8 +176,11 @@ void LampTracker::update(std::vector<LampDetection>& lamps, double stamp, std::v
       tracks_[keep++] = t;
   }
   tracks_.resize(keep);
+}
 
-  // 5. New tracks for unmatched detections.
+//! New tracks for the unmatched detections.
+void LampTracker::startNewTracks(std::vector<LampDetection>& lamps, double stamp, std::vector<TrackEvent>* events)
+{
   for (size_t li = 0; li < lamps.size(); ++li)
   {
     if (lamp_track_[li] >= 0)

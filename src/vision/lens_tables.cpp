@@ -22,6 +22,27 @@ void distortionJacobian(const CameraModel& m, double x, double y, double& j11, d
   j21 = 2.0 * x * y * dradial + 2.0 * m.p1 * x + 2.0 * m.p2 * y;
   j22 = radial + 2.0 * y * y * dradial + 6.0 * m.p1 * y + 2.0 * m.p2 * x;
 }
+
+//! Sets kLensNearEdge on the pixels within `mg` px of the raw border or 8-adjacent to an
+//! invalid pixel.
+void markNearEdge(LensTables& t, int mg)
+{
+  const int width = t.width, height = t.height;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+    {
+      bool near = x < mg || y < mg || x >= width - mg || y >= height - mg;
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx)
+        {
+          const int xx = x + dx, yy = y + dy;
+          if (xx >= 0 && yy >= 0 && xx < width && yy < height && !(t.flags[t.index(xx, yy)] & kLensValid))
+            near = true;
+        }
+      if (near)
+        t.flags[t.index(x, y)] |= kLensNearEdge;
+    }
+}
 }  // namespace
 
 void LensTables::build(const CameraModel& m, double border_margin)
@@ -68,22 +89,7 @@ void LensTables::build(const CameraModel& m, double border_margin)
           flags[i] |= kLensInRectified;
       }
     }
-  // Near-edge: within the margin of the raw border, or 8-adjacent to an invalid pixel.
-  const int mg = std::max(0, static_cast<int>(std::ceil(border_margin)));
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-    {
-      bool near = x < mg || y < mg || x >= width - mg || y >= height - mg;
-      for (int dy = -1; dy <= 1 && !near; ++dy)
-        for (int dx = -1; dx <= 1 && !near; ++dx)
-        {
-          const int xx = x + dx, yy = y + dy;
-          if (xx >= 0 && yy >= 0 && xx < width && yy < height && !(flags[index(xx, yy)] & kLensValid))
-            near = true;
-        }
-      if (near)
-        flags[index(x, y)] |= kLensNearEdge;
-    }
+  markNearEdge(*this, std::max(0, static_cast<int>(std::ceil(border_margin))));
 }
 
 Point2d LensTables::rawToRectified(double x, double y) const

@@ -20,6 +20,85 @@ double wrapAxisAngle(double a)
   return a;
 }
 
+namespace
+{
+using Vector5d = Eigen::Matrix<double, 5, 1>;
+using Matrix5d = Eigen::Matrix<double, 5, 5>;
+
+//! The rectangle of one iteration: centre (px), cos and sin of its axis, half sides (px).
+struct SideFrame
+{
+  double u, v, c, s, hl, hw;
+};
+
+//! Distance r (px) of p outside the nearest side of the rectangle, and its Jacobian J over
+//! (u, v, theta, length, width); on_long tells which side. False when p is not used: a row
+//! crossing (kind 0) measures a side well only when the side's |sin| to +u is at least `cond`,
+//! a column crossing (kind 1) when its |cos| is.
+bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r, Vector5d& J, bool& on_long)
+{
+  const double c = f.c, s = f.s;
+  const double du = p.u - f.u, dv = p.v - f.v;
+  const double a = c * du + s * dv;   // along the long axis
+  const double b = -s * du + c * dv;  // across
+  const double d_long = std::abs(std::abs(b) - f.hw);
+  const double d_end = std::abs(std::abs(a) - f.hl);
+  on_long = d_long <= d_end;
+  // direction of the side in the image: long sides along theta, ends across
+  const double side_sin = on_long ? std::abs(s) : std::abs(c);  // |sin| of the side's angle to +u
+  const double side_cos = on_long ? std::abs(c) : std::abs(s);
+  if (p.kind == 0 && side_sin < cond)
+    return false;
+  if (p.kind == 1 && side_cos < cond)
+    return false;
+  J = Vector5d::Zero();
+  if (on_long)
+  {
+    const double sb = b >= 0 ? 1.0 : -1.0;
+    r = sb * b - f.hw;
+    J(0) = sb * s;
+    J(1) = -sb * c;
+    J(2) = -sb * a;
+    J(4) = -0.5;
+  }
+  else
+  {
+    const double sa = a >= 0 ? 1.0 : -1.0;
+    r = sa * a - f.hl;
+    J(0) = -sa * c;
+    J(1) = -sa * s;
+    J(2) = sa * b;
+    J(3) = -0.5;
+  }
+  return true;
+}
+
+//! Gauss-Newton step delta = -Hi g from the upper triangle of H (mirrored here), with Hi the
+//! inverse of H, or of its (u, v, theta) block when the size is fixed. Fixed-size algebra
+//! only: the per-frame path must not allocate.
+void gaussNewtonStep(Matrix5d& H, const Vector5d& g, bool fix_size, Matrix5d& Hi, Vector5d& delta)
+{
+  for (int p = 0; p < 5; ++p)
+    for (int q = 0; q < p; ++q)
+      H(p, q) = H(q, p);
+  delta = Vector5d::Zero();
+  Hi = Matrix5d::Zero();
+  if (fix_size)
+  {
+    Eigen::Matrix3d Hs = H.topLeftCorner<3, 3>();
+    Hs.diagonal().array() += 1e-9;
+    Hi.topLeftCorner<3, 3>() = Hs.inverse();
+  }
+  else
+  {
+    Matrix5d Hs = H;
+    Hs.diagonal().array() += 1e-9;
+    Hi = Hs.inverse();
+  }
+  delta = -Hi * g;
+}
+}  // namespace
+
 RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const RectangleEstimate& init, bool fix_size,
                                double outlier_px, int iterations)
 {
@@ -30,48 +109,19 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
   const double kCond = std::sin(40.0 * M_PI / 180.0);
   for (int it = 0; it < iterations; ++it)
   {
-    const double c = std::cos(est.theta), s = std::sin(est.theta);
-    const double hl = 0.5 * est.length, hw = 0.5 * est.width;
-    Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
+    const SideFrame frame{ est.u, est.v, std::cos(est.theta), std::sin(est.theta), 0.5 * est.length, 0.5 * est.width };
+    Matrix5d H = Matrix5d::Zero();
+    Vector5d g = Vector5d::Zero();
     double sum_r2 = 0.0;
     int n = 0, n_long = 0, n_end = 0;
     const bool reject = it >= std::min(3, iterations - 1);
     for (size_t i = 0; i < count; ++i)
     {
-      const double du = points[i].u - est.u, dv = points[i].v - est.v;
-      const double a = c * du + s * dv;   // along the long axis
-      const double b = -s * du + c * dv;  // across
-      const double d_long = std::abs(std::abs(b) - hw);
-      const double d_end = std::abs(std::abs(a) - hl);
-      const bool on_long = d_long <= d_end;
-      // direction of the side in the image: long sides along theta, ends across
-      const double side_sin = on_long ? std::abs(s) : std::abs(c);  // |sin| of the side's angle to +u
-      const double side_cos = on_long ? std::abs(c) : std::abs(s);
-      if (points[i].kind == 0 && side_sin < kCond)
-        continue;
-      if (points[i].kind == 1 && side_cos < kCond)
-        continue;
-      Eigen::Matrix<double, 5, 1> J = Eigen::Matrix<double, 5, 1>::Zero();
+      Vector5d J;
       double r;
-      if (on_long)
-      {
-        const double sb = b >= 0 ? 1.0 : -1.0;
-        r = sb * b - hw;
-        J(0) = sb * s;
-        J(1) = -sb * c;
-        J(2) = -sb * a;
-        J(4) = -0.5;
-      }
-      else
-      {
-        const double sa = a >= 0 ? 1.0 : -1.0;
-        r = sa * a - hl;
-        J(0) = -sa * c;
-        J(1) = -sa * s;
-        J(2) = sa * b;
-        J(3) = -0.5;
-      }
+      bool on_long;
+      if (!sideResidual(points[i], frame, kCond, r, J, on_long))
+        continue;
       if (reject && std::abs(r) > outlier_px)
         continue;
       // J has one zero among the size entries: accumulate the upper triangle by hand
@@ -89,25 +139,9 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
     }
     if (n < 8 || n_long < 3)
       return est;
-    for (int p = 0; p < 5; ++p)
-      for (int q = 0; q < p; ++q)
-        H(p, q) = H(q, p);
-    // fixed-size algebra only: the per-frame path must not allocate
-    Eigen::Matrix<double, 5, 1> delta = Eigen::Matrix<double, 5, 1>::Zero();
-    Eigen::Matrix<double, 5, 5> Hi = Eigen::Matrix<double, 5, 5>::Zero();
-    if (fix_size)
-    {
-      Eigen::Matrix3d Hs = H.topLeftCorner<3, 3>();
-      Hs.diagonal().array() += 1e-9;
-      Hi.topLeftCorner<3, 3>() = Hs.inverse();
-    }
-    else
-    {
-      Eigen::Matrix<double, 5, 5> Hs = H;
-      Hs.diagonal().array() += 1e-9;
-      Hi = Hs.inverse();
-    }
-    delta = -Hi * g;
+    Vector5d delta;
+    Matrix5d Hi;
+    gaussNewtonStep(H, g, fix_size, Hi, delta);
     if (!delta.allFinite())
       return est;
     est.u += delta(0);

@@ -93,6 +93,13 @@ private:
     int track;
     int lamp;
   };
+  // The steps of update(), in order.
+  void predictTracks();
+  void associate(const std::vector<LampDetection>& lamps);
+  void updateMatchedTracks(std::vector<LampDetection>& lamps, double stamp);
+  void endLostTracks(double stamp, std::vector<TrackEvent>* events);
+  void startNewTracks(std::vector<LampDetection>& lamps, double stamp, std::vector<TrackEvent>* events);
+
   LampTrackerParams params_;
   int width_ = 0, height_ = 0;
   bool has_prediction_ = false;
