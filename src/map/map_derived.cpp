@@ -37,6 +37,133 @@ std::string metres(double v)
   return buf;
 }
 
+// The from -> to segment of an edge.
+struct EdgeSegment
+{
+  const MapNode& from;
+  double length;    // (m)
+  double ux, uy;    // unit direction; (1, 0) for a degenerate edge, which has none
+  bool degenerate;  // length 0
+};
+
+// Progress and lateral offset of every lamp listed on `edge`, their mean spacing, and warnings
+// (prefixed with `at`) for lamps listed twice, far from the edge or out of order.
+void tagEdgeLamps(const TopologicalMap& map, const EdgeSegment& seg, MapEdge& edge, const std::string& at,
+                  std::vector<std::string>& warnings)
+{
+  const MapNode& na = seg.from;
+  const double ux = seg.ux, uy = seg.uy;
+  const bool degenerate = seg.degenerate;
+  std::set<std::string> listed;
+  double spacing_sum = 0.0;
+  int spacing_n = 0;
+  for (std::size_t k = 0; k < edge.lamps.size(); ++k)
+  {
+    const MapLamp* lamp = map.lamp(edge.lamps[k]);
+    if (!lamp)
+      continue;
+    const std::string key = "lamps[" + std::to_string(k) + "]";
+    if (!listed.insert(lamp->id).second)
+      warnings.push_back(at + ": " + key + ": lamp \"" + lamp->id + "\" is listed more than once on this edge");
+    const double px = lamp->x - na.x, py = lamp->y - na.y;
+    const double progress = degenerate ? 0.0 : px * ux + py * uy;
+    const double lateral = degenerate ? std::hypot(px, py) : ux * py - uy * px;
+    edge.lamp_progress[k] = progress;
+    edge.lamp_lateral[k] = lateral;
+    const double clamped = std::clamp(progress, 0.0, edge.length);
+    const double dist = std::hypot(px - clamped * ux, py - clamped * uy);
+    if (dist > kLampFarFromEdgeWarning)
+      warnings.push_back(at + ": " + key + ": lamp \"" + lamp->id + "\" is " + metres(dist) +
+                         " from the edge (more than " + metres(kLampFarFromEdgeWarning) + ")");
+    if (k > 0)
+    {
+      const double step = progress - edge.lamp_progress[k - 1];
+      spacing_sum += std::abs(step);
+      ++spacing_n;
+      if (!degenerate && step < -1e-6)
+        warnings.push_back(at + ": " + key + ": lamp \"" + lamp->id + "\" (at " + metres(progress) + " from " +
+                           edge.from + ") is listed after \"" + edge.lamps[k - 1] + "\" (at " +
+                           metres(edge.lamp_progress[k - 1]) + "): lamps must be listed in the order met going from " +
+                           edge.from + " to " + edge.to);
+    }
+  }
+  edge.mean_lamp_spacing = spacing_n > 0 ? spacing_sum / spacing_n : 0.0;
+}
+
+// Doors beside the corridor: door nodes (other than the edge's own, `a` and `b`) that project
+// onto the segment and sit near (but not on) its line, i.e. on a wall; the paper's "number of left
+// and right doors".
+void findDoors(const TopologicalMap& map, const EdgeSegment& seg, int a, int b, MapEdge& edge)
+{
+  const MapNode& na = seg.from;
+  const double ux = seg.ux, uy = seg.uy;
+  std::vector<std::pair<double, std::string>> left, right;
+  for (std::size_t n = 0; n < map.nodes.size(); ++n)
+  {
+    const MapNode& d = map.nodes[n];
+    if (d.type != NodeType::Door || static_cast<int>(n) == a || static_cast<int>(n) == b)
+      continue;
+    const double px = d.x - na.x, py = d.y - na.y;
+    const double progress = px * ux + py * uy;
+    const double lateral = ux * py - uy * px;
+    if (progress < -kDoorProgressMargin || progress > edge.length + kDoorProgressMargin)
+      continue;
+    if (std::abs(lateral) < kDoorMinLateral || std::abs(lateral) > kDoorMaxLateral)
+      continue;
+    (lateral > 0.0 ? left : right).emplace_back(progress, d.id);
+  }
+  std::sort(left.begin(), left.end());
+  std::sort(right.begin(), right.end());
+  for (const auto& p : left)
+    edge.doors_left.push_back(p.second);
+  for (const auto& p : right)
+    edge.doors_right.push_back(p.second);
+}
+
+// Derived tags of map.edges[e] (`file` names the map in warnings). Counts the edge in its nodes'
+// `degree` and its node pair in `first_edge` (unordered node pair -> first edge joining them).
+void deriveEdge(TopologicalMap& map, std::size_t e, const std::string& file, std::vector<int>& degree,
+                std::map<std::pair<int, int>, std::size_t>& first_edge, std::vector<std::string>& warnings)
+{
+  MapEdge& edge = map.edges[e];
+  const std::string at = file + ": edges[" + std::to_string(e) + "] (" + edge.from + " -> " + edge.to + ")";
+  edge.lamp_progress.assign(edge.lamps.size(), 0.0);
+  edge.lamp_lateral.assign(edge.lamps.size(), 0.0);
+  edge.mean_lamp_spacing = 0.0;
+  edge.doors_left.clear();
+  edge.doors_right.clear();
+  const int a = map.nodeIndex(edge.from), b = map.nodeIndex(edge.to);
+  if (a < 0 || b < 0)
+  {
+    edge.length = 0.0;
+    return;
+  }
+  ++degree[a];
+  if (b != a)
+    ++degree[b];
+  if (a == b)
+    warnings.push_back(at + ": to: edge from a node to itself");
+  const auto key = std::minmax(a, b);
+  const auto ins = first_edge.emplace(std::make_pair(key.first, key.second), e);
+  if (!ins.second)
+    warnings.push_back(at + ": joins the same nodes as edges[" + std::to_string(ins.first->second) + "]");
+
+  const MapNode& na = map.nodes[a];
+  const MapNode& nb = map.nodes[b];
+  const double dx = nb.x - na.x, dy = nb.y - na.y;
+  edge.length = std::hypot(dx, dy);
+  const bool degenerate = edge.length < 1e-9;
+  if (degenerate && a != b)
+    warnings.push_back(at + ": nodes \"" + edge.from + "\" and \"" + edge.to +
+                       "\" are at the same place (edge of length 0)");
+  // Unit direction; a degenerate edge has none, so progress is 0 and lateral the distance.
+  const EdgeSegment seg{ na, edge.length, degenerate ? 1.0 : dx / edge.length, degenerate ? 0.0 : dy / edge.length,
+                     degenerate };
+  tagEdgeLamps(map, seg, edge, at, warnings);
+  if (!degenerate)
+    findDoors(map, seg, a, b, edge);
+}
+
 }  // namespace
 
 int TopologicalMap::lampIndex(const std::string& id) const
@@ -75,107 +202,8 @@ std::vector<std::string> computeDerived(TopologicalMap& map)
 
   std::vector<int> degree(map.nodes.size(), 0);
   std::map<std::pair<int, int>, std::size_t> first_edge;  // unordered node pair -> first edge
-
   for (std::size_t e = 0; e < map.edges.size(); ++e)
-  {
-    MapEdge& edge = map.edges[e];
-    const std::string entry = "edges[" + std::to_string(e) + "] (" + edge.from + " -> " + edge.to + ")";
-    edge.lamp_progress.assign(edge.lamps.size(), 0.0);
-    edge.lamp_lateral.assign(edge.lamps.size(), 0.0);
-    edge.mean_lamp_spacing = 0.0;
-    edge.doors_left.clear();
-    edge.doors_right.clear();
-    const int a = map.nodeIndex(edge.from), b = map.nodeIndex(edge.to);
-    if (a < 0 || b < 0)
-    {
-      edge.length = 0.0;
-      continue;
-    }
-    ++degree[a];
-    if (b != a)
-      ++degree[b];
-    if (a == b)
-      warnings.push_back(file + ": " + entry + ": to: edge from a node to itself");
-    const auto key = std::minmax(a, b);
-    const auto ins = first_edge.emplace(std::make_pair(key.first, key.second), e);
-    if (!ins.second)
-      warnings.push_back(file + ": " + entry + ": joins the same nodes as edges[" +
-                         std::to_string(ins.first->second) + "]");
-
-    const MapNode& na = map.nodes[a];
-    const MapNode& nb = map.nodes[b];
-    const double dx = nb.x - na.x, dy = nb.y - na.y;
-    edge.length = std::hypot(dx, dy);
-    const bool degenerate = edge.length < 1e-9;
-    if (degenerate && a != b)
-      warnings.push_back(file + ": " + entry + ": nodes \"" + edge.from + "\" and \"" + edge.to +
-                         "\" are at the same place (edge of length 0)");
-    // Unit direction; a degenerate edge has none, so progress is 0 and lateral the distance.
-    const double ux = degenerate ? 1.0 : dx / edge.length, uy = degenerate ? 0.0 : dy / edge.length;
-
-    std::set<std::string> listed;
-    double spacing_sum = 0.0;
-    int spacing_n = 0;
-    for (std::size_t k = 0; k < edge.lamps.size(); ++k)
-    {
-      const MapLamp* lamp = map.lamp(edge.lamps[k]);
-      if (!lamp)
-        continue;
-      const std::string key = "lamps[" + std::to_string(k) + "]";
-      if (!listed.insert(lamp->id).second)
-        warnings.push_back(file + ": " + entry + ": " + key + ": lamp \"" + lamp->id +
-                           "\" is listed more than once on this edge");
-      const double px = lamp->x - na.x, py = lamp->y - na.y;
-      const double progress = degenerate ? 0.0 : px * ux + py * uy;
-      const double lateral = degenerate ? std::hypot(px, py) : ux * py - uy * px;
-      edge.lamp_progress[k] = progress;
-      edge.lamp_lateral[k] = lateral;
-      const double clamped = std::clamp(progress, 0.0, edge.length);
-      const double dist = std::hypot(px - clamped * ux, py - clamped * uy);
-      if (dist > kLampFarFromEdgeWarning)
-        warnings.push_back(file + ": " + entry + ": " + key + ": lamp \"" + lamp->id + "\" is " + metres(dist) +
-                           " from the edge (more than " + metres(kLampFarFromEdgeWarning) + ")");
-      if (k > 0)
-      {
-        const double step = progress - edge.lamp_progress[k - 1];
-        spacing_sum += std::abs(step);
-        ++spacing_n;
-        if (!degenerate && step < -1e-6)
-          warnings.push_back(file + ": " + entry + ": " + key + ": lamp \"" + lamp->id + "\" (at " +
-                             metres(progress) + " from " + edge.from + ") is listed after \"" +
-                             edge.lamps[k - 1] + "\" (at " + metres(edge.lamp_progress[k - 1]) +
-                             "): lamps must be listed in the order met going from " + edge.from + " to " +
-                             edge.to);
-      }
-    }
-    edge.mean_lamp_spacing = spacing_n > 0 ? spacing_sum / spacing_n : 0.0;
-
-    if (degenerate)
-      continue;
-    // Doors beside the corridor: door nodes that project onto the segment and sit near (but not
-    // on) its line, i.e. on a wall; the paper's "number of left and right doors".
-    std::vector<std::pair<double, std::string>> left, right;
-    for (std::size_t n = 0; n < map.nodes.size(); ++n)
-    {
-      const MapNode& d = map.nodes[n];
-      if (d.type != NodeType::Door || static_cast<int>(n) == a || static_cast<int>(n) == b)
-        continue;
-      const double px = d.x - na.x, py = d.y - na.y;
-      const double progress = px * ux + py * uy;
-      const double lateral = ux * py - uy * px;
-      if (progress < -kDoorProgressMargin || progress > edge.length + kDoorProgressMargin)
-        continue;
-      if (std::abs(lateral) < kDoorMinLateral || std::abs(lateral) > kDoorMaxLateral)
-        continue;
-      (lateral > 0.0 ? left : right).emplace_back(progress, d.id);
-    }
-    std::sort(left.begin(), left.end());
-    std::sort(right.begin(), right.end());
-    for (const auto& p : left)
-      edge.doors_left.push_back(p.second);
-    for (const auto& p : right)
-      edge.doors_right.push_back(p.second);
-  }
+    deriveEdge(map, e, file, degree, first_edge, warnings);
 
   for (std::size_t n = 0; n < map.nodes.size(); ++n)
     if (degree[n] == 0)

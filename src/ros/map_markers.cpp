@@ -40,37 +40,17 @@ geometry_msgs::Point point(double x, double y, double z)
   return p;
 }
 
-}  // namespace
-
-std_msgs::ColorRGBA nodeTypeColour(NodeType t)
+// Starts the markers of one array: same frame and stamp, shown forever (the topic is latched).
+struct MarkerMaker
 {
-  switch (t)
+  std::string frame;
+  ros::Time stamp;
+
+  visualization_msgs::Marker operator()(const char* ns, int id, int type) const
   {
-    case NodeType::Corridor:
-      return rgba(0.3f, 0.6f, 1.0f, 1.0f);  // blue
-    case NodeType::TJunction:
-      return rgba(0.7f, 0.3f, 1.0f, 1.0f);  // purple
-    case NodeType::Corner:
-      return rgba(1.0f, 0.55f, 0.0f, 1.0f);  // orange
-    case NodeType::EndCorridor:
-      return rgba(0.6f, 0.6f, 0.6f, 1.0f);  // grey
-    case NodeType::Door:
-      return rgba(0.9f, 0.1f, 0.1f, 1.0f);  // red
-    case NodeType::Room:
-      return rgba(0.1f, 0.8f, 0.8f, 1.0f);  // cyan
-  }
-  return rgba(1.0f, 1.0f, 1.0f, 1.0f);
-}
-
-visualization_msgs::MarkerArray buildMapMarkers(const TopologicalMap& map, const std::set<std::string>& highlighted,
-                                                const MapMarkerOptions& options)
-{
-  visualization_msgs::MarkerArray array;
-  const std::string frame = options.frame_id.empty() ? map.frame_id : options.frame_id;
-  auto base = [&](const char* ns, int id, int type) {
     visualization_msgs::Marker m;
     m.header.frame_id = frame;
-    m.header.stamp = options.stamp;
+    m.header.stamp = stamp;
     m.ns = ns;
     m.id = id;
     m.type = type;
@@ -79,17 +59,13 @@ visualization_msgs::MarkerArray buildMapMarkers(const TopologicalMap& map, const
     m.lifetime = ros::Duration(0.0);  // forever: the topic is latched
     m.frame_locked = false;
     return m;
-  };
-
-  std::size_t expected = map.lamps.size() * 2 + map.nodes.size() * 3 + 3;
-  array.markers.reserve(expected);
-  if (options.delete_all_first)
-  {
-    visualization_msgs::Marker m = base("", 0, visualization_msgs::Marker::CUBE);
-    m.action = visualization_msgs::Marker::DELETEALL;
-    array.markers.push_back(m);
   }
+};
 
+// `lamps` and `lamp_labels`.
+void addLampMarkers(const TopologicalMap& map, const std::set<std::string>& highlighted,
+                    const MapMarkerOptions& options, const MarkerMaker& base, visualization_msgs::MarkerArray& array)
+{
   const auto lamp_colour = rgba(1.0f, 1.0f, 0.75f, 0.9f);  // warm white
   const auto seen_colour = rgba(0.1f, 1.0f, 0.1f, 1.0f);   // bright green
   for (std::size_t i = 0; i < map.lamps.size(); ++i)
@@ -116,7 +92,12 @@ visualization_msgs::MarkerArray buildMapMarkers(const TopologicalMap& map, const
       array.markers.push_back(t);
     }
   }
+}
 
+// `nodes`, `node_yaws` and `node_labels`.
+void addNodeMarkers(const TopologicalMap& map, const MapMarkerOptions& options, const MarkerMaker& base,
+                    visualization_msgs::MarkerArray& array)
+{
   for (std::size_t i = 0; i < map.nodes.size(); ++i)
   {
     const MapNode& n = map.nodes[i];
@@ -147,7 +128,12 @@ visualization_msgs::MarkerArray buildMapMarkers(const TopologicalMap& map, const
       array.markers.push_back(t);
     }
   }
+}
 
+// `edges` and (with options.lamp_edge_links) `edge_lamps`.
+void addEdgeMarkers(const TopologicalMap& map, const MapMarkerOptions& options, const MarkerMaker& base,
+                    visualization_msgs::MarkerArray& array)
+{
   visualization_msgs::Marker edges = base("edges", 0, visualization_msgs::Marker::LINE_LIST);
   edges.scale.x = options.edge_width;
   edges.color = rgba(0.85f, 0.85f, 0.85f, 0.8f);
@@ -186,6 +172,47 @@ visualization_msgs::MarkerArray buildMapMarkers(const TopologicalMap& map, const
       links.action = visualization_msgs::Marker::DELETE;
     array.markers.push_back(links);
   }
+}
+
+}  // namespace
+
+std_msgs::ColorRGBA nodeTypeColour(NodeType t)
+{
+  switch (t)
+  {
+    case NodeType::Corridor:
+      return rgba(0.3f, 0.6f, 1.0f, 1.0f);  // blue
+    case NodeType::TJunction:
+      return rgba(0.7f, 0.3f, 1.0f, 1.0f);  // purple
+    case NodeType::Corner:
+      return rgba(1.0f, 0.55f, 0.0f, 1.0f);  // orange
+    case NodeType::EndCorridor:
+      return rgba(0.6f, 0.6f, 0.6f, 1.0f);  // grey
+    case NodeType::Door:
+      return rgba(0.9f, 0.1f, 0.1f, 1.0f);  // red
+    case NodeType::Room:
+      return rgba(0.1f, 0.8f, 0.8f, 1.0f);  // cyan
+  }
+  return rgba(1.0f, 1.0f, 1.0f, 1.0f);
+}
+
+visualization_msgs::MarkerArray buildMapMarkers(const TopologicalMap& map, const std::set<std::string>& highlighted,
+                                                const MapMarkerOptions& options)
+{
+  visualization_msgs::MarkerArray array;
+  const MarkerMaker base{ options.frame_id.empty() ? map.frame_id : options.frame_id, options.stamp };
+
+  std::size_t expected = map.lamps.size() * 2 + map.nodes.size() * 3 + 3;
+  array.markers.reserve(expected);
+  if (options.delete_all_first)
+  {
+    visualization_msgs::Marker m = base("", 0, visualization_msgs::Marker::CUBE);
+    m.action = visualization_msgs::Marker::DELETEALL;
+    array.markers.push_back(m);
+  }
+  addLampMarkers(map, highlighted, options, base, array);
+  addNodeMarkers(map, options, base, array);
+  addEdgeMarkers(map, options, base, array);
   return array;
 }
 

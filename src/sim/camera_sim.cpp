@@ -10,6 +10,77 @@
 namespace ceiling_lamp_nav
 {
 
+namespace
+{
+
+//! Base pose `T` s after `start` for a base moving at `v` (m/s) and `w` (rad/s) (midpoint heading).
+Pose2d poseAfter(const Pose2d& start, double v, double w, double T)
+{
+  Pose2d end = start;
+  end.yaw += w * T;
+  end.x += v * T * std::cos(start.yaw + 0.5 * w * T);
+  end.y += v * T * std::sin(start.yaw + 0.5 * w * T);
+  return end;
+}
+
+//! Image displacement (px, pinhole `cam.fx`, `cam.fy`) of the ceiling point (plane z = `ceiling_z`,
+//! m) on the optical axis of `start_T_camera` when seen from `end_T_camera`; zero when that point is
+//! not in front of both.
+Eigen::Vector2d axisPointShiftPx(const CameraModel& cam, const Eigen::Isometry3d& start_T_camera,
+                                 const Eigen::Isometry3d& end_T_camera, double ceiling_z)
+{
+  const Eigen::Isometry3d& c0 = start_T_camera;
+  const Eigen::Vector3d axis = c0.linear().col(2);
+  const double dz = ceiling_z - c0.translation().z();
+  if (axis.z() > 1e-3 && dz > 0.0)
+  {
+    const Eigen::Vector3d p = c0.translation() + axis * (dz / axis.z());
+    const Eigen::Vector3d q = end_T_camera.inverse() * p;
+    if (q.z() > 1e-6)
+      return Eigen::Vector2d(cam.fx * q.x() / q.z(), cam.fy * q.y() / q.z());
+  }
+  return Eigen::Vector2d(0.0, 0.0);
+}
+
+//! Writes the `width` x `height` grey image `gray` (rows `gray_step` apart) into `out` (rows
+//! `out_step` apart) as `encoding`: 4:2:2 with neutral chroma, or grey in all colour channels.
+void encodeGrey(const uint8_t* gray, size_t gray_step, int width, int height, PixelFormat encoding, uint8_t* out,
+                size_t out_step)
+{
+  for (int r = 0; r < height; ++r)
+  {
+    const uint8_t* g = gray + static_cast<size_t>(r) * gray_step;
+    uint8_t* o = out + static_cast<size_t>(r) * out_step;
+    switch (encoding)
+    {
+      case PixelFormat::Uyvy:  // U Y0 V Y1; a grey image has neutral chroma
+        for (int u = 0; u < width; u += 2, o += 4)
+        {
+          o[0] = 128;
+          o[1] = g[u];
+          o[2] = 128;
+          o[3] = g[u + 1];
+        }
+        break;
+      case PixelFormat::Yuyv:  // Y0 U Y1 V
+        for (int u = 0; u < width; u += 2, o += 4)
+        {
+          o[0] = g[u];
+          o[1] = 128;
+          o[2] = g[u + 1];
+          o[3] = 128;
+        }
+        break;
+      default:  // rgb8 / bgr8: grey in all channels
+        for (int u = 0; u < width; ++u, o += 3)
+          o[0] = o[1] = o[2] = g[u];
+        break;
+    }
+  }
+}
+
+}  // namespace
+
 std::string CameraSimConfig::validate() const
 {
   std::ostringstream s;
@@ -193,23 +264,8 @@ FrameInfo CameraSim::capture(const Pose2d& base_pose, double v, double w, uint8_
 
   // Motion blur: where the ceiling point on the optical axis at the start of the exposure has
   // moved in the image by its end, for the base moving at (v, w).
-  {
-    const double T = exposure_time_;
-    Pose2d end = base_pose;
-    end.yaw += w * T;
-    end.x += v * T * std::cos(base_pose.yaw + 0.5 * w * T);
-    end.y += v * T * std::sin(base_pose.yaw + 0.5 * w * T);
-    const Eigen::Isometry3d& c0 = f.world_T_camera;
-    const Eigen::Vector3d axis = c0.linear().col(2);
-    const double dz = scene.ceiling_z - c0.translation().z();
-    if (axis.z() > 1e-3 && dz > 0.0)
-    {
-      const Eigen::Vector3d p = c0.translation() + axis * (dz / axis.z());
-      const Eigen::Vector3d q = worldTCamera(end).inverse() * p;
-      if (q.z() > 1e-6)
-        f.blur_px = Eigen::Vector2d(cam.fx * q.x() / q.z(), cam.fy * q.y() / q.z());
-    }
-  }
+  const Eigen::Isometry3d end_T_camera = worldTCamera(poseAfter(base_pose, v, w, exposure_time_));
+  f.blur_px = axisPointShiftPx(cam, f.world_T_camera, end_T_camera, scene.ceiling_z);
 
   RenderOptions opt = config_.render;
   opt.exposure = exposure_time_ / config_.exposure.reference_time;
@@ -229,40 +285,8 @@ FrameInfo CameraSim::capture(const Pose2d& base_pose, double v, double w, uint8_
   renderers_[mode_]->render(scene, f.world_T_camera, opt, noise_rng_, gray, gray_step);
   if (config_.exposure.automatic)
     autoExpose(gray, m.width, m.height, gray_step);
-
   if (!direct)
-  {
-    for (int r = 0; r < m.height; ++r)
-    {
-      const uint8_t* g = gray + static_cast<size_t>(r) * gray_step;
-      uint8_t* o = out + static_cast<size_t>(r) * out_step;
-      switch (config_.encoding)
-      {
-        case PixelFormat::Uyvy:  // U Y0 V Y1; a grey image has neutral chroma
-          for (int u = 0; u < m.width; u += 2, o += 4)
-          {
-            o[0] = 128;
-            o[1] = g[u];
-            o[2] = 128;
-            o[3] = g[u + 1];
-          }
-          break;
-        case PixelFormat::Yuyv:  // Y0 U Y1 V
-          for (int u = 0; u < m.width; u += 2, o += 4)
-          {
-            o[0] = g[u];
-            o[1] = 128;
-            o[2] = g[u + 1];
-            o[3] = 128;
-          }
-          break;
-        default:  // rgb8 / bgr8: grey in all channels
-          for (int u = 0; u < m.width; ++u, o += 3)
-            o[0] = o[1] = o[2] = g[u];
-          break;
-      }
-    }
-  }
+    encodeGrey(gray, gray_step, m.width, m.height, config_.encoding, out, out_step);
 
   for (size_t i = 0; i < scene.lamps.size(); ++i)
   {

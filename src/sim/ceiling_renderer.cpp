@@ -144,6 +144,105 @@ bool projectRaw(const CameraModel& cam, const Eigen::Vector3d& pc, Point2d& raw)
   return err < 1e-6 * (1.0 + std::hypot(n.x, n.y));
 }
 
+
+//! Throws std::invalid_argument, naming what is wrong, unless render() can draw a frame with these
+//! arguments for an image `width` pixels wide.
+void checkRenderArguments(const RenderOptions& options, const Eigen::Isometry3d& world_T_camera, int width,
+                          const uint8_t* out, size_t step)
+{
+  if (out == nullptr)
+    throw std::invalid_argument("CeilingRenderer::render: output buffer is null");
+  if (step < static_cast<size_t>(width))
+    throw std::invalid_argument("CeilingRenderer::render: step " + std::to_string(step) +
+                                " is smaller than the image width " + std::to_string(width));
+  if (options.supersample < 1 || options.supersample > kMaxSupersample)
+    throw std::invalid_argument("CeilingRenderer::render: options.supersample " +
+                                std::to_string(options.supersample) + " not in 1.." + std::to_string(kMaxSupersample));
+  const double checks[] = { options.exposure, options.brightness, options.contrast, options.vignetting,
+                            options.halo_strength, options.halo_radius, options.noise_sigma,
+                            options.motion_blur_px.x(), options.motion_blur_px.y() };
+  for (double c : checks)
+    if (!std::isfinite(c))
+      throw std::invalid_argument("CeilingRenderer::render: an option is not finite");
+  if (!std::isfinite(options.shot_noise) || !std::isfinite(options.time))
+    throw std::invalid_argument("CeilingRenderer::render: shot_noise or time is not finite");
+  if (options.exposure < 0.0 || options.noise_sigma < 0.0 || options.shot_noise < 0.0 || options.halo_radius < 0.0)
+    throw std::invalid_argument(
+        "CeilingRenderer::render: exposure, noise_sigma, shot_noise and halo_radius must be >= 0");
+  if (!world_T_camera.matrix().allFinite())
+    throw std::invalid_argument("CeilingRenderer::render: world_T_camera is not finite");
+}
+
+//! The ceiling of `scene` seen from a camera at height `camera_z` (m).
+CeilingParams ceilingParams(const CeilingScene& scene, double camera_z)
+{
+  CeilingParams ceil;
+  ceil.dz = static_cast<float>(scene.ceiling_z - camera_z);
+  ceil.visible = ceil.dz > 0.0f;
+  ceil.albedo = static_cast<float>(std::max(0.0, scene.ceiling_albedo));
+  ceil.textured = scene.tile_size > 0.0;
+  if (ceil.textured)
+  {
+    ceil.inv_tile = static_cast<float>(1.0 / scene.tile_size);
+    ceil.seam_half = static_cast<float>(std::clamp(0.5 * scene.seam_width / scene.tile_size, 0.0, 0.5));
+    ceil.seam_gain = static_cast<float>(std::clamp(1.0 - scene.seam_darkening, 0.0, 1.0));
+    ceil.tile_var = static_cast<float>(std::clamp(scene.texture_variation, 0.0, 1.0));
+    ceil.fine_var = 0.5f * ceil.tile_var;
+  }
+  return ceil;
+}
+
+//! One sub-exposure of the motion blur: `dst` += `wk` times the `width` x `height` radiance plane
+//! `rad` sampled (bilinearly, edges clamped) at each pixel plus (`sx`, `sy`) px.
+void addShifted(const float* rad, float* dst, int width, int height, float sx, float sy, float wk)
+{
+  const float fsx = std::floor(sx), fsy = std::floor(sy);
+  const int ix = static_cast<int>(fsx), iy = static_cast<int>(fsy);
+  const float ax = sx - fsx, ay = sy - fsy;
+  const float w00 = (1 - ax) * (1 - ay) * wk, w10 = ax * (1 - ay) * wk, w01 = (1 - ax) * ay * wk, w11 = ax * ay * wk;
+  for (int v = 0; v < height; ++v)
+  {
+    const int v0 = std::clamp(v + iy, 0, height - 1), v1 = std::clamp(v + iy + 1, 0, height - 1);
+    const float* row0 = rad + static_cast<size_t>(v0) * width;
+    const float* row1 = rad + static_cast<size_t>(v1) * width;
+    float* drow = dst + static_cast<size_t>(v) * width;
+    for (int u = 0; u < width; ++u)
+    {
+      const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
+      drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+    }
+  }
+}
+
+//! Whether the outline of `lamp` (centre and unit axes in the camera frame) projects into the raw
+//! image with a 1.5 px margin: corners and points along each edge (barrel distortion bows edges
+//! outward, so the middle of an edge can leave the image while its corners are inside).
+bool outlineInImage(const CameraModel& camera, const Eigen::Vector3d& centre, const Eigen::Vector3d& along,
+                    const Eigen::Vector3d& across, const CeilingLamp& lamp)
+{
+  constexpr double kMargin = 1.5;
+  constexpr int kPerEdge = 16;
+  const double w = camera.width, h = camera.height;
+  const double sa[4][2] = { { -1, -1 }, { 1, -1 }, { 1, 1 }, { -1, 1 } };
+  Point2d raw;
+  for (int e = 0; e < 4; ++e)
+  {
+    const double* c0 = sa[e];
+    const double* c1 = sa[(e + 1) % 4];
+    for (int i = 0; i < kPerEdge; ++i)
+    {
+      const double f = static_cast<double>(i) / kPerEdge;
+      const double ka = 0.5 * lamp.length * (c0[0] + f * (c1[0] - c0[0]));
+      const double kb = 0.5 * lamp.width * (c0[1] + f * (c1[1] - c0[1]));
+      const Eigen::Vector3d pc = centre + ka * along + kb * across;
+      if (!projectRaw(camera, pc, raw) || raw.x < kMargin || raw.x > w - 1.0 - kMargin || raw.y < kMargin ||
+          raw.y > h - 1.0 - kMargin)
+        return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 CeilingRenderer::CeilingRenderer(const CameraModel& camera, int supersample) : camera_(camera)
@@ -272,147 +371,47 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
   }
 }
 
-void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
-                             const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step)
+//! One frame as the pixel loop sees it: the camera rotation and position as floats, the ceiling
+//! and the lamps possibly in view. Its methods are the per-pixel kernels; they are defined in the
+//! class (hence inline) because the library is built with -fPIC, where a call to an out-of-line
+//! function with external linkage is not inlined, and they run for every sub-sample.
+struct CeilingRenderer::Frame
 {
-  const int width = camera_.width, height = camera_.height;
-  if (out == nullptr)
-    throw std::invalid_argument("CeilingRenderer::render: output buffer is null");
-  if (step < static_cast<size_t>(width))
-    throw std::invalid_argument("CeilingRenderer::render: step " + std::to_string(step) +
-                                " is smaller than the image width " + std::to_string(width));
-  if (options.supersample < 1 || options.supersample > kMaxSupersample)
-    throw std::invalid_argument("CeilingRenderer::render: options.supersample " +
-                                std::to_string(options.supersample) + " not in 1.." + std::to_string(kMaxSupersample));
-  const double checks[] = { options.exposure, options.brightness, options.contrast, options.vignetting,
-                            options.halo_strength, options.halo_radius, options.noise_sigma,
-                            options.motion_blur_px.x(), options.motion_blur_px.y() };
-  for (double c : checks)
-    if (!std::isfinite(c))
-      throw std::invalid_argument("CeilingRenderer::render: an option is not finite");
-  if (!std::isfinite(options.shot_noise) || !std::isfinite(options.time))
-    throw std::invalid_argument("CeilingRenderer::render: shot_noise or time is not finite");
-  if (options.exposure < 0.0 || options.noise_sigma < 0.0 || options.shot_noise < 0.0 || options.halo_radius < 0.0)
-    throw std::invalid_argument(
-        "CeilingRenderer::render: exposure, noise_sigma, shot_noise and halo_radius must be >= 0");
-  if (!world_T_camera.matrix().allFinite())
-    throw std::invalid_argument("CeilingRenderer::render: world_T_camera is not finite");
-  if (options.supersample != supersample_)
-    buildRays(options.supersample);  // allocation only when the sampling changes
-
-  active_.clear();
-  prepareLamps(scene.lamps, world_T_camera, options);
-  prepareLamps(scene.extras, world_T_camera, options);
-
-  const Eigen::Matrix3f r = world_T_camera.linear().cast<float>();
-  const Eigen::Vector3f o = world_T_camera.translation().cast<float>();
-  const float r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2);
-  const float r10 = r(1, 0), r11 = r(1, 1), r12 = r(1, 2);
-  const float r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2);
-  const float ox = o.x(), oy = o.y();
-
-  CeilingParams ceil;
-  ceil.dz = static_cast<float>(scene.ceiling_z - world_T_camera.translation().z());
-  ceil.visible = ceil.dz > 0.0f;
-  ceil.albedo = static_cast<float>(std::max(0.0, scene.ceiling_albedo));
-  ceil.textured = scene.tile_size > 0.0;
-  if (ceil.textured)
+  Frame(const Eigen::Isometry3d& world_T_camera, const CeilingScene& scene, const std::vector<ActiveLamp>& active,
+        float max_pixel_spread)
   {
-    ceil.inv_tile = static_cast<float>(1.0 / scene.tile_size);
-    ceil.seam_half = static_cast<float>(std::clamp(0.5 * scene.seam_width / scene.tile_size, 0.0, 0.5));
-    ceil.seam_gain = static_cast<float>(std::clamp(1.0 - scene.seam_darkening, 0.0, 1.0));
-    ceil.tile_var = static_cast<float>(std::clamp(scene.texture_variation, 0.0, 1.0));
-    ceil.fine_var = 0.5f * ceil.tile_var;
+    const Eigen::Matrix3f r = world_T_camera.linear().cast<float>();
+    const Eigen::Vector3f o = world_T_camera.translation().cast<float>();
+    r00 = r(0, 0); r01 = r(0, 1); r02 = r(0, 2);
+    r10 = r(1, 0); r11 = r(1, 1); r12 = r(1, 2);
+    r20 = r(2, 0); r21 = r(2, 1); r22 = r(2, 2);
+    ox = o.x();
+    oy = o.y();
+    ceil = ceilingParams(scene, world_T_camera.translation().z());
+    lamps_begin = active.data();
+    lamps_end = lamps_begin + active.size();
+    upright = r20 == 0.0f && r21 == 0.0f && r22 > 0.0f;
+    upright_inv = upright ? 1.0f / r22 : 0.0f;
+    spread_q = max_pixel_spread * upright_inv;
   }
 
-  const int n = supersample_;
-  const int nsub = n * n;
-  const float inv_nsub = 1.0f / static_cast<float>(nsub);
-  const size_t npix = static_cast<size_t>(width) * static_cast<size_t>(height);
-  float* const rad = buffer_.data();
-  const Ray* ray = rays_.data();
-  const ActiveLamp* const lamps_begin = active_.data();
-  const ActiveLamp* const lamps_end = lamps_begin + active_.size();
-
-  // Upright camera (the usual case on a flat floor): every ray has the same world z component.
-  const bool upright = r20 == 0.0f && r21 == 0.0f && r22 > 0.0f;
-  const float upright_inv = upright ? 1.0f / r22 : 0.0f;
-  const float spread_q = max_pixel_spread_ * upright_inv;
-
-  for (size_t p = 0; p < npix; ++p)
+  //! Sum over the `nsub` sub-samples from `ray` on (one pixel) of the radiance each sees.
+  float pixelSum(const Ray* ray, int nsub) const
   {
     float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
     float seam_sum = 0.0f;   // sum of seam gains of sub-samples on the ceiling
     float halo_sum = 0.0f;   // glare on the ceiling
     float cqx = 0.0f, cqy = 0.0f;  // mean direction of the ceiling sub-samples (for the albedo)
     int nceil = 0;
-    // Upright: all sub-samples of this pixel lie within max_pixel_spread_ (normalized units, which
-    // a rotation about z preserves) of the first one, so lamps whose box (grown by that footprint)
-    // misses the first sub-sample are skipped for the whole pixel.
-    const ActiveLamp* lamps_stop = lamps_end;
-    if (upright && lamps_begin != lamps_end)
-    {
-      const float qx0 = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
-      const float qy0 = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
-      bool near = false;
-      for (const ActiveLamp* l = lamps_begin; l != lamps_end && !near; ++l)
-      {
-        const float m = l->dz * spread_q + 1e-4f;
-        const float px = ox + l->dz * qx0, py = oy + l->dz * qy0;
-        near = px >= l->xmin - m && px <= l->xmax + m && py >= l->ymin - m && py <= l->ymax + m;
-      }
-      if (!near)
-        lamps_stop = lamps_begin;
-    }
+    const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
     for (int s = 0; s < nsub; ++s, ++ray)
     {
-      // ray (x, y, 1) in the optical frame, rotated into the world
-      float inv = upright_inv;
-      if (!upright)
-      {
-        const float dzw = r20 * ray->x + r21 * ray->y + r22;
-        if (!(dzw > 1e-6f))
-          continue;  // horizontal or pointing down: black
-        inv = 1.0f / dzw;
-      }
-      const float qx = (r00 * ray->x + r01 * ray->y + r02) * inv;  // plane point = o + dz * q
-      const float qy = (r10 * ray->x + r11 * ray->y + r12) * inv;
+      float qx = 0.0f, qy = 0.0f;
+      if (!planeDirection(*ray, qx, qy))
+        continue;  // horizontal or pointing down: black
       float tube = -1.0f;
       float halo = 0.0f;
-      for (const ActiveLamp* l = lamps_begin; l != lamps_stop; ++l)
-      {
-        const float px = ox + l->dz * qx, py = oy + l->dz * qy;
-        if (px < l->xmin || px > l->xmax || py < l->ymin || py > l->ymax)
-          continue;
-        const float dx = px - l->cx, dy = py - l->cy;
-        const float a = l->c * dx + l->s * dy;   // along the long axis
-        const float b = -l->s * dx + l->c * dy;  // across
-        const float aa = std::abs(a), ab = std::abs(b);
-        if (aa <= l->hl && ab <= l->hw)
-        {
-          float t = l->radiance;
-          if (l->bars > 0)
-          {
-            // bar k (1..bars) centred at -hl + k * spacing
-            const float pos = (a + l->hl) / l->bar_spacing;
-            const float k = std::nearbyint(pos);
-            if (k >= 1.0f && k <= static_cast<float>(l->bars) &&
-                std::abs(pos - k) * l->bar_spacing <= l->bar_half_width)
-              t *= l->bar_level;
-          }
-          tube = std::max(tube, t);
-        }
-        else if (l->halo_r2 > 0.0f)
-        {
-          const float ea = std::max(aa - l->hl, 0.0f), eb = std::max(ab - l->hw, 0.0f);
-          const float d2 = ea * ea + eb * eb;
-          if (d2 < l->halo_r2)
-          {
-            const float f = 1.0f - d2 / l->halo_r2;
-            halo += l->halo_gain * f * f;
-          }
-        }
-      }
+      lampsAlong(qx, qy, lamps_stop, tube, halo);
       if (tube >= 0.0f)
         tube_sum += tube;
       else
@@ -433,47 +432,157 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
       const float k = ceil.dz / static_cast<float>(nceil);
       acc += seam_sum * ceilingAlbedo(ceil, ox + k * cqx, oy + k * cqy);
     }
-    rad[p] = acc * inv_nsub;
+    return acc;
   }
 
-  // Motion blur: average of sub-exposures shifted along the displacement, centred on the pose.
-  const float* src = rad;
-  const double blur_len = options.motion_blur_px.norm();
-  if (blur_len > 1e-3)
+  //! End of the lamps to test for the pixel whose first sub-sample is `first`. Upright: all
+  //! sub-samples of a pixel lie within max_pixel_spread_ (normalized units, which a rotation about
+  //! z preserves) of the first one, so lamps whose box (grown by that footprint) misses the first
+  //! sub-sample are skipped for the whole pixel.
+  const ActiveLamp* lampsNearPixel(const Ray& first) const
   {
-    float* const dst = rad + npix;
-    const int k = std::min(64, std::max(2, static_cast<int>(std::ceil(blur_len / 0.5)) + 1));
-    const float bx = static_cast<float>(options.motion_blur_px.x());
-    const float by = static_cast<float>(options.motion_blur_px.y());
-    const float wk = 1.0f / static_cast<float>(k);
-    std::fill(dst, dst + npix, 0.0f);
-    for (int e = 0; e < k; ++e)
+    if (!upright || lamps_begin == lamps_end)
+      return lamps_end;
+    const float qx0 = (r00 * first.x + r01 * first.y + r02) * upright_inv;
+    const float qy0 = (r10 * first.x + r11 * first.y + r12) * upright_inv;
+    for (const ActiveLamp* l = lamps_begin; l != lamps_end; ++l)
     {
-      // the scene point seen at pixel u during sub-exposure e was at u - shift at the pose's instant
-      const float t = static_cast<float>(e) / static_cast<float>(k - 1) - 0.5f;
-      const float sx = -bx * t, sy = -by * t;
-      const float fsx = std::floor(sx), fsy = std::floor(sy);
-      const int ix = static_cast<int>(fsx), iy = static_cast<int>(fsy);
-      const float ax = sx - fsx, ay = sy - fsy;
-      const float w00 = (1 - ax) * (1 - ay) * wk, w10 = ax * (1 - ay) * wk, w01 = (1 - ax) * ay * wk,
-                  w11 = ax * ay * wk;
-      for (int v = 0; v < height; ++v)
+      const float m = l->dz * spread_q + 1e-4f;
+      const float px = ox + l->dz * qx0, py = oy + l->dz * qy0;
+      if (px >= l->xmin - m && px <= l->xmax + m && py >= l->ymin - m && py <= l->ymax + m)
+        return lamps_end;
+    }
+    return lamps_begin;
+  }
+
+  //! The world direction q of a sub-sample ray scaled to a unit rise, so that it meets a plane dz
+  //! above the camera at o + dz * q; false when it never rises.
+  bool planeDirection(const Ray& ray, float& qx, float& qy) const
+  {
+    // ray (x, y, 1) in the optical frame, rotated into the world
+    float inv = upright_inv;
+    if (!upright)
+    {
+      const float dzw = r20 * ray.x + r21 * ray.y + r22;
+      if (!(dzw > 1e-6f))
+        return false;
+      inv = 1.0f / dzw;
+    }
+    qx = (r00 * ray.x + r01 * ray.y + r02) * inv;
+    qy = (r10 * ray.x + r11 * ray.y + r12) * inv;
+    return true;
+  }
+
+  //! Along q: `tube` = radiance of the brightest lamp hit (left at -1 when none), `halo` += glare
+  //! of the lamps whose halo, not whose rectangle, is hit.
+  void lampsAlong(float qx, float qy, const ActiveLamp* lamps_stop, float& tube, float& halo) const
+  {
+    for (const ActiveLamp* l = lamps_begin; l != lamps_stop; ++l)
+    {
+      const float px = ox + l->dz * qx, py = oy + l->dz * qy;
+      if (px < l->xmin || px > l->xmax || py < l->ymin || py > l->ymax)
+        continue;
+      const float dx = px - l->cx, dy = py - l->cy;
+      const float a = l->c * dx + l->s * dy;   // along the long axis
+      const float b = -l->s * dx + l->c * dy;  // across
+      const float aa = std::abs(a), ab = std::abs(b);
+      if (aa <= l->hl && ab <= l->hw)
+        tube = std::max(tube, tubeRadiance(*l, a));
+      else if (l->halo_r2 > 0.0f)
       {
-        const int v0 = std::clamp(v + iy, 0, height - 1), v1 = std::clamp(v + iy + 1, 0, height - 1);
-        const float* row0 = rad + static_cast<size_t>(v0) * width;
-        const float* row1 = rad + static_cast<size_t>(v1) * width;
-        float* drow = dst + static_cast<size_t>(v) * width;
-        for (int u = 0; u < width; ++u)
+        const float ea = std::max(aa - l->hl, 0.0f), eb = std::max(ab - l->hw, 0.0f);
+        const float d2 = ea * ea + eb * eb;
+        if (d2 < l->halo_r2)
         {
-          const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
-          drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+          const float f = 1.0f - d2 / l->halo_r2;
+          halo += l->halo_gain * f * f;
         }
       }
     }
-    src = dst;
   }
 
+  //! Radiance of lamp `l` at `a` (m) along its long axis from its centre: the tube, or a louvre bar.
+  static float tubeRadiance(const ActiveLamp& l, float a)
+  {
+    float t = l.radiance;
+    if (l.bars > 0)
+    {
+      // bar k (1..bars) centred at -hl + k * spacing
+      const float pos = (a + l.hl) / l.bar_spacing;
+      const float k = std::nearbyint(pos);
+      if (k >= 1.0f && k <= static_cast<float>(l.bars) && std::abs(pos - k) * l.bar_spacing <= l.bar_half_width)
+        t *= l.bar_level;
+    }
+    return t;
+  }
+
+  float r00, r01, r02, r10, r11, r12, r20, r21, r22;  //!< world_T_camera rotation
+  float ox, oy;                                       //!< camera position (m, world)
+  CeilingParams ceil;
+  const ActiveLamp* lamps_begin;
+  const ActiveLamp* lamps_end;
+  //! upright camera (the usual case on a flat floor): every ray has the same world z component
+  bool upright;
+  float upright_inv;  //!< upright: 1 / that z component
+  float spread_q;     //!< upright: max_pixel_spread_ in plane-direction units
+};
+
+void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
+                             const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step)
+{
+  checkRenderArguments(options, world_T_camera, camera_.width, out, step);
+  if (options.supersample != supersample_)
+    buildRays(options.supersample);  // allocation only when the sampling changes
+
+  active_.clear();
+  prepareLamps(scene.lamps, world_T_camera, options);
+  prepareLamps(scene.extras, world_T_camera, options);
+
+  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_));
+  expose(motionBlur(options.motion_blur_px), options, rng, out, step);
+}
+
+void CeilingRenderer::integrate(const Frame& frame)
+{
+  const int n = supersample_;
+  const int nsub = n * n;
+  const float inv_nsub = 1.0f / static_cast<float>(nsub);
+  const size_t npix = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
+  float* const rad = buffer_.data();
+  const Ray* ray = rays_.data();
+  for (size_t p = 0; p < npix; ++p, ray += nsub)
+    rad[p] = frame.pixelSum(ray, nsub) * inv_nsub;
+}
+
+const float* CeilingRenderer::motionBlur(const Eigen::Vector2d& blur_px)
+{
+  // Motion blur: average of sub-exposures shifted along the displacement, centred on the pose.
+  const int width = camera_.width, height = camera_.height;
+  const size_t npix = static_cast<size_t>(width) * static_cast<size_t>(height);
+  float* const rad = buffer_.data();
+  const double blur_len = blur_px.norm();
+  if (!(blur_len > 1e-3))
+    return rad;
+  float* const dst = rad + npix;
+  const int k = std::min(64, std::max(2, static_cast<int>(std::ceil(blur_len / 0.5)) + 1));
+  const float bx = static_cast<float>(blur_px.x());
+  const float by = static_cast<float>(blur_px.y());
+  const float wk = 1.0f / static_cast<float>(k);
+  std::fill(dst, dst + npix, 0.0f);
+  for (int e = 0; e < k; ++e)
+  {
+    // the scene point seen at pixel u during sub-exposure e was at u - shift at the pose's instant
+    const float t = static_cast<float>(e) / static_cast<float>(k - 1) - 0.5f;
+    addShifted(rad, dst, width, height, -bx * t, -by * t, wk);
+  }
+  return dst;
+}
+
+void CeilingRenderer::expose(const float* src, const RenderOptions& options, std::mt19937& rng, uint8_t* out,
+                             size_t step)
+{
   // Vignetting, response curve, noise, quantisation.
+  const int width = camera_.width, height = camera_.height;
   const float gain = static_cast<float>(options.exposure * kGreyPerRadiance * options.contrast);
   const float offset = static_cast<float>(128.0 + options.brightness - 128.0 * options.contrast);
   const float vig = static_cast<float>(options.vignetting);
@@ -551,28 +660,7 @@ LampTruth projectLamp(const CameraModel& camera, const Eigen::Isometry3d& world_
     t.raw_v = raw.y;
     t.in_view = raw.x >= -0.5 && raw.x < w - 0.5 && raw.y >= -0.5 && raw.y < h - 0.5;
   }
-  // Outline: corners and points along each edge (barrel distortion bows edges outward, so the
-  // middle of an edge can leave the image while its corners are inside).
-  constexpr double kMargin = 1.5;
-  constexpr int kPerEdge = 16;
-  bool all_in = t.in_view;
-  const double sa[4][2] = { { -1, -1 }, { 1, -1 }, { 1, 1 }, { -1, 1 } };
-  for (int e = 0; e < 4 && all_in; ++e)
-  {
-    const double* c0 = sa[e];
-    const double* c1 = sa[(e + 1) % 4];
-    for (int i = 0; i < kPerEdge && all_in; ++i)
-    {
-      const double f = static_cast<double>(i) / kPerEdge;
-      const double ka = 0.5 * lamp.length * (c0[0] + f * (c1[0] - c0[0]));
-      const double kb = 0.5 * lamp.width * (c0[1] + f * (c1[1] - c0[1]));
-      const Eigen::Vector3d pc = centre + ka * along + kb * across;
-      if (!projectRaw(camera, pc, raw) || raw.x < kMargin || raw.x > w - 1.0 - kMargin || raw.y < kMargin ||
-          raw.y > h - 1.0 - kMargin)
-        all_in = false;
-    }
-  }
-  t.fully_visible = all_in;
+  t.fully_visible = t.in_view && outlineInImage(camera, centre, along, across, lamp);
   return t;
 }
 

@@ -8,6 +8,21 @@
 namespace ceiling_lamp_nav
 {
 
+namespace
+{
+
+//! Turn in place toward a heading error `err` (rad): at most `max_rate` (rad/s), slowing down so as
+//! to stop on the target, never below the creep rate.
+BaseCommand turnInPlace(double err, double max_rate, const FollowerParams& params)
+{
+  double rate = std::min(
+      { max_rate, params.heading_gain * std::abs(err), std::sqrt(2.0 * params.angular_decel * std::abs(err)) });
+  rate = std::max(rate, params.min_rate);
+  return { 0.0, std::copysign(rate, err) };
+}
+
+}  // namespace
+
 PathFollower::PathFollower(std::vector<PathSegment> path, const FollowerParams& params)
   : path_(std::move(path)), params_(params)
 {
@@ -94,10 +109,7 @@ BaseCommand PathFollower::update(double t, const Pose2d& pose)
         next();
         continue;
       }
-      double rate = std::min({ seg.rate, params_.heading_gain * std::abs(err),
-                               std::sqrt(2.0 * params_.angular_decel * std::abs(err)) });
-      rate = std::max(rate, params_.min_rate);
-      return { 0.0, std::copysign(rate, err) };
+      return turnInPlace(err, seg.rate, params_);
     }
 
     // Waypoint.
@@ -134,12 +146,7 @@ BaseCommand PathFollower::update(double t, const Pose2d& pose)
       if (std::abs(alpha) < 0.02)
         turning_first_ = false;
       else
-      {
-        double rate = std::min({ params_.max_angular_speed, params_.heading_gain * std::abs(alpha),
-                                 std::sqrt(2.0 * params_.angular_decel * std::abs(alpha)) });
-        rate = std::max(rate, params_.min_rate);
-        return { 0.0, std::copysign(rate, alpha) };
-      }
+        return turnInPlace(alpha, params_.max_angular_speed, params_);
     }
     double v = seg.speed;
     if (stop)

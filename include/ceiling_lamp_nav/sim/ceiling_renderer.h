@@ -150,9 +150,19 @@ private:
     float halo_gain;       //!< halo radiance at the rectangle's edge
     float xmin, xmax, ymin, ymax;  //!< world box of rectangle plus halo (m)
   };
+  //! @brief One frame's pose, ceiling and lamps; its methods are the per-pixel kernels (.cpp).
+  struct Frame;
   void buildRays(int supersample);
   void prepareLamps(const std::vector<CeilingLamp>& lamps, const Eigen::Isometry3d& world_T_camera,
                     const RenderOptions& options);
+  //! @brief Radiance of every pixel (mean of its sub-samples) into the first plane of buffer_.
+  void integrate(const Frame& frame);
+  //! @brief Blurs the first plane of buffer_ into the second along `blur_px` (px); returns the
+  //! plane to expose.
+  const float* motionBlur(const Eigen::Vector2d& blur_px);
+  //! @brief Vignetting, response curve, noise (seeded from two draws of `rng`) and quantisation of
+  //! the radiance plane `src` into `out`.
+  void expose(const float* src, const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step);
 
   CameraModel camera_;
   int supersample_ = 0;
