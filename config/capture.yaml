@@ -1,5 +1,7 @@
 # Parameters of the CaptureNodelet (ceiling_lamp_nav/CaptureNodelet, src/ros/capture_ros.cpp), loaded
-# into its private namespace by launch/capture.launch. Topics (relative, remappable):
+# into its private namespace by launch/capture.launch. The device policy they tune (reconnects,
+# stalls, controls, exposure, mode switches) is CaptureSession's (src/capture/capture_session.cpp),
+# which also validates them. Topics (relative, remappable):
 #   out: camera/image_raw (sensor_msgs/Image), camera/camera_info (one per image, same stamp)
 #   service: camera/set_resolution (ceiling_lamp_nav/SetResolution: mode "low" or "high")
 #   /diagnostics: "camera capture" (frame rate, drops, device errors, exposure, background)

@@ -77,6 +77,11 @@ double frameAge(const CapturedFrame& f, double fallback_latency, double max_age)
   return fallback_latency;
 }
 
+std::unique_ptr<CaptureDevice> openV4l2Camera(const std::string& device)
+{
+  return std::make_unique<V4l2Camera>(device);
+}
+
 void V4l2Camera::fail(const char* ioctl_name, int err, const std::string& hint) const
 {
   std::ostringstream s;

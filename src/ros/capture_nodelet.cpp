@@ -1,5 +1,6 @@
 // The webcam capture nodelet: V4L2 device -> camera/image_raw + camera/camera_info,
-// camera/set_resolution, /diagnostics. All the work is in CaptureRos (capture thread).
+// camera/set_resolution, /diagnostics. All the work is in CaptureRos (messages, service,
+// diagnostics) and its CaptureSession (the device policy, on the capture thread).
 #include "ceiling_lamp_nav/ros/capture_ros.h"
 
 #include <nodelet/nodelet.h>

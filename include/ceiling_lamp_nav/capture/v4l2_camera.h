@@ -6,50 +6,16 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "ceiling_lamp_nav/capture/capture_device.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 
 namespace ceiling_lamp_nav
 {
-
-//! @brief Range of a V4L2 control (VIDIOC_QUERYCTRL), device units.
-struct ControlRange
-{
-  uint32_t id = 0;
-  std::string name;
-  int32_t minimum = 0;
-  int32_t maximum = 0;
-  int32_t step = 1;
-  int32_t default_value = 0;
-};
-
-//! @brief The format the device actually runs (drivers may adjust what was asked).
-struct CaptureFormat
-{
-  uint32_t width = 0;
-  uint32_t height = 0;
-  uint32_t bytes_per_line = 0;  //!< row stride of a buffer, bytes
-  uint32_t size_image = 0;      //!< bytes of a full frame
-  PixelFormat format = PixelFormat::Yuyv;
-  uint32_t fourcc = 0;
-  double frame_rate = 0.0;  //!< frames/s the driver reports (0 when it does not say)
-};
-
-//! @brief A dequeued frame; valid until releaseFrame() (or the next waitFrame()).
-struct CapturedFrame
-{
-  const uint8_t* data = nullptr;
-  size_t bytes = 0;  //!< bytes used in the buffer
-  uint32_t index = 0;
-  uint32_t sequence = 0;  //!< driver frame counter (gaps = frames dropped by the driver)
-  double timestamp = 0.0;  //!< driver stamp, s (clock given by timestamp_monotonic)
-  bool timestamp_monotonic = false;  //!< stamp is CLOCK_MONOTONIC (start of exposure or end of frame)
-  double dequeue_monotonic = 0.0;    //!< CLOCK_MONOTONIC when dequeued, s
-  bool error_flag = false;           //!< V4L2_BUF_FLAG_ERROR: the data may be corrupt
-};
 
 //! @brief The V4L2 fourcc for a pixel format (only Mono8/Yuyv/Uyvy are capture formats).
 std::optional<uint32_t> fourccOf(PixelFormat f);
@@ -61,50 +27,54 @@ double monotonicNow();
 //! plausible (0 <= age < max_age), otherwise fallback_latency.
 double frameAge(const CapturedFrame& f, double fallback_latency, double max_age = 1.0);
 
+//! @brief Opens a V4l2Camera on `device` (CaptureSession's default device factory); throws
+//! std::runtime_error as the constructor does.
+std::unique_ptr<CaptureDevice> openV4l2Camera(const std::string& device);
+
 //! @brief One V4L2 capture device. Not thread-safe: use it from one thread (the capture thread).
-class V4l2Camera
+class V4l2Camera final : public CaptureDevice
 {
 public:
   //! @brief Opens the device and checks it can capture and stream; throws std::runtime_error.
   explicit V4l2Camera(const std::string& device);
-  ~V4l2Camera();
+  ~V4l2Camera() override;
   V4l2Camera(const V4l2Camera&) = delete;
   V4l2Camera& operator=(const V4l2Camera&) = delete;
 
   const std::string& device() const { return device_; }
   //! @brief Card and driver name from VIDIOC_QUERYCAP ("UVC Camera (046d:0825) / uvcvideo").
-  const std::string& description() const { return description_; }
+  const std::string& description() const override { return description_; }
 
   //! @brief The fourccs the device offers (VIDIOC_ENUM_FMT).
   std::vector<uint32_t> offeredFourccs() const;
   //! @brief Sets the first of `preferred` that the device offers at width x height and asks for
   //! frame_rate (frames/s; 0 = leave it); stops streaming first. Returns what the driver chose.
   CaptureFormat setFormat(uint32_t width, uint32_t height, double frame_rate,
-                          const std::vector<PixelFormat>& preferred);
+                          const std::vector<PixelFormat>& preferred) override;
   const CaptureFormat& format() const { return format_; }
 
   //! @brief Allocates and mmaps n buffers and starts streaming.
-  void startStreaming(unsigned n_buffers);
+  void startStreaming(unsigned n_buffers) override;
   //! @brief Stops streaming and unmaps the buffers (no-op when not streaming).
   void stopStreaming();
   bool streaming() const { return streaming_; }
 
   //! @brief Blocks up to timeout s for a frame; false on timeout. Throws when the device fails
   //! (unplugged: ENODEV). The frame must be given back with releaseFrame().
-  bool waitFrame(double timeout, CapturedFrame& frame);
+  bool waitFrame(double timeout, CapturedFrame& frame) override;
   //! @brief Requeues the buffer of a frame from waitFrame().
-  void releaseFrame(const CapturedFrame& frame);
+  void releaseFrame(const CapturedFrame& frame) override;
 
   //! @brief Range of a control, nullopt when the device has none (or it is disabled).
-  std::optional<ControlRange> queryControl(uint32_t id) const;
-  int32_t getControl(uint32_t id) const;
+  std::optional<ControlRange> queryControl(uint32_t id) const override;
+  int32_t getControl(uint32_t id) const override;
   //! @brief Sets a control (clamped to its range by the caller); throws on failure.
-  void setControl(uint32_t id, int32_t value);
+  void setControl(uint32_t id, int32_t value) override;
 
   //! @brief Switches auto exposure off (V4L2_CID_EXPOSURE_AUTO = manual, when present) and returns
   //! the manual exposure control: V4L2_CID_EXPOSURE_ABSOLUTE, else V4L2_CID_EXPOSURE; nullopt when
   //! the device has neither.
-  std::optional<ControlRange> enableManualExposure();
+  std::optional<ControlRange> enableManualExposure() override;
 
 private:
   void xioctl(unsigned long request, void* arg, const char* name) const;
