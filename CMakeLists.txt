@@ -104,7 +104,8 @@ target_link_libraries(cln_yaml INTERFACE yaml-cpp)
 cln_library(geometry SOURCES src/geometry/angles.cpp src/geometry/pose2d.cpp)
 cln_library(config SOURCES src/config/yaml_reader.cpp src/config/param_table.cpp LINK cln_yaml)
 cln_library(capture
-  SOURCES src/capture/exposure_controller.cpp src/capture/pixel_format.cpp src/capture/v4l2_camera.cpp
+  SOURCES src/capture/capture_session.cpp src/capture/exposure_controller.cpp src/capture/pixel_format.cpp
+          src/capture/v4l2_camera.cpp
   LINK cln_opencv)
 cln_library(vision
   SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp
