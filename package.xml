@@ -15,11 +15,11 @@
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
 
+  <!-- ROS packages the code includes and links (CMakeLists.txt: CLN_CATKIN_COMPONENTS) -->
   <depend>roscpp</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>std_msgs</depend>
-  <depend>std_srvs</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
@@ -28,21 +28,20 @@
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>image_transport</depend>
-  <depend>cv_bridge</depend>
   <depend>camera_info_manager</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
-  <depend>tf2_geometry_msgs</depend>
+  <depend>tf2_msgs</depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
   <depend>rosgraph_msgs</depend>
-  <depend>tf2_msgs</depend>
+  <!-- system libraries (public headers include Eigen, yaml-cpp, OpenCV and ViSP) -->
   <depend>visp</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
-  <depend>libv4l-dev</depend>
 
+  <!-- what the launch files start -->
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rviz</exec_depend>
 

@@ -1,5 +1,8 @@
 # LocalizationNodelet (launch/localization.launch): lamp-based localization.
-# Every parameter: default, unit, meaning. map_file and start_node come from the launch file's args.
+# Every parameter with its unit and meaning. The noise values set here are those of the simulated
+# robot of test/regression (see the comments); the defaults the nodelet uses for a parameter that
+# is not set, and every valid range, are in doc/parameters.md (generated from the parameter table).
+# map_file and start_node come from the launch file's args.
 
 # --- map, start, frames ------------------------------------------------------------------------
 # map_file: ""               # (path) the topological map (maps/*.yaml); invalid map -> the nodelet refuses to start
@@ -43,7 +46,7 @@ bias_scale_walk: 0.0005             # (1/sqrt(m)) random walk of the scale error
 bias_rot_scale_walk: 0.0005         # (1/sqrt(rad)) random walk of the rotation scale per radian turned
 
 # --- measurement noise (lamp -> base_link through the camera intrinsics and tf extrinsics) --------
-# The floors are the detector's measured accuracy (README, "Vision": ~0.06 px per axis (0.07 px radial), ~0.02 deg axis
+# The floors are the detector's measured accuracy (doc/vision.md: ~0.06 px per axis (0.07 px radial), ~0.02 deg axis
 # on full lamps); the map and mount terms are small because the simulated map and camera mount are
 # exact. On a real robot raise lamp_position_sigma / lamp_yaw_sigma to the accuracy of your lamp
 # survey and height_sigma / tilt_sigma to that of the mount calibration.

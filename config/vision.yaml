@@ -1,7 +1,8 @@
 # Parameters of the vision nodelet (ceiling_lamp_nav/VisionNodelet), loaded into its private
 # namespace by launch/vision.launch. Every parameter: default, unit, meaning.
 # The detector tunables (threshold ... border_margin) are also live-tunable through
-# dynamic_reconfigure (cfg/Vision.cfg): `rosrun rqt_reconfigure rqt_reconfigure`.
+# dynamic_reconfigure (cfg/Vision.cfg): `rosrun dynamic_reconfigure dynparam set /vision threshold 150`.
+# Every parameter with its default, unit and valid range: doc/parameters.md.
 
 # --- input -----------------------------------------------------------------------------------
 queue_size: 5                 # (messages, default 5) image and camera_info queue and exact-stamp

@@ -1,4 +1,4 @@
-# L-shaped corridor used by the localization regression tests (issue 4): a 12 m leg along +x,
+# L-shaped corridor used by the localization regression tests: a 12 m leg along +x,
 # a corner, and a 9.6 m leg along +y ending at a door. Lamps every 2.4 m with their long axis
 # across the corridor; L05 hangs over the corner and belongs to both legs.
 #

@@ -71,6 +71,8 @@ target_include_directories(test_vision_detect_lamps_tool SYSTEM PRIVATE ${OpenCV
 
 # The core never sees ROS: no ROS header in src/<core area>/ or include/ceiling_lamp_nav/<core area>/.
 add_test(NAME core_without_ros COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/core_without_ros.sh ${PROJECT_SOURCE_DIR})
+# package.xml declares exactly the ROS packages that CMakeLists.txt finds.
+add_test(NAME package_deps COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/package_deps.sh ${PROJECT_SOURCE_DIR})
 # No function longer than 120 lines in src/ and include/ (skipped with a note where lizard is missing).
 add_test(NAME function_length COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/function_length.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/venv/bin/lizard)
 set_tests_properties(function_length PROPERTIES SKIP_RETURN_CODE 77)

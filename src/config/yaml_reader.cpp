@@ -291,7 +291,8 @@ YamlMap YamlMap::mapping(const std::string& key) const
   return YamlMap(c, name, *problems_);
 }
 
-void YamlMap::checkKeys(const std::vector<std::string>& known, UnknownKeyPolicy policy, UnknownKeys* unknown) const
+void YamlMap::checkKeys(const std::vector<std::string>& known, UnknownKeyPolicy policy,
+                        std::vector<std::pair<std::string, std::string>>* unknown) const
 {
   if (!node_.IsDefined() || !node_.IsMap())
     return;

@@ -55,7 +55,7 @@ void addNode(ParamTable<C>& t)
            [](C& c) -> double& { return c.node_radius; })
       .add(rosOnly(spec("markers_min_period", "s", "localization/markers is republished at most this often (when the observed set changes)", kNonNegative)),
            [](C& c) -> double& { return c.markers_min_period; })
-      .add(spec("odom_wait", "s", "an image the odometry does not cover yet waits at most this long (ROS time) for the odometry at its stamp, then uses it extrapolated or the newest", kNonNegative),
+      .add(spec("odom_wait", "s", "an image the odometry does not cover yet waits at most this long (steady wall time: messages in transit) for the odometry at its stamp, then uses it extrapolated or the newest", kNonNegative),
            [](C& c) -> double& { return c.front_end.odom_wait; })
       .add(spec("initial_sigma_xy", "m", "1-sigma of the start pose, and floor of an initialpose's covariance", kNonNegative),
            [](C& c) -> double& { return c.front_end.initial_sigma_xy; })

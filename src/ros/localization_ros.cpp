@@ -124,7 +124,7 @@ void LocalizationRos::advertiseAndSubscribe()
     odom_sub_ = nh_.subscribe("odom", 200, &LocalizationRos::odomCb, this);
   lamps_sub_ = nh_.subscribe("vision/lamps", 20, &LocalizationRos::lampsCb, this);
   initialpose_sub_ = nh_.subscribe("initialpose", 2, &LocalizationRos::initialPoseCb, this);
-  timer_ = nh_.createTimer(ros::Duration(0.05), &LocalizationRos::timerCb, this);
+  timer_ = nh_.createWallTimer(ros::WallDuration(0.05), &LocalizationRos::timerCb, this);
   diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->update(); });
 }
 
@@ -258,7 +258,7 @@ void LocalizationRos::initialPoseCb(const geometry_msgs::PoseWithCovarianceStamp
                       << ", " << pose.y << ", " << pose.yaw << ")");
 }
 
-void LocalizationRos::timerCb(const ros::TimerEvent&)
+void LocalizationRos::timerCb(const ros::WallTimerEvent&)
 {
   std::lock_guard<std::mutex> lock(mutex_);
   front_end_->poll(now());

@@ -1,4 +1,5 @@
-// detect_lamps: the vision nodelet's detector on image files, without a ROS master.
+// detect_lamps: the vision nodelet's per-frame path (LampPipeline: luminance, detector, tracker,
+// lamp shape) on image files, without a ROS master.
 //
 //   detect_lamps --camera-info CAMERA.yaml [--lamp-size LENGTH WIDTH --distance Z] IMAGE...
 //
@@ -6,10 +7,9 @@
 // standard error: logs. Exit 0 when every image was read (even with no lamp), 1 when an image
 // or the camera file cannot be read or an image's size differs from CAMERA.yaml, 2 on usage
 // errors.
-#include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/eval/json.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
-#include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -93,159 +93,150 @@ std::string lampJson(const std::string& path, const LampDetection& l)
   return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv)
+struct Arguments
 {
   std::string camera_file;
   std::optional<double> length, width, distance;
   std::vector<std::string> images;
+};
+
+//! Parses the command line; a usage error returns its exit status (2) in `status`.
+bool parseArguments(int argc, char** argv, Arguments& a, int& status)
+{
   bool options_done = false;
   for (int i = 1; i < argc; ++i)
   {
-    const std::string a = argv[i];
-    if (!options_done && (a == "-h" || a == "--help"))
+    const std::string o = argv[i];
+    if (!options_done && (o == "-h" || o == "--help"))
     {
       std::fprintf(stdout, "%s", kUsage);
-      return 0;
+      status = 0;
+      return false;
     }
-    if (!options_done && a == "--")
-    {
+    if (!options_done && o == "--")
       options_done = true;
-    }
-    else if (!options_done && a == "--camera-info")
+    else if (!options_done && o == "--camera-info")
     {
       if (i + 1 >= argc)
-        return usageError("--camera-info needs a file");
-      camera_file = argv[++i];
+        return (status = usageError("--camera-info needs a file")), false;
+      a.camera_file = argv[++i];
     }
-    else if (!options_done && a == "--lamp-size")
+    else if (!options_done && o == "--lamp-size")
     {
       if (i + 2 >= argc)
-        return usageError("--lamp-size needs LENGTH and WIDTH (m)");
+        return (status = usageError("--lamp-size needs LENGTH and WIDTH (m)")), false;
       double l = 0.0, w = 0.0;
       if (!parsePositive(argv[i + 1], l) || !parsePositive(argv[i + 2], w))
-        return usageError(std::string("--lamp-size ") + argv[i + 1] + " " + argv[i + 2] +
-                          ": LENGTH and WIDTH must be positive numbers (m)");
-      length = l;
-      width = w;
+        return (status = usageError(std::string("--lamp-size ") + argv[i + 1] + " " + argv[i + 2] +
+                                    ": LENGTH and WIDTH must be positive numbers (m)")),
+               false;
+      a.length = l;
+      a.width = w;
       i += 2;
     }
-    else if (!options_done && a == "--distance")
+    else if (!options_done && o == "--distance")
     {
       if (i + 1 >= argc)
-        return usageError("--distance needs Z (m)");
+        return (status = usageError("--distance needs Z (m)")), false;
       double z = 0.0;
       if (!parsePositive(argv[i + 1], z))
-        return usageError(std::string("--distance ") + argv[i + 1] + ": Z must be a positive number (m)");
-      distance = z;
+        return (status = usageError(std::string("--distance ") + argv[i + 1] + ": Z must be a positive number (m)")),
+               false;
+      a.distance = z;
       ++i;
     }
-    else if (!options_done && a.size() > 1 && a[0] == '-')
-    {
-      return usageError("unknown option " + a);
-    }
+    else if (!options_done && o.size() > 1 && o[0] == '-')
+      return (status = usageError("unknown option " + o)), false;
     else
-    {
-      images.push_back(a);
-    }
+      a.images.push_back(o);
   }
-  if (camera_file.empty())
-    return usageError("--camera-info CAMERA.yaml is required");
-  if (length.has_value() != distance.has_value())
-    return usageError("--lamp-size and --distance go together (both give the lamp shape in pixels)");
-  if (images.empty())
-    return usageError("no IMAGE given");
+  if (a.camera_file.empty())
+    return (status = usageError("--camera-info CAMERA.yaml is required")), false;
+  if (a.length.has_value() != a.distance.has_value())
+    return (status = usageError("--lamp-size and --distance go together (both give the lamp shape in pixels)")), false;
+  if (a.images.empty())
+    return (status = usageError("no IMAGE given")), false;
+  return true;
+}
 
-  LampDetector detector;
-  CameraModel camera;
+//! One image file through the pipeline; false (reported) when it cannot be used.
+bool detectIn(const std::string& path, std::size_t index, const CameraModel& camera, const std::string& camera_file,
+              LampPipeline& pipeline)
+{
+  // ANYCOLOR keeps grey files grey and gives BGR for colour ones, 8 bits deep.
+  const cv::Mat img = cv::imread(path, cv::IMREAD_ANYCOLOR);
+  if (img.empty())
+  {
+    std::fprintf(stderr, "detect_lamps: %s: cannot read the image (missing, unreadable or not PNG/JPEG/PGM)\n",
+                 path.c_str());
+    return false;
+  }
+  if (img.cols != camera.width || img.rows != camera.height)
+  {
+    std::fprintf(stderr, "detect_lamps: %s: image is %dx%d but %s describes %dx%d\n", path.c_str(), img.cols, img.rows,
+                 camera_file.c_str(), camera.width, camera.height);
+    return false;
+  }
+  if (img.depth() != CV_8U || (img.channels() != 1 && img.channels() != 3))
+  {
+    std::fprintf(stderr, "detect_lamps: %s: unsupported pixel type (%d channels, depth %d); expected 8-bit grey "
+                         "or colour\n",
+                 path.c_str(), img.channels(), img.depth());
+    return false;
+  }
+  const FrameView frame{ img.channels() == 1 ? PixelFormat::Mono8 : PixelFormat::Bgr8, img.ptr<uint8_t>(0), img.cols,
+                         img.rows, img.step[0] };
   try
   {
-    camera = loadCameraYaml(camera_file);
-    detector.setCamera(camera);
+    // The files are frames in the order given, one second apart (the tracker sees a sequence).
+    for (const LampDetection& l : pipeline.process(frame, camera, static_cast<double>(index), std::nullopt))
+      std::fprintf(stdout, "%s\n", lampJson(path, l).c_str());
+  }
+  catch (const std::exception& e)
+  {
+    std::fprintf(stderr, "detect_lamps: %s: detector failed: %s\n", path.c_str(), e.what());
+    return false;
+  }
+  std::fflush(stdout);
+  const DetectorStats& st = pipeline.detector().lastStats();
+  std::fprintf(stderr, "detect_lamps: %s: %zu lamp(s) (threshold %d, background %.1f, %d partial, %d recovered)\n",
+               path.c_str(), pipeline.lamps().size(), st.threshold_used, st.background, st.partial, st.recovered);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  Arguments a;
+  int status = 0;
+  if (!parseArguments(argc, argv, a, status))
+    return status;
+  CameraModel camera;
+  LampPipeline pipeline;
+  try
+  {
+    camera = loadCameraYaml(a.camera_file);
+    pipeline.setCamera(camera);
   }
   catch (const std::exception& e)
   {
     // loadCameraYaml's messages name the file already; others get it prefixed.
     const std::string what = e.what();
-    if (what.find(camera_file) != std::string::npos)
+    if (what.find(a.camera_file) != std::string::npos)
       std::fprintf(stderr, "detect_lamps: %s\n", what.c_str());
     else
-      std::fprintf(stderr, "detect_lamps: %s: %s\n", camera_file.c_str(), what.c_str());
+      std::fprintf(stderr, "detect_lamps: %s: %s\n", a.camera_file.c_str(), what.c_str());
     return 1;
   }
-  if (length)
-  {
-    // Pinhole: a length L at distance Z spans L / Z * f pixels of the rectified frame.
-    const double f = 0.5 * (camera.pfx + camera.pfy);
-    detector.setLampShape(LampShape{ *length / *distance * f, *width / *distance * f });
-  }
-
+  if (a.length)
+    pipeline.setFallbackShape(*a.length, *a.width, *a.distance);
   int failures = 0;
-  std::vector<LampDetection> lamps;
-  std::vector<uint8_t> luma;
-  for (const std::string& path : images)
-  {
-    // ANYCOLOR keeps grey files grey and gives BGR for colour ones, 8 bits deep.
-    const cv::Mat img = cv::imread(path, cv::IMREAD_ANYCOLOR);
-    if (img.empty())
-    {
-      std::fprintf(stderr, "detect_lamps: %s: cannot read the image (missing, unreadable or not PNG/JPEG/PGM)\n",
-                   path.c_str());
-      ++failures;
-      continue;
-    }
-    if (img.cols != camera.width || img.rows != camera.height)
-    {
-      std::fprintf(stderr, "detect_lamps: %s: image is %dx%d but %s describes %dx%d\n", path.c_str(), img.cols,
-                   img.rows, camera_file.c_str(), camera.width, camera.height);
-      ++failures;
-      continue;
-    }
-    if (img.depth() != CV_8U || (img.channels() != 1 && img.channels() != 3))
-    {
-      std::fprintf(stderr, "detect_lamps: %s: unsupported pixel type (%d channels, depth %d); expected 8-bit grey "
-                   "or colour\n",
-                   path.c_str(), img.channels(), img.depth());
-      ++failures;
-      continue;
-    }
-    GrayView view;
-    view.width = img.cols;
-    view.height = img.rows;
-    if (img.channels() == 1)
-    {
-      view.data = img.ptr<uint8_t>(0);
-      view.step = img.step[0];
-    }
-    else
-    {
-      luma.resize(static_cast<size_t>(img.cols) * img.rows);
-      extractLuminance(PixelFormat::Bgr8, img.ptr<uint8_t>(0), img.cols, img.rows, img.step[0], luma.data(),
-                       static_cast<size_t>(img.cols));
-      view.data = luma.data();
-      view.step = static_cast<size_t>(img.cols);
-    }
-    try
-    {
-      detector.detect(view, lamps);
-    }
-    catch (const std::exception& e)
-    {
-      std::fprintf(stderr, "detect_lamps: %s: detector failed: %s\n", path.c_str(), e.what());
-      ++failures;
-      continue;
-    }
-    for (const LampDetection& l : lamps)
-      std::fprintf(stdout, "%s\n", lampJson(path, l).c_str());
-    std::fflush(stdout);
-    const DetectorStats& st = detector.lastStats();
-    std::fprintf(stderr, "detect_lamps: %s: %zu lamp(s) (threshold %d, background %.1f, %d partial, %d recovered)\n",
-                 path.c_str(), lamps.size(), st.threshold_used, st.background, st.partial, st.recovered);
-  }
+  for (std::size_t i = 0; i < a.images.size(); ++i)
+    failures += detectIn(a.images[i], i, camera, a.camera_file, pipeline) ? 0 : 1;
   if (failures > 0)
   {
-    std::fprintf(stderr, "detect_lamps: %d of %zu image(s) could not be processed\n", failures, images.size());
+    std::fprintf(stderr, "detect_lamps: %d of %zu image(s) could not be processed\n", failures, a.images.size());
     return 1;
   }
   return 0;

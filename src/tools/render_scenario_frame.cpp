@@ -8,7 +8,9 @@
 // TIME_S seconds from the scenario's start. Writes
 //   OUT_PREFIX_raw.png         the raw (distorted) frame's luminance, as the webcam delivers it
 //   OUT_PREFIX_detections.png  the rectified frame (LampDetector::rectify) in colour with the
-//                              detections: rectangle outline (green = fully visible, orange =
+//                              detections of the vision nodelet's per-frame path (LampPipeline,
+//                              lamp shapes from the map and the camera height):
+//                              rectangle outline (green = fully visible, orange =
 //                              partial, cyan = partial recovered from the known rectangle) from
 //                              centre/theta/length/width, a cross on the centre, "P"/"R" flags,
 //                              and the true centres of the map lamps (projectLamp) as red circles
@@ -22,7 +24,8 @@
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
 #include "ceiling_lamp_nav/sim/simulator.h"
-#include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/map/map_queries.h"
+#include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -96,143 +99,169 @@ void drawLamp(cv::Mat& img, const LampDetection& d, int s)
   }
 }
 
+struct Arguments
+{
+  int scale = 1;
+  std::string scenario, prefix;
+  double t_rel = 0.0;
+};
+
+bool parseArguments(int argc, char** argv, Arguments& a, int& status)
+{
+  std::vector<std::string> pos;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string o = argv[i];
+    if (o == "-h" || o == "--help")
+    {
+      std::fprintf(stdout, "%s", kUsage);
+      status = 0;
+      return false;
+    }
+    if (o == "--scale")
+    {
+      if (i + 1 >= argc)
+        return (status = usageError("--scale needs a value")), false;
+      char* end = nullptr;
+      const long v = std::strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || v < 1 || v > 8)
+        return (status = usageError(std::string("--scale: '") + argv[i] + "' is not an integer in 1..8")), false;
+      a.scale = static_cast<int>(v);
+      continue;
+    }
+    if (o.size() > 1 && o[0] == '-' && !(o[1] >= '0' && o[1] <= '9') && o[1] != '.')
+      return (status = usageError("unknown option '" + o + "'")), false;
+    pos.push_back(o);
+  }
+  if (pos.size() != 3)
+    return (status = usageError("expected SCENARIO.yaml TIME_S OUT_PREFIX")), false;
+  char* end = nullptr;
+  a.t_rel = std::strtod(pos[1].c_str(), &end);
+  if (end == pos[1].c_str() || *end != '\0' || !std::isfinite(a.t_rel) || a.t_rel < 0.0)
+    return (status = usageError("TIME_S: '" + pos[1] + "' is not a non-negative number of seconds")), false;
+  a.scenario = pos[0];
+  a.prefix = pos[2];
+  return true;
+}
+
+//! Simulates up to the first frame captured at or after `wanted`; false when past the end.
+bool captureAt(Simulator& sim, double wanted, std::vector<uint8_t>& raw, FrameInfo& f)
+{
+  while (true)
+  {
+    const double tf = sim.camera().nextCaptureTime();
+    if (tf > sim.endTime())
+      return false;
+    sim.advanceTo(tf);
+    const size_t step = sim.camera().step();
+    raw.resize(step * static_cast<size_t>(sim.camera().mode().height));
+    f = sim.captureFrame(raw.data(), step);
+    if (f.capture_time >= wanted - 1e-9)
+      return true;
+  }
+}
+
+//! The raw luminance and the annotated rectified frame, enlarged; false (reported) when unwritable.
+bool writeImages(const Arguments& a, const FrameInfo& f, const LampPipeline& pipeline)
+{
+  const GrayView& view = pipeline.lastView();
+  const cv::Mat gray(f.height, f.width, CV_8UC1, const_cast<uint8_t*>(view.data), view.step);
+  cv::Mat rect(f.height, f.width, CV_8UC1);
+  pipeline.detector().rectify(view, rect.data, rect.step);
+  cv::Mat raw_big, rect_big, colour;
+  cv::resize(gray, raw_big, cv::Size(), a.scale, a.scale, cv::INTER_NEAREST);
+  cv::resize(rect, rect_big, cv::Size(), a.scale, a.scale, cv::INTER_NEAREST);
+  cv::cvtColor(rect_big, colour, cv::COLOR_GRAY2BGR);
+  for (const LampInFrame& l : f.lamps)
+    cv::circle(colour, at(l.truth.u, l.truth.v, a.scale), static_cast<int>(3.5 * a.scale * 16), cv::Scalar(0, 0, 255), 1,
+               cv::LINE_AA, 4);
+  for (const LampDetection& d : pipeline.lamps())
+    drawLamp(colour, d, a.scale);
+  for (const std::string& path : { a.prefix + "_raw.png", a.prefix + "_detections.png" })
+    if (!cv::imwrite(path, path == a.prefix + "_raw.png" ? raw_big : colour))
+    {
+      std::fprintf(stderr, "render_scenario_frame: cannot write '%s'\n", path.c_str());
+      return false;
+    }
+  return true;
+}
+
+void printDetections(const std::string& raw_path, const FrameInfo& f, const std::vector<LampDetection>& lamps)
+{
+  for (const LampDetection& d : lamps)
+  {
+    std::string id;
+    double best = 1e300;
+    for (const LampInFrame& l : f.lamps)
+    {
+      const double e = std::hypot(d.u - l.truth.u, d.v - l.truth.v);
+      if (e < best)
+      {
+        best = e;
+        id = l.id;
+      }
+    }
+    std::string s = "{\"image\": " + jsonString(raw_path) + ", \"t\": " + num(f.capture_time);
+    s += ", \"u\": " + num(d.u) + ", \"v\": " + num(d.v) + ", \"theta\": " + num(d.theta);
+    s += ", \"area\": " + std::to_string(d.area);
+    s += std::string(", \"partial\": ") + (d.partial ? "true" : "false");
+    s += std::string(", \"recovered\": ") + (d.recovered ? "true" : "false");
+    s += ", \"cog_u\": " + num(d.cog_u) + ", \"cog_v\": " + num(d.cog_v);
+    s += ", \"length\": " + num(d.length) + ", \"width\": " + num(d.width);
+    s += ", \"reliability\": " + num(d.reliability);
+    s += ", \"sigma_u\": " + num(d.sigma_u) + ", \"sigma_v\": " + num(d.sigma_v) + ", \"sigma_theta\": " + num(d.sigma_theta);
+    s += ", \"truth_id\": " + (id.empty() ? std::string("null") : jsonString(id));
+    s += ", \"error_px\": " + (id.empty() ? std::string("null") : num(best)) + "}";
+    std::printf("%s\n", s.c_str());
+  }
+}
+
+int run(const Arguments& a)
+{
+  const Scenario sc = loadScenario(a.scenario);
+  Simulator sim(sc);
+  sim.setScripted(true);
+  std::vector<uint8_t> raw;
+  FrameInfo f;
+  if (!captureAt(sim, sc.start_time + a.t_rel, raw, f))
+  {
+    std::fprintf(stderr, "render_scenario_frame: %s: TIME_S %.3f s is past the scenario's end (%.3f s)\n",
+                 a.scenario.c_str(), a.t_rel, sim.endTime() - sc.start_time);
+    return 1;
+  }
+  // The vision nodelet's path: the map's lamp sizes at the camera's height above the floor.
+  LampPipeline pipeline;
+  const MapLampSizes sizes = mapLampSizes(sc.map);
+  pipeline.setMapLampSizes(sizes.sizes, sizes.plane_height);
+  const std::vector<LampDetection>& lamps =
+      pipeline.process(FrameView{ f.encoding, raw.data(), f.width, f.height, f.step }, sim.camera().model(f.mode),
+                       f.capture_time, sim.camera().baseTCamera().translation().z());
+  if (!writeImages(a, f, pipeline))
+    return 1;
+  std::fprintf(stderr,
+               "render_scenario_frame: %s frame %llu at t = %.3f s (%dx%d, exposure %.1f ms, blur %.2f px): %zu "
+               "detection(s), %zu lit map lamp(s) in view\n",
+               sc.name.c_str(), static_cast<unsigned long long>(f.seq), f.capture_time - sc.start_time, f.width,
+               f.height, f.exposure_time * 1e3, f.blur_px.norm(), lamps.size(), f.lamps.size());
+  printDetections(a.prefix + "_raw.png", f, lamps);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
 {
-  int scale = 1;
-  std::vector<std::string> pos;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help")
-    {
-      std::fprintf(stdout, "%s", kUsage);
-      return 0;
-    }
-    if (a == "--scale")
-    {
-      if (i + 1 >= argc)
-        return usageError("--scale needs a value");
-      char* end = nullptr;
-      const long v = std::strtol(argv[++i], &end, 10);
-      if (end == argv[i] || *end != '\0' || v < 1 || v > 8)
-        return usageError(std::string("--scale: '") + argv[i] + "' is not an integer in 1..8");
-      scale = static_cast<int>(v);
-      continue;
-    }
-    if (a.size() > 1 && a[0] == '-' && !(a[1] >= '0' && a[1] <= '9') && a[1] != '.')
-      return usageError("unknown option '" + a + "'");
-    pos.push_back(a);
-  }
-  if (pos.size() != 3)
-    return usageError("expected SCENARIO.yaml TIME_S OUT_PREFIX");
-  char* end = nullptr;
-  const double t_rel = std::strtod(pos[1].c_str(), &end);
-  if (end == pos[1].c_str() || *end != '\0' || !std::isfinite(t_rel) || t_rel < 0.0)
-    return usageError("TIME_S: '" + pos[1] + "' is not a non-negative number of seconds");
-  const std::string prefix = pos[2];
-
+  Arguments a;
+  int status = 0;
+  if (!parseArguments(argc, argv, a, status))
+    return status;
   try
   {
-    const Scenario sc = loadScenario(pos[0]);
-    Simulator sim(sc);
-    sim.setScripted(true);
-    const double wanted = sc.start_time + t_rel;
-    std::vector<uint8_t> raw;
-    FrameInfo f;
-    bool have = false;
-    while (!have)
-    {
-      const double tf = sim.camera().nextCaptureTime();
-      if (tf > sim.endTime())
-      {
-        std::fprintf(stderr, "render_scenario_frame: %s: TIME_S %.3f s is past the scenario's end (%.3f s)\n",
-                     pos[0].c_str(), t_rel, sim.endTime() - sc.start_time);
-        return 1;
-      }
-      sim.advanceTo(tf);
-      const size_t step = sim.camera().step();
-      raw.resize(step * static_cast<size_t>(sim.camera().mode().height));
-      f = sim.captureFrame(raw.data(), step);
-      have = f.capture_time >= wanted - 1e-9;
-    }
-    const CameraModel& cam = sim.camera().model(f.mode);
-    const CameraSimConfig& cfg = sim.camera().config();
-    cv::Mat gray(f.height, f.width, CV_8UC1);
-    extractLuminance(f.encoding, raw.data(), f.width, f.height, f.step, gray.data, gray.step);
-
-    LampDetector det;
-    det.setCamera(cam);
-    const double dz = cfg.scene.ceiling_z - f.world_T_camera.translation().z();
-    if (!cfg.scene.lamps.empty() && dz > 0.0)
-    {
-      const double fl = 0.5 * (cam.pfx + cam.pfy);
-      det.setLampShape(LampShape{ cfg.scene.lamps.front().length / dz * fl, cfg.scene.lamps.front().width / dz * fl });
-    }
-    std::vector<LampDetection> lamps;
-    det.detect(GrayView{ gray.data, f.width, f.height, gray.step }, lamps);
-
-    cv::Mat rect(f.height, f.width, CV_8UC1);
-    det.rectify(GrayView{ gray.data, f.width, f.height, gray.step }, rect.data, rect.step);
-    cv::Mat raw_big, rect_big, colour;
-    cv::resize(gray, raw_big, cv::Size(), scale, scale, cv::INTER_NEAREST);
-    cv::resize(rect, rect_big, cv::Size(), scale, scale, cv::INTER_NEAREST);
-    cv::cvtColor(rect_big, colour, cv::COLOR_GRAY2BGR);
-    for (const LampInFrame& l : f.lamps)
-      cv::circle(colour, at(l.truth.u, l.truth.v, scale), static_cast<int>(3.5 * scale * 16), cv::Scalar(0, 0, 255), 1, cv::LINE_AA,
-                 4);
-    for (const LampDetection& d : lamps)
-      drawLamp(colour, d, scale);
-
-    const std::string raw_path = prefix + "_raw.png", det_path = prefix + "_detections.png";
-    if (!cv::imwrite(raw_path, raw_big))
-    {
-      std::fprintf(stderr, "render_scenario_frame: cannot write '%s'\n", raw_path.c_str());
-      return 1;
-    }
-    if (!cv::imwrite(det_path, colour))
-    {
-      std::fprintf(stderr, "render_scenario_frame: cannot write '%s'\n", det_path.c_str());
-      return 1;
-    }
-    std::fprintf(stderr,
-                 "render_scenario_frame: %s frame %llu at t = %.3f s (%dx%d, exposure %.1f ms, blur %.2f px): %zu "
-                 "detection(s), %zu lit map lamp(s) in view\n",
-                 sc.name.c_str(), static_cast<unsigned long long>(f.seq), f.capture_time - sc.start_time, f.width,
-                 f.height, f.exposure_time * 1e3, f.blur_px.norm(), lamps.size(), f.lamps.size());
-    for (const LampDetection& d : lamps)
-    {
-      std::string id;
-      double best = 1e300;
-      for (const LampInFrame& l : f.lamps)
-      {
-        const double e = std::hypot(d.u - l.truth.u, d.v - l.truth.v);
-        if (e < best)
-        {
-          best = e;
-          id = l.id;
-        }
-      }
-      std::string s = "{\"image\": " + jsonString(raw_path) + ", \"t\": " + num(f.capture_time);
-      s += ", \"u\": " + num(d.u) + ", \"v\": " + num(d.v) + ", \"theta\": " + num(d.theta);
-      s += ", \"area\": " + std::to_string(d.area);
-      s += std::string(", \"partial\": ") + (d.partial ? "true" : "false");
-      s += std::string(", \"recovered\": ") + (d.recovered ? "true" : "false");
-      s += ", \"cog_u\": " + num(d.cog_u) + ", \"cog_v\": " + num(d.cog_v);
-      s += ", \"length\": " + num(d.length) + ", \"width\": " + num(d.width);
-      s += ", \"reliability\": " + num(d.reliability);
-      s += ", \"sigma_u\": " + num(d.sigma_u) + ", \"sigma_v\": " + num(d.sigma_v) +
-           ", \"sigma_theta\": " + num(d.sigma_theta);
-      s += ", \"truth_id\": " + (id.empty() ? std::string("null") : jsonString(id));
-      s += ", \"error_px\": " + (id.empty() ? std::string("null") : num(best)) + "}";
-      std::printf("%s\n", s.c_str());
-    }
+    return run(a);
   }
   catch (const std::exception& e)
   {
-    std::fprintf(stderr, "render_scenario_frame: %s: %s\n", pos[0].c_str(), e.what());
+    std::fprintf(stderr, "render_scenario_frame: %s: %s\n", a.scenario.c_str(), e.what());
     return 1;
   }
-  return 0;
 }

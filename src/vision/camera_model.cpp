@@ -1,6 +1,6 @@
 #include "ceiling_lamp_nav/vision/camera_model.h"
 
-#include <yaml-cpp/yaml.h>
+#include "ceiling_lamp_nav/config/yaml_reader.h"
 
 #include <cmath>
 #include <sstream>
@@ -115,81 +115,102 @@ bool CameraModel::operator==(const CameraModel& o) const
 
 namespace
 {
-std::vector<double> readMatrix(const YAML::Node& root, const std::string& key, size_t min_size,
-                               const std::string& path)
+//! The `data` of a camera_calibration matrix {rows, cols, data}, at least min_size numbers.
+std::vector<double> readMatrix(const YamlMap& root, const std::string& key, size_t min_size)
 {
-  const YAML::Node n = root[key];
-  if (!n)
-    throw std::runtime_error(path + ": " + key + ": missing");
-  const YAML::Node data = n["data"];
-  if (!data || !data.IsSequence())
-    throw std::runtime_error(path + ": " + key + ": data: missing or not a list");
   std::vector<double> v;
-  for (const auto& e : data)
-    v.push_back(e.as<double>());
+  if (!root.has(key))
+  {
+    root.error(key, "missing required key", root.node().Mark());
+    return v;
+  }
+  const YamlMap m = root.mapping(key);
+  const YAML::Node data = m.child("data");
+  if (!data.IsDefined() || !data.IsSequence())
+  {
+    m.error("data", data.IsDefined() ? "expected a list of numbers, got " + describeYaml(data) : "missing required key",
+            data.IsDefined() ? m.keyMark("data") : m.node().Mark());
+    return v;
+  }
+  for (std::size_t i = 0; i < data.size(); ++i)
+  {
+    double x = 0.0;
+    const std::optional<bool> ok = parseYamlNumber(data[i], &x);
+    if (!ok || !*ok)
+    {
+      m.error("data", "element " + std::to_string(i) + ": expected a finite number, got " + describeYaml(data[i]));
+      return {};
+    }
+    v.push_back(x);
+  }
   if (v.size() < min_size)
-    throw std::runtime_error(path + ": " + key + ": data: has " + std::to_string(v.size()) +
-                             " values, expected " + std::to_string(min_size));
+  {
+    m.error("data", "has " + std::to_string(v.size()) + " values, expected " + std::to_string(min_size));
+    return {};
+  }
   return v;
+}
+
+void readIntrinsics(const YamlMap& root, CameraModel& m)
+{
+  long long w = 0, h = 0;
+  root.integer("image_width", w, true, NumberRule::positive());
+  root.integer("image_height", h, true, NumberRule::positive());
+  m.width = static_cast<int>(w);
+  m.height = static_cast<int>(h);
+  const auto k = readMatrix(root, "camera_matrix", 9);
+  if (!k.empty())
+  {
+    m.fx = k[0];
+    m.cx = k[2];
+    m.fy = k[4];
+    m.cy = k[5];
+  }
+  const std::string model = root.stringOr("distortion_model", "plumb_bob");
+  if (model != "plumb_bob" && model != "rational_polynomial")
+    root.error("distortion_model", "'" + model + "' is not supported (plumb_bob)");
+  if (root.has("distortion_coefficients"))
+  {
+    const auto d = readMatrix(root, "distortion_coefficients", 0);
+    double* const dst[] = { &m.k1, &m.k2, &m.p1, &m.p2, &m.k3 };
+    for (size_t i = 0; i < d.size() && i < 5; ++i)
+      *dst[i] = d[i];
+  }
+  if (!root.has("projection_matrix"))
+  {
+    m.pfx = m.fx;
+    m.pfy = m.fy;
+    m.pcx = m.cx;
+    m.pcy = m.cy;
+    return;
+  }
+  const auto pm = readMatrix(root, "projection_matrix", 12);
+  if (pm.empty())
+    return;
+  m.pfx = pm[0];
+  m.pcx = pm[2];
+  m.pfy = pm[5];
+  m.pcy = pm[6];
 }
 }  // namespace
 
 CameraModel loadCameraYaml(const std::string& path)
 {
-  YAML::Node root;
-  try
-  {
-    root = YAML::LoadFile(path);
-  }
-  catch (const YAML::Exception& e)
-  {
-    throw std::runtime_error(path + ": cannot read camera calibration: " + e.what());
-  }
+  YamlProblems problems(path);
+  const YAML::Node root = loadYamlFile(path, problems);
   CameraModel m;
-  try
+  if (root.IsDefined() && !root.IsMap())
+    problems.fileError("expected a camera_calibration mapping, got " + describeYaml(root));
+  if (problems.ok())
+    readIntrinsics(YamlMap(root, "", problems), m);
+  if (problems.ok())
   {
-    if (!root["image_width"] || !root["image_height"])
-      throw std::runtime_error(path + ": image_width/image_height: missing");
-    m.width = root["image_width"].as<int>();
-    m.height = root["image_height"].as<int>();
-    const auto k = readMatrix(root, "camera_matrix", 9, path);
-    m.fx = k[0];
-    m.cx = k[2];
-    m.fy = k[4];
-    m.cy = k[5];
-    const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "plumb_bob";
-    if (model != "plumb_bob" && model != "rational_polynomial")
-      throw std::runtime_error(path + ": distortion_model: '" + model + "' is not supported (plumb_bob)");
-    if (root["distortion_coefficients"])
-    {
-      const auto d = readMatrix(root, "distortion_coefficients", 0, path);
-      double* const dst[] = { &m.k1, &m.k2, &m.p1, &m.p2, &m.k3 };
-      for (size_t i = 0; i < d.size() && i < 5; ++i)
-        *dst[i] = d[i];
-    }
-    if (root["projection_matrix"])
-    {
-      const auto p = readMatrix(root, "projection_matrix", 12, path);
-      m.pfx = p[0];
-      m.pcx = p[2];
-      m.pfy = p[5];
-      m.pcy = p[6];
-    }
-    else
-    {
-      m.pfx = m.fx;
-      m.pfy = m.fy;
-      m.pcx = m.cx;
-      m.pcy = m.cy;
-    }
+    const std::string err = m.validate();
+    if (!err.empty())
+      problems.fileError(err);
   }
-  catch (const YAML::Exception& e)
-  {
-    throw std::runtime_error(path + ": malformed camera calibration: " + e.what());
-  }
-  const std::string err = m.validate();
-  if (!err.empty())
-    throw std::runtime_error(path + ": " + err);
+  if (!problems.ok())
+    throw std::runtime_error(problems.joinedErrors());
   return m;
 }
 

@@ -1,5 +1,5 @@
 # L corridor fast at low resolution: 176x144 at 6 fps, 1.2 m/s, L03 out of order, the same
-# odometry drift as l_corridor_high (about 1 deg per metre). Accuracy target (issue 4): RMSE <=
+# odometry drift as l_corridor_high (about 1 deg per metre). Accuracy target: RMSE <=
 # 20 mm, max <= 100 mm, yaw max <= 2 deg, zero wrong labels. Schema: faculty_corridor.yaml.
 # The start is 1.5 m along the first leg, with L01 (x = 2.4) in view: from the start node (x = 0)
 # the first lamp comes into view after about 1.1 m of pure dead reckoning, and at 1 deg/m drift the

@@ -1,6 +1,6 @@
 # L corridor (maps/l_corridor.yaml), lamps every 2.4 m across the corridor, L03 out of order,
 # 352x288 at 10 fps, 0.5 m/s; wheel odometry drifting about 1 deg per metre (dead reckoning
-# alone is off by metres at the end). Accuracy target (issue 4): RMSE <= 10 mm, max <= 50 mm,
+# alone is off by metres at the end). Accuracy target: RMSE <= 10 mm, max <= 50 mm,
 # yaw max <= 1 deg, zero wrong labels. Schema: faculty_corridor.yaml.
 # The start is 1.5 m along the first leg, with L01 (x = 2.4) in view: from the start node (x = 0)
 # the first lamp comes into view after about 1.1 m of pure dead reckoning, and at 1 deg/m drift the

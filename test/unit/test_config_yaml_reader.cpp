@@ -127,7 +127,7 @@ TEST(YamlMap, UnknownKeysAreErrorsOrKeptWithAHint)
   EXPECT_EQ(strict.errors(), expected);
 
   YamlProblems lenient("m.yaml");
-  UnknownKeys kept;
+  std::vector<std::pair<std::string, std::string>> kept;
   YamlMap(parse("lamps: []\nlamsp: 1\ncomment: hi\n", lenient), "", lenient)
       .checkKeys({ "lamps", "nodes" }, UnknownKeyPolicy::WarnIfClose, &kept);
   EXPECT_TRUE(lenient.ok());

@@ -323,7 +323,7 @@ TEST(MapLoader, SeveralDocuments)
 {
   const MapLoadResult r = loadMapFromString("lamps: []\n---\nnodes: []\n", "m.yaml");
   ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_EQ(r.errors[0], "m.yaml: holds 2 YAML documents; a map file is a single document");
+  EXPECT_EQ(r.errors[0], "m.yaml: holds 2 YAML documents; the file must be a single document");
 }
 
 TEST(MapLoader, AllProblemsInOnePass)

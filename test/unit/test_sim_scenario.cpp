@@ -158,12 +158,12 @@ flicker: [{lamp: Z, period: 1}]
 colour: red
 )");
   const std::string f = dir_ + "/test/regression/s.yaml";
-  EXPECT_NE(e.find(f + ": camera.modes.low.fps: expected a number, got 'fast' (line 5)"), std::string::npos) << e;
-  EXPECT_NE(e.find(f + ": camera.encoding: 'nv12'"), std::string::npos) << e;
-  EXPECT_NE(e.find(f + ": path[0].node: 'nowhere' is not a node"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ": camera.modes.low: fps: expected a number, got \"fast\" (line 5)"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ": camera: encoding: 'nv12'"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ": path[0]: node: 'nowhere' is not a node"), std::string::npos) << e;
   EXPECT_NE(e.find(f + ": path[1]: a waypoint needs both x and y"), std::string::npos) << e;
   EXPECT_NE(e.find(f + ": path[2]: needs exactly one of"), std::string::npos) << e;
-  EXPECT_NE(e.find(f + ": flicker[0].lamp: 'Z' is not a lamp"), std::string::npos) << e;
+  EXPECT_NE(e.find(f + ": flicker[0]: lamp: 'Z' is not a lamp"), std::string::npos) << e;
   EXPECT_NE(e.find(f + ": colour: unknown key"), std::string::npos) << e;
 }
 
@@ -185,11 +185,11 @@ TEST_F(SimScenario, MissingAndBrokenFiles)
     EXPECT_NE(std::string(e.what()).find("does_not_exist.yaml: cannot open"), std::string::npos);
   }
   // A start node without a yaw needs one given
-  EXPECT_NE(errorOf("map: maps/line.yaml\nstart: {node: end}\nduration: 1\n").find("start.node: node 'end' has no yaw"),
+  EXPECT_NE(errorOf("map: maps/line.yaml\nstart: {node: end}\nduration: 1\n").find("start: node: node 'end' has no yaw"),
             std::string::npos);
   // A switch to an unknown mode
   EXPECT_NE(errorOf("map: maps/line.yaml\nstart: {node: home}\nduration: 1\ncamera: {switch: [{time: 1, mode: ultra}]}\n")
-                .find("camera.switch: 'ultra' is not one of camera.modes"),
+                .find("camera: switch: 'ultra' is not one of camera.modes"),
             std::string::npos);
 }
 

@@ -1,4 +1,4 @@
-// The vision front end on simulated frames of shipped scenarios (issue 3, "Done when"): the
+// The vision front end on simulated frames of shipped scenarios: the
 // simulator core (no ROS) drives the robot along a scenario with every camera effect on (motion
 // blur from speed x exposure, automatic exposure, noise, vignetting, halo, louvre bars, lens
 // distortion, webcam encodings), LampDetector measures every frame with that frame's camera model
@@ -8,8 +8,8 @@
 //   - static twins: each scenario frame rendered again at the same pose, exposure and mode but
 //     without motion blur (isolates what the motion costs), and
 //   - unit-style frames: one static lamp on a pose grid with the default RenderOptions, as in
-//     test_sim_vision_accuracy (the "unit-test frames" the issue compares with).
-// The bounds asserted are issue 2's, unchanged: fully visible lamps 0.3 px mean / 1 px max centre
+//     test_sim_vision_accuracy (the "unit-test frames" the scenario frames are compared with).
+// The bounds asserted are the vision targets: fully visible lamps 0.3 px mean / 1 px max centre
 // error and 0.5 deg max orientation error, recovered partial lamps 2 px mean.
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"

@@ -28,9 +28,6 @@
 namespace ceiling_lamp_nav
 {
 
-//! @brief Keys of a mapping that its schema does not know, kept (key, value as flow YAML).
-using UnknownKeys = std::vector<std::pair<std::string, std::string>>;
-
 //! @brief The errors and warnings found in one file, formatted as the file header describes.
 class YamlProblems
 {
@@ -130,8 +127,10 @@ public:
   //! reported and reads as empty.
   YamlMap mapping(const std::string& key) const;
 
-  //! @brief Reports duplicate keys, and unknown keys per `policy` (kept in `unknown` if given).
-  void checkKeys(const std::vector<std::string>& known, UnknownKeyPolicy policy, UnknownKeys* unknown = nullptr) const;
+  //! @brief Reports duplicate keys, and unknown keys per `policy`; with WarnIfClose they are
+  //! kept in `unknown` if given, as (key, value as flow YAML).
+  void checkKeys(const std::vector<std::string>& known, UnknownKeyPolicy policy,
+                 std::vector<std::pair<std::string, std::string>>* unknown = nullptr) const;
 
   //! @brief A finite number satisfying `rule`. Absent: false (an error when `required`).
   bool number(const std::string& key, double& out, bool required = false,

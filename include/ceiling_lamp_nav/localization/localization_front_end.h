@@ -13,9 +13,10 @@
 //!  - or, once it has waited `odom_wait`, with the odometry extrapolated (up to the localizer's
 //!    odom_max_extrapolation) when that reaches its stamp, and on poll() with the newest
 //!    odometry pose otherwise ("forced": the odometry stopped, e.g. at the end of a bag).
-//! Time (`now`) is passed in by the caller in the clock of the message stamps (ROS time, which is
-//! simulated time during a replay; the scenario's time offline), never read from a wall clock, so
-//! that a replay's outcome does not depend on the machine's load.
+//! Time (`now`) is passed in by the caller, never read from a clock here: the nodelet passes
+//! steady wall time (the wait bounds how long a message is in transit, which takes wall time even
+//! when a replay's simulated clock runs fast or stands still); the offline pipeline passes the
+//! scenario's time of each event, so that its runs are deterministic. Both run the same decisions.
 //! Every image added gets exactly one output, in the order the images were added.
 //! Units: s, m, rad.
 
@@ -34,7 +35,8 @@ namespace ceiling_lamp_nav
 
 struct LocalizationFrontEndParams
 {
-  //! (s) an image whose stamp the odometry does not cover yet waits at most this long for it
+  //! (s, the caller's clock) an image whose stamp the odometry does not cover yet waits at most
+  //! this long for it
   double odom_wait = 0.3;
   double initial_sigma_xy = 0.02;   //!< (m) 1-sigma of the start pose, floor of an initial pose's
   double initial_sigma_yaw = 0.01;  //!< (rad) same for yaw

@@ -26,6 +26,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <chrono>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -75,9 +76,17 @@ private:
   void publishTf(const std_msgs::Header& header, const LocalizationResult& r);
   void logState(const std_msgs::Header& header, const LocalizationResult& r);
   void publishMarkers(const std::set<std::string>& highlighted, const ros::Time& stamp, bool force);
-  void timerCb(const ros::TimerEvent&);
+  void timerCb(const ros::WallTimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
-  static double now() { return ros::Time::now().toSec(); }
+  //! The front end's clock: steady wall time (s). The wait for odometry bounds the time a message
+  //! spends in transit, which passes in wall time whatever the ROS clock does: under simulated time
+  //! a replay's clock may run many times faster than the messages travel (lock-step, rate 0) or
+  //! stand still (paused, end of a bag), and a bound in that clock forces images before their
+  //! odometry arrives, or never.
+  static double now()
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
 
   ros::NodeHandle nh_, pnh_;
   std::string name_;
@@ -112,7 +121,8 @@ private:
 
   ros::Subscriber lamps_sub_, odom_sub_, info_sub_, initialpose_sub_;
   ros::Publisher lamps_pub_, pose_pub_, graph_pub_, status_pub_, markers_pub_;
-  ros::Timer timer_, diag_timer_;
+  ros::WallTimer timer_;
+  ros::Timer diag_timer_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
 };
 

@@ -49,7 +49,7 @@ struct Scenario
 };
 
 //! @brief Thrown by loadScenario(); what() lists every problem, one per line, each as
-//! "FILE: <key>: <what is wrong>".
+//! "FILE: <entry>: <key>: <what is wrong> (line N)" (config/yaml_reader.h).
 class ScenarioError : public std::runtime_error
 {
 public:

@@ -49,6 +49,9 @@ public:
   LampPipeline();
 
   void setDetectorParams(const LampDetectorParams& params) { detector_.setParams(params); }
+  //! @brief Prepares the detector for `camera` ahead of the first frame (process() does it per
+  //! frame, rebuilding tables only when the model changes). @throws std::invalid_argument.
+  void setCamera(const CameraModel& camera) { detector_.setCamera(camera); }
   void setTrackerParams(const LampTrackerParams& params) { tracker_.setParams(params); }
   //! @brief Lamp sizes (length, width; m) of the map, the most common first, and the height (m)
   //! of the most common lamp plane above the floor. Empty `sizes`: back to the fallback shape.
