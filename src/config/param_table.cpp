@@ -54,6 +54,16 @@ const char* toString(ParamType t)
   return "?";
 }
 
+ParamSpec paramSpec(const std::string& name, const std::string& unit, const std::string& meaning, ParamRange range)
+{
+  ParamSpec s;
+  s.name = name;
+  s.unit = unit;
+  s.meaning = meaning;
+  s.range = range;
+  return s;
+}
+
 bool ParamRange::contains(double v) const
 {
   return (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);

@@ -7,16 +7,6 @@ namespace
 {
 using C = LocalizationNodeParams;
 
-ParamSpec spec(const char* name, const char* unit, const char* meaning, ParamRange range = ParamRange::any())
-{
-  ParamSpec s;
-  s.name = name;
-  s.unit = unit;
-  s.meaning = meaning;
-  s.range = range;
-  return s;
-}
-
 ParamSpec rosOnly(ParamSpec s)
 {
   s.ros_only = true;
@@ -30,148 +20,148 @@ const ParamRange kProbability = ParamRange::open(0.5, 1.0);
 void addNode(ParamTable<C>& t)
 {
   t.section("Map, start and frames")
-      .add(rosOnly(spec("map_file", "path", "the topological map (maps/*.yaml); an invalid map: the nodelet refuses to start")),
+      .add(rosOnly(paramSpec("map_file", "path", "the topological map (maps/*.yaml); an invalid map: the nodelet refuses to start")),
            [](C& c) -> std::string& { return c.map_file; })
-      .add(rosOnly(spec("start_node", "node id", "the robot starts at this node's pose; the node must have a yaw")),
+      .add(rosOnly(paramSpec("start_node", "node id", "the robot starts at this node's pose; the node must have a yaw")),
            [](C& c) -> std::string& { return c.start_node; });
-  ParamSpec start_pose = rosOnly(spec("start_pose", "m, m, rad", "start here instead of at start_node (experiments off the graph's nodes)"));
+  ParamSpec start_pose = rosOnly(paramSpec("start_pose", "m, m, rad", "start here instead of at start_node (experiments off the graph's nodes)"));
   start_pose.optional = true;
   start_pose.list_size = 3;
   t.add(start_pose, [](C& c) -> std::vector<double>& { return c.start_pose; });
-  ParamSpec mode = spec("mode", "", "filter: EKF fusing odometry and lamps; reset: the paper, odometry reset to the lamp pose");
+  ParamSpec mode = paramSpec("mode", "", "filter: EKF fusing odometry and lamps; reset: the paper, odometry reset to the lamp pose");
   mode.choices = { "filter", "reset" };
   t.addChoice(mode, [](const C& c) { return std::string(toString(c.filter.mode)); },
               [](C& c, const std::string& s) { parseCorrectionMode(s, &c.filter.mode); });
-  t.add(rosOnly(spec("map_frame", "frame", "fixed frame of the map")), [](C& c) -> std::string& { return c.map_frame; })
-      .add(rosOnly(spec("odom_frame", "frame", "odometry frame")), [](C& c) -> std::string& { return c.odom_frame; })
-      .add(rosOnly(spec("base_frame", "frame", "robot frame")), [](C& c) -> std::string& { return c.base_frame; });
-  ParamSpec source = rosOnly(spec("odom_source", "", "topic: nav_msgs/Odometry on `odom`; tf: odom_frame -> base_frame looked up at each image stamp"));
+  t.add(rosOnly(paramSpec("map_frame", "frame", "fixed frame of the map")), [](C& c) -> std::string& { return c.map_frame; })
+      .add(rosOnly(paramSpec("odom_frame", "frame", "odometry frame")), [](C& c) -> std::string& { return c.odom_frame; })
+      .add(rosOnly(paramSpec("base_frame", "frame", "robot frame")), [](C& c) -> std::string& { return c.base_frame; });
+  ParamSpec source = rosOnly(paramSpec("odom_source", "", "topic: nav_msgs/Odometry on `odom`; tf: odom_frame -> base_frame looked up at each image stamp"));
   source.choices = { "topic", "tf" };
   t.add(source, [](C& c) -> std::string& { return c.odom_source; })
-      .add(rosOnly(spec("transform_tolerance", "s", "map->odom is stamped image time + this (as amcl), so it stays valid until the next image", kNonNegative)),
+      .add(rosOnly(paramSpec("transform_tolerance", "s", "map->odom is stamped image time + this (as amcl), so it stays valid until the next image", kNonNegative)),
            [](C& c) -> double& { return c.transform_tolerance; })
-      .add(rosOnly(spec("publish_tf", "bool", "publish map -> odom")), [](C& c) -> bool& { return c.publish_tf; })
-      .add(rosOnly(spec("node_radius", "m", "graph_position names a node when the robot is within this of it", kPositive)),
+      .add(rosOnly(paramSpec("publish_tf", "bool", "publish map -> odom")), [](C& c) -> bool& { return c.publish_tf; })
+      .add(rosOnly(paramSpec("node_radius", "m", "graph_position names a node when the robot is within this of it", kPositive)),
            [](C& c) -> double& { return c.node_radius; })
-      .add(rosOnly(spec("markers_min_period", "s", "localization/markers is republished at most this often (when the observed set changes)", kNonNegative)),
+      .add(rosOnly(paramSpec("markers_min_period", "s", "localization/markers is republished at most this often (when the observed set changes)", kNonNegative)),
            [](C& c) -> double& { return c.markers_min_period; })
-      .add(spec("odom_wait", "s", "an image the odometry does not cover yet waits at most this long (steady wall time: messages in transit) for the odometry at its stamp, then uses it extrapolated or the newest", kNonNegative),
+      .add(paramSpec("odom_wait", "s", "an image the odometry does not cover yet waits at most this long (steady wall time: messages in transit) for the odometry at its stamp, then uses it extrapolated or the newest", kNonNegative),
            [](C& c) -> double& { return c.front_end.odom_wait; })
-      .add(spec("initial_sigma_xy", "m", "1-sigma of the start pose, and floor of an initialpose's covariance", kNonNegative),
+      .add(paramSpec("initial_sigma_xy", "m", "1-sigma of the start pose, and floor of an initialpose's covariance", kNonNegative),
            [](C& c) -> double& { return c.front_end.initial_sigma_xy; })
-      .add(spec("initial_sigma_yaw", "rad", "same for yaw", kNonNegative), [](C& c) -> double& { return c.front_end.initial_sigma_yaw; });
+      .add(paramSpec("initial_sigma_yaw", "rad", "same for yaw", kNonNegative), [](C& c) -> double& { return c.front_end.initial_sigma_yaw; });
 }
 
 void addPrediction(ParamTable<C>& t)
 {
   t.section("Prediction: wheel odometry with variance growing linearly with motion")
-      .add(spec("odom_sigma_along_per_sqrt_m", "m/sqrt(m)", "position noise along the direction of travel", kNonNegative),
+      .add(paramSpec("odom_sigma_along_per_sqrt_m", "m/sqrt(m)", "position noise along the direction of travel", kNonNegative),
            [](C& c) -> double& { return c.filter.odom_sigma_along_per_sqrt_m; })
-      .add(spec("odom_sigma_cross_per_sqrt_m", "m/sqrt(m)", "position noise across it (side slip; the heading error adds the rest)", kNonNegative),
+      .add(paramSpec("odom_sigma_cross_per_sqrt_m", "m/sqrt(m)", "position noise across it (side slip; the heading error adds the rest)", kNonNegative),
            [](C& c) -> double& { return c.filter.odom_sigma_cross_per_sqrt_m; })
-      .add(spec("odom_sigma_yaw_per_sqrt_m", "rad/sqrt(m)", "heading noise per distance driven", kNonNegative),
+      .add(paramSpec("odom_sigma_yaw_per_sqrt_m", "rad/sqrt(m)", "heading noise per distance driven", kNonNegative),
            [](C& c) -> double& { return c.filter.odom_sigma_yaw_per_sqrt_m; })
-      .add(spec("odom_sigma_yaw_per_sqrt_rad", "rad/sqrt(rad)", "heading noise per rotation", kNonNegative),
+      .add(paramSpec("odom_sigma_yaw_per_sqrt_rad", "rad/sqrt(rad)", "heading noise per rotation", kNonNegative),
            [](C& c) -> double& { return c.filter.odom_sigma_yaw_per_sqrt_rad; })
-      .add(spec("odom_sigma_xy_per_sqrt_s", "m/sqrt(s)", "creep while standing still (0 = none)", kNonNegative),
+      .add(paramSpec("odom_sigma_xy_per_sqrt_s", "m/sqrt(s)", "creep while standing still (0 = none)", kNonNegative),
            [](C& c) -> double& { return c.filter.odom_sigma_xy_per_sqrt_s; })
-      .add(spec("odom_max_extrapolation", "s", "an image up to this much newer than the odometry uses it extrapolated at constant velocity", kNonNegative),
+      .add(paramSpec("odom_max_extrapolation", "s", "an image up to this much newer than the odometry uses it extrapolated at constant velocity", kNonNegative),
            [](C& c) -> double& { return c.filter.odom_max_extrapolation; })
-      .add(spec("history", "s", "odometry kept to pair late images with the odometry at their stamp", kPositive),
+      .add(paramSpec("history", "s", "odometry kept to pair late images with the odometry at their stamp", kPositive),
            [](C& c) -> double& { return c.filter.history; });
   t.section("Systematic odometry errors, estimated in the state")
-      .add(spec("estimate_odometry_bias", "bool", "false: pose-only filter"), [](C& c) -> bool& { return c.filter.estimate_odometry_bias; })
-      .add(spec("bias_yaw_per_m_sigma", "rad/m", "prior 1-sigma of the heading drift per metre (wheel radius mismatch)", kNonNegative),
+      .add(paramSpec("estimate_odometry_bias", "bool", "false: pose-only filter"), [](C& c) -> bool& { return c.filter.estimate_odometry_bias; })
+      .add(paramSpec("bias_yaw_per_m_sigma", "rad/m", "prior 1-sigma of the heading drift per metre (wheel radius mismatch)", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_yaw_per_m_sigma; })
-      .add(spec("bias_scale_sigma", "1", "prior 1-sigma of the distance scale error (wheel radius)", kNonNegative),
+      .add(paramSpec("bias_scale_sigma", "1", "prior 1-sigma of the distance scale error (wheel radius)", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_scale_sigma; })
-      .add(spec("bias_rot_scale_sigma", "1", "prior 1-sigma of the rotation scale error (wheel base)", kNonNegative),
+      .add(paramSpec("bias_rot_scale_sigma", "1", "prior 1-sigma of the rotation scale error (wheel base)", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_rot_scale_sigma; })
-      .add(spec("bias_yaw_per_m_walk", "rad/m/sqrt(m)", "random walk of the drift per metre driven", kNonNegative),
+      .add(paramSpec("bias_yaw_per_m_walk", "rad/m/sqrt(m)", "random walk of the drift per metre driven", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_yaw_per_m_walk; })
-      .add(spec("bias_scale_walk", "1/sqrt(m)", "random walk of the scale error per metre", kNonNegative),
+      .add(paramSpec("bias_scale_walk", "1/sqrt(m)", "random walk of the scale error per metre", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_scale_walk; })
-      .add(spec("bias_rot_scale_walk", "1/sqrt(rad)", "random walk of the rotation scale per radian turned", kNonNegative),
+      .add(paramSpec("bias_rot_scale_walk", "1/sqrt(rad)", "random walk of the rotation scale per radian turned", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_rot_scale_walk; });
 }
 
 void addMeasurement(ParamTable<C>& t)
 {
   t.section("Measurement noise (lamp -> base_link through the camera intrinsics and tf extrinsics)")
-      .add(spec("default_pixel_sigma", "px", "lamp-centre 1-sigma when the detector gives no sigma_u/sigma_v", kPositive),
+      .add(paramSpec("default_pixel_sigma", "px", "lamp-centre 1-sigma when the detector gives no sigma_u/sigma_v", kPositive),
            [](C& c) -> double& { return c.filter.noise.default_pixel_sigma; })
-      .add(spec("default_theta_sigma", "rad", "axis 1-sigma when the detector gives no sigma_theta", kPositive),
+      .add(paramSpec("default_theta_sigma", "rad", "axis 1-sigma when the detector gives no sigma_theta", kPositive),
            [](C& c) -> double& { return c.filter.noise.default_theta_sigma; })
-      .add(spec("min_pixel_sigma", "px", "floor on the detector's sigma_u/sigma_v", kNonNegative),
+      .add(paramSpec("min_pixel_sigma", "px", "floor on the detector's sigma_u/sigma_v", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.min_pixel_sigma; })
-      .add(spec("min_theta_sigma", "rad", "floor on the detector's sigma_theta", kNonNegative),
+      .add(paramSpec("min_theta_sigma", "rad", "floor on the detector's sigma_theta", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.min_theta_sigma; })
-      .add(spec("height_sigma", "m", "uncertainty of the lamp plane height above the camera", kNonNegative),
+      .add(paramSpec("height_sigma", "m", "uncertainty of the lamp plane height above the camera", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.height_sigma; })
-      .add(spec("tilt_sigma", "rad", "uncertainty of the camera mounting angles", kNonNegative),
+      .add(paramSpec("tilt_sigma", "rad", "uncertainty of the camera mounting angles", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.tilt_sigma; })
-      .add(spec("lamp_position_sigma", "m", "uncertainty of a map lamp's centre", kNonNegative),
+      .add(paramSpec("lamp_position_sigma", "m", "uncertainty of a map lamp's centre", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.lamp_position_sigma; })
-      .add(spec("lamp_yaw_sigma", "rad", "uncertainty of a map lamp's yaw", kNonNegative),
+      .add(paramSpec("lamp_yaw_sigma", "rad", "uncertainty of a map lamp's yaw", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.lamp_yaw_sigma; })
-      .add(spec("recovered_sigma_scale", "1", "sigma multiplier for a partial lamp completed from its known shape", kPositive),
+      .add(paramSpec("recovered_sigma_scale", "1", "sigma multiplier for a partial lamp completed from its known shape", kPositive),
            [](C& c) -> double& { return c.filter.noise.recovered_sigma_scale; })
-      .add(spec("partial_sigma_scale", "1", "sigma multiplier for a partial lamp not completed (only with use_partial_unrecovered)", kPositive),
+      .add(paramSpec("partial_sigma_scale", "1", "sigma multiplier for a partial lamp not completed (only with use_partial_unrecovered)", kPositive),
            [](C& c) -> double& { return c.filter.noise.partial_sigma_scale; })
-      .add(spec("reliability_floor", "1", "variance is divided by max(reliability, this) (reliability 0 = not given: no scaling)", kPositive),
+      .add(paramSpec("reliability_floor", "1", "variance is divided by max(reliability, this) (reliability 0 = not given: no scaling)", kPositive),
            [](C& c) -> double& { return c.filter.noise.min_reliability; });
 }
 
 void addAssociation(ParamTable<C>& t)
 {
   t.section("Data association")
-      .add(spec("gate_probability", "1", "Mahalanobis gate as chi-square quantile (3 dof with axis, 2 without)", kProbability),
+      .add(paramSpec("gate_probability", "1", "Mahalanobis gate as chi-square quantile (3 dof with axis, 2 without)", kProbability),
            [](C& c) -> double& { return c.filter.association.gate_probability; })
-      .add(spec("reacquire_gate_probability", "1", "wider gate while LOST (still only unambiguous matches)", kProbability),
+      .add(paramSpec("reacquire_gate_probability", "1", "wider gate while LOST (still only unambiguous matches)", kProbability),
            [](C& c) -> double& { return c.filter.association.reacquire_gate_probability; })
-      .add(spec("candidate_radius", "m", "map lamps within this (+ 3 sigma) of the lamp's predicted place are candidates", kPositive),
+      .add(paramSpec("candidate_radius", "m", "map lamps within this (+ 3 sigma) of the lamp's predicted place are candidates", kPositive),
            [](C& c) -> double& { return c.filter.association.candidate_radius; })
-      .add(spec("shape_tolerance", "1", "a full lamp's length and width (px) must match the map lamp's within this fraction ...", kNonNegative),
+      .add(paramSpec("shape_tolerance", "1", "a full lamp's length and width (px) must match the map lamp's within this fraction ...", kNonNegative),
            [](C& c) -> double& { return c.filter.association.shape_tolerance; })
-      .add(spec("shape_tolerance_px", "px", "... plus this (small images): skylights and exit signs are rejected", kNonNegative),
+      .add(paramSpec("shape_tolerance_px", "px", "... plus this (small images): skylights and exit signs are rejected", kNonNegative),
            [](C& c) -> double& { return c.filter.association.shape_tolerance_px; })
-      .add(spec("min_axis_ratio", "1", "map lamps with length/width below this give no orientation measurement", kNonNegative),
+      .add(paramSpec("min_axis_ratio", "1", "map lamps with length/width below this give no orientation measurement", kNonNegative),
            [](C& c) -> double& { return c.filter.association.min_axis_ratio; })
-      .add(spec("track_timeout", "s", "a tracker track's label is forgotten after this long unseen", kPositive),
+      .add(paramSpec("track_timeout", "s", "a tracker track's label is forgotten after this long unseen", kPositive),
            [](C& c) -> double& { return c.filter.association.track_timeout; })
-      .add(spec("use_partial_unrecovered", "bool", "let partial lamps the detector did not complete correct the pose (paper: no)"),
+      .add(paramSpec("use_partial_unrecovered", "bool", "let partial lamps the detector did not complete correct the pose (paper: no)"),
            [](C& c) -> bool& { return c.filter.use_partial_unrecovered; })
-      .add(spec("min_reliability", "1", "lamps less reliable than this (and > 0) are labelled but not used", kNonNegative),
+      .add(paramSpec("min_reliability", "1", "lamps less reliable than this (and > 0) are labelled but not used", kNonNegative),
            [](C& c) -> double& { return c.filter.min_reliability; })
-      .add(spec("iterations", "count", "iterated-EKF iterations (1 = plain EKF)", ParamRange::closed(1, 20)),
+      .add(paramSpec("iterations", "count", "iterated-EKF iterations (1 = plain EKF)", ParamRange::closed(1, 20)),
            [](C& c) -> int& { return c.filter.iterations; })
-      .add(spec("pose_floor_sigma_xy", "m", "the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)", kNonNegative),
+      .add(paramSpec("pose_floor_sigma_xy", "m", "the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)", kNonNegative),
            [](C& c) -> double& { return c.filter.pose_floor_sigma_xy; })
-      .add(spec("pose_floor_sigma_yaw", "rad", "the same for yaw", kNonNegative), [](C& c) -> double& { return c.filter.pose_floor_sigma_yaw; })
-      .add(spec("reset_reliability", "1", "reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)", kNonNegative),
+      .add(paramSpec("pose_floor_sigma_yaw", "rad", "the same for yaw", kNonNegative), [](C& c) -> double& { return c.filter.pose_floor_sigma_yaw; })
+      .add(paramSpec("reset_reliability", "1", "reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)", kNonNegative),
            [](C& c) -> double& { return c.filter.reset_reliability; });
 }
 
 void addHealth(ParamTable<C>& t)
 {
   t.section("Health: OK / DEGRADED / LOST")
-      .add(spec("image_margin", "1", "a map lamp is expected in view when its predicted centre is this fraction inside the image", ParamRange::halfOpen(0.0, 0.5)),
+      .add(paramSpec("image_margin", "1", "a map lamp is expected in view when its predicted centre is this fraction inside the image", ParamRange::halfOpen(0.0, 0.5)),
            [](C& c) -> double& { return c.filter.image_margin; })
-      .add(spec("degraded_distance", "m", "driven with lamps expected in view and none matched -> DEGRADED", kPositive),
+      .add(paramSpec("degraded_distance", "m", "driven with lamps expected in view and none matched -> DEGRADED", kPositive),
            [](C& c) -> double& { return c.filter.health.degraded_distance; })
-      .add(spec("lost_distance", "m", "same -> LOST", kPositive), [](C& c) -> double& { return c.filter.health.lost_distance; })
-      .add(spec("degraded_time", "s", "without a matched lamp while lamps are expected in view -> DEGRADED", kPositive),
+      .add(paramSpec("lost_distance", "m", "same -> LOST", kPositive), [](C& c) -> double& { return c.filter.health.lost_distance; })
+      .add(paramSpec("degraded_time", "s", "without a matched lamp while lamps are expected in view -> DEGRADED", kPositive),
            [](C& c) -> double& { return c.filter.health.degraded_time; })
-      .add(spec("degraded_gate_failures", "count", "consecutive images whose lamps fail the gate -> DEGRADED", ParamRange::atLeast(1)),
+      .add(paramSpec("degraded_gate_failures", "count", "consecutive images whose lamps fail the gate -> DEGRADED", ParamRange::atLeast(1)),
            [](C& c) -> int& { return c.filter.health.degraded_gate_failures; })
-      .add(spec("lost_gate_failures", "count", "same -> LOST (innovations too large); at least degraded_gate_failures", ParamRange::atLeast(1)),
+      .add(paramSpec("lost_gate_failures", "count", "same -> LOST (innovations too large); at least degraded_gate_failures", ParamRange::atLeast(1)),
            [](C& c) -> int& { return c.filter.health.lost_gate_failures; })
-      .add(spec("degraded_sigma", "m", "position 1-sigma (largest axis) above this -> DEGRADED", kPositive),
+      .add(paramSpec("degraded_sigma", "m", "position 1-sigma (largest axis) above this -> DEGRADED", kPositive),
            [](C& c) -> double& { return c.filter.health.degraded_sigma; })
-      .add(spec("lost_sigma", "m", "above this -> LOST", kPositive), [](C& c) -> double& { return c.filter.health.lost_sigma; })
-      .add(spec("lost_inflate_sigma_xy", "m", "entering LOST, the position sigma is raised to at least this", kNonNegative),
+      .add(paramSpec("lost_sigma", "m", "above this -> LOST", kPositive), [](C& c) -> double& { return c.filter.health.lost_sigma; })
+      .add(paramSpec("lost_inflate_sigma_xy", "m", "entering LOST, the position sigma is raised to at least this", kNonNegative),
            [](C& c) -> double& { return c.filter.lost_inflate_sigma_xy; })
-      .add(spec("lost_inflate_sigma_yaw", "rad", "and the yaw sigma to at least this", kNonNegative),
+      .add(paramSpec("lost_inflate_sigma_yaw", "rad", "and the yaw sigma to at least this", kNonNegative),
            [](C& c) -> double& { return c.filter.lost_inflate_sigma_yaw; });
 }
 

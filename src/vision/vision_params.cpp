@@ -9,20 +9,10 @@ namespace
 {
 using C = VisionNodeParams;
 
-ParamSpec spec(const char* name, const char* unit, const char* meaning, ParamRange range = ParamRange::any())
-{
-  ParamSpec s;
-  s.name = name;
-  s.unit = unit;
-  s.meaning = meaning;
-  s.range = range;
-  return s;
-}
-
 //! A detector tunable of cfg/Vision.cfg: live-tunable, clamped into its range.
 ParamSpec live(const char* name, const char* unit, const char* meaning, ParamRange range = ParamRange::any())
 {
-  ParamSpec s = spec(name, unit, meaning, range);
+  ParamSpec s = paramSpec(name, unit, meaning, range);
   s.clamp = true;
   s.dynamic = true;
   return s;
@@ -39,7 +29,7 @@ ParamTable<C> makeTable()
   ParamTable<C> t;
   t.section("Input")
       .add(rosOnly([] {
-             ParamSpec s = spec("queue_size", "messages", "image and camera_info queue and exact-stamp matching window; raise it for bag replay at high rates", ParamRange::atLeast(1));
+             ParamSpec s = paramSpec("queue_size", "messages", "image and camera_info queue and exact-stamp matching window; raise it for bag replay at high rates", ParamRange::atLeast(1));
              s.clamp = true;
              return s;
            }()),
@@ -68,34 +58,34 @@ ParamTable<C> makeTable()
       .add(live("border_margin", "px", "a component this close to the image border or the edge of the valid undistorted region is partial", ParamRange::closed(0.0, 20.0)),
            [](C& c) -> double& { return c.detector.border_margin; });
   t.section("Known lamp shape (partial-lamp recovery)")
-      .add(spec("lamp_length", "m", "long side of the lamps without a map; <= 0 disables recovery"),
+      .add(paramSpec("lamp_length", "m", "long side of the lamps without a map; <= 0 disables recovery"),
            [](C& c) -> double& { return c.lamp_length; })
-      .add(spec("lamp_width", "m", "short side of the lamps without a map"), [](C& c) -> double& { return c.lamp_width; })
-      .add(spec("lamp_distance", "m", "camera to lamp plane without a map (0 = unknown: partial lamps flagged but not recovered)"),
+      .add(paramSpec("lamp_width", "m", "short side of the lamps without a map"), [](C& c) -> double& { return c.lamp_width; })
+      .add(paramSpec("lamp_distance", "m", "camera to lamp plane without a map (0 = unknown: partial lamps flagged but not recovered)"),
            [](C& c) -> double& { return c.lamp_distance; })
-      .add(rosOnly(spec("map_file", "path", "when set, lamp sizes and heights come from this map and the camera height from tf base_frame -> the image's frame_id at the image time")),
+      .add(rosOnly(paramSpec("map_file", "path", "when set, lamp sizes and heights come from this map and the camera height from tf base_frame -> the image's frame_id at the image time")),
            [](C& c) -> std::string& { return c.map_file; })
-      .add(rosOnly(spec("base_frame", "frame", "robot frame (on the floor) for the camera height")),
+      .add(rosOnly(paramSpec("base_frame", "frame", "robot frame (on the floor) for the camera height")),
            [](C& c) -> std::string& { return c.base_frame; });
   t.section("Lamp tracker (track_id in vision/lamps)")
-      .add(spec("tracker_gate_px", "px", "max distance between a track's prediction and a detection for them to be the same lamp", ParamRange::above(0.0)),
+      .add(paramSpec("tracker_gate_px", "px", "max distance between a track's prediction and a detection for them to be the same lamp", ParamRange::above(0.0)),
            [](C& c) -> double& { return c.tracker.gate_px; })
-      .add(spec("tracker_partial_gate_px", "px", "same for partial, unrecovered lamps", ParamRange::above(0.0)),
+      .add(paramSpec("tracker_partial_gate_px", "px", "same for partial, unrecovered lamps", ParamRange::above(0.0)),
            [](C& c) -> double& { return c.tracker.partial_gate_px; })
-      .add(spec("tracker_max_coast_frames", "frames", "a track survives this many frames unseen", ParamRange::atLeast(0)),
+      .add(paramSpec("tracker_max_coast_frames", "frames", "a track survives this many frames unseen", ParamRange::atLeast(0)),
            [](C& c) -> int& { return c.tracker.max_coast_frames; });
   t.section("Diagnostics and test hooks")
       .add(rosOnly([] {
-             ParamSpec s = spec("diagnostic_period", "s", "period of the /diagnostics status", ParamRange::atLeast(0.1));
+             ParamSpec s = paramSpec("diagnostic_period", "s", "period of the /diagnostics status", ParamRange::atLeast(0.1));
              s.clamp = true;
              return s;
            }()),
            [](C& c) -> double& { return c.diagnostic_period; })
-      .add(rosOnly(spec("expected_rate_min", "Hz", "frame rate below this is a diagnostics warning", ParamRange::atLeast(0.0))),
+      .add(rosOnly(paramSpec("expected_rate_min", "Hz", "frame rate below this is a diagnostics warning", ParamRange::atLeast(0.0))),
            [](C& c) -> double& { return c.expected_rate_min; })
-      .add(rosOnly(spec("expected_rate_max", "Hz", "frame rate above this is a diagnostics warning", ParamRange::atLeast(0.0))),
+      .add(rosOnly(paramSpec("expected_rate_max", "Hz", "frame rate above this is a diagnostics warning", ParamRange::atLeast(0.0))),
            [](C& c) -> double& { return c.expected_rate_max; })
-      .add(rosOnly(spec("debug_report_image_address", "bool", "publish vision/frame_address (stamp, message and pixel addresses, read in place) for the zero-copy rostest; leave off in production")),
+      .add(rosOnly(paramSpec("debug_report_image_address", "bool", "publish vision/frame_address (stamp, message and pixel addresses, read in place) for the zero-copy rostest; leave off in production")),
            [](C& c) -> bool& { return c.debug_report_image_address; });
   return t;
 }

@@ -18,31 +18,21 @@ struct Toy
   double lo = 1.0, hi = 2.0;
 };
 
-ParamSpec spec(const char* name, const char* unit, const char* meaning, ParamRange range = ParamRange::any())
-{
-  ParamSpec s;
-  s.name = name;
-  s.unit = unit;
-  s.meaning = meaning;
-  s.range = range;
-  return s;
-}
-
 ParamTable<Toy> toyTable()
 {
   ParamTable<Toy> t;
-  ParamSpec gain = spec("gain", "1", "how much", ParamRange::open(0.0, 1.0));
-  ParamSpec count = spec("count", "count", "how many", ParamRange::closed(1, 10));
-  ParamSpec enabled = spec("enabled", "bool", "on or off");
-  ParamSpec mode = spec("mode", "", "speed");
+  ParamSpec gain = paramSpec("gain", "1", "how much", ParamRange::open(0.0, 1.0));
+  ParamSpec count = paramSpec("count", "count", "how many", ParamRange::closed(1, 10));
+  ParamSpec enabled = paramSpec("enabled", "bool", "on or off");
+  ParamSpec mode = paramSpec("mode", "", "speed");
   mode.choices = { "fast", "slow" };
-  ParamSpec clamped = spec("clamped", "px", "clamped into range", ParamRange::closed(0.0, 20.0));
+  ParamSpec clamped = paramSpec("clamped", "px", "clamped into range", ParamRange::closed(0.0, 20.0));
   clamped.clamp = true;
-  ParamSpec pose = spec("pose", "m, m, rad", "a pose");
+  ParamSpec pose = paramSpec("pose", "m, m, rad", "a pose");
   pose.optional = true;
   pose.list_size = 3;
-  ParamSpec lo = spec("lo", "m", "lower");
-  ParamSpec hi = spec("hi", "m", "upper");
+  ParamSpec lo = paramSpec("lo", "m", "lower");
+  ParamSpec hi = paramSpec("hi", "m", "upper");
   t.section("Main")
       .add(gain, [](Toy& c) -> double& { return c.gain; })
       .add(count, [](Toy& c) -> int& { return c.count; })

@@ -75,6 +75,10 @@ struct ParamSpec
   std::string validText() const;
 };
 
+//! @brief A row's description: name, unit, one line of meaning, and the valid numbers.
+ParamSpec paramSpec(const std::string& name, const std::string& unit, const std::string& meaning,
+                    ParamRange range = ParamRange::any());
+
 //! @brief A problem with one parameter's value: name + what is wrong ("must be > 0, got -1").
 struct ParamProblem
 {
