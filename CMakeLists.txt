@@ -102,7 +102,8 @@ target_include_directories(cln_yaml SYSTEM INTERFACE ${YAML_CPP_INCLUDE_DIR})
 target_link_libraries(cln_yaml INTERFACE yaml-cpp)
 
 cln_library(geometry SOURCES src/geometry/angles.cpp src/geometry/pose2d.cpp)
-cln_library(config SOURCES src/config/yaml_reader.cpp src/config/param_table.cpp LINK cln_yaml)
+# config: the package's text formats: the YAML reading layer, the parameter tables, JSON strings
+cln_library(config SOURCES src/config/json.cpp src/config/param_table.cpp src/config/yaml_reader.cpp LINK cln_yaml)
 cln_library(capture
   SOURCES src/capture/capture_session.cpp src/capture/exposure_controller.cpp src/capture/pixel_format.cpp
           src/capture/v4l2_camera.cpp
@@ -127,8 +128,8 @@ cln_library(sim
           src/sim/scenario.cpp src/sim/simulator.cpp
   LINK geometry config vision map control)
 cln_library(eval
-  SOURCES src/eval/json.cpp src/eval/offline_run.cpp src/eval/parameter_docs.cpp src/eval/run_score.cpp src/eval/score_report.cpp
-  LINK geometry map control localization sim vision)
+  SOURCES src/eval/offline_run.cpp src/eval/parameter_docs.cpp src/eval/run_score.cpp src/eval/score_report.cpp
+  LINK geometry config map control localization sim vision)
 
 # --- ROS libraries ----------------------------------------------------------------------------
 cln_library(ros_conversions ROS
@@ -168,9 +169,9 @@ endfunction()
 
 # master-free command-line tools
 cln_executable(check_map src/tools/check_map.cpp LINK map)
-cln_executable(detect_lamps src/tools/detect_lamps.cpp LINK vision eval)
+cln_executable(detect_lamps src/tools/detect_lamps.cpp LINK vision config)
 cln_executable(localize_scenario src/tools/localize_scenario.cpp LINK eval)
-cln_executable(render_scenario_frame src/tools/render_scenario_frame.cpp LINK sim eval)
+cln_executable(render_scenario_frame src/tools/render_scenario_frame.cpp LINK sim config)
 cln_executable(record_scenario src/tools/record_scenario.cpp LINK bag ROS)
 cln_executable(score_run src/tools/score_run.cpp LINK bag eval ROS)
 cln_executable(print_params src/tools/print_params.cpp LINK eval)
@@ -192,5 +193,5 @@ target_link_libraries(${PROJECT_NAME}_opencv_baselines PUBLIC ${PROJECT_NAME}_vi
 set_target_properties(${PROJECT_NAME}_opencv_baselines PROPERTIES EXCLUDE_FROM_ALL TRUE)
 
 if(CATKIN_ENABLE_TESTING)
-  include(test/tests.cmake)
+  include(${PROJECT_SOURCE_DIR}/test/tests.cmake)
 endif()

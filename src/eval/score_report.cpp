@@ -1,5 +1,5 @@
 // Presentation of a RunScore: golden-bound checks, the "[score] " report, JSON and TUM export.
-#include "ceiling_lamp_nav/eval/json.h"
+#include "ceiling_lamp_nav/config/json.h"
 #include "ceiling_lamp_nav/eval/run_score.h"
 
 #include <cmath>

@@ -7,7 +7,7 @@
 // standard error: logs. Exit 0 when every image was read (even with no lamp), 1 when an image
 // or the camera file cannot be read or an image's size differs from CAMERA.yaml, 2 on usage
 // errors.
-#include "ceiling_lamp_nav/eval/json.h"
+#include "ceiling_lamp_nav/config/json.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 

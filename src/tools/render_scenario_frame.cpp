@@ -19,7 +19,7 @@
 // truth ("truth_id", "error_px"). Exit 0 on success, 1 when the scenario cannot be used, the time
 // is past its end or an image cannot be written, 2 on usage errors.
 
-#include "ceiling_lamp_nav/eval/json.h"
+#include "ceiling_lamp_nav/config/json.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/sim/scenario.h"

@@ -1,4 +1,4 @@
-#include "ceiling_lamp_nav/eval/json.h"
+#include "ceiling_lamp_nav/config/json.h"
 
 #include <cstdio>
 
