@@ -6,10 +6,11 @@ cd "$(dirname "$0")/.."
 source scripts/env.sh
 scripts/install_deps.sh || exit 1
 scripts/build.sh tests || { echo "build failed"; echo "0 passed, 1 failed"; exit 1; }
-# lizard (PyPI, not packaged by Debian) for the function-length check; without it that test is skipped.
+# lizard (PyPI, not packaged by Debian) for the function-length check, which then cross-checks its
+# own counter against it; where PyPI cannot be reached the check uses its own counter alone.
 if [ ! -x "$CLN_BUILD/venv/bin/lizard" ]; then
   { /usr/bin/python3 -m venv "$CLN_BUILD/venv" && "$CLN_BUILD/venv/bin/pip" install -q lizard; } >"$CLN_BUILD/venv.log" 2>&1 ||
-    echo "test: could not install lizard from PyPI (see $CLN_BUILD/venv.log); the function_length test is skipped"
+    echo "test: lizard not installed from PyPI (see $CLN_BUILD/venv.log); function_length counts by itself"
 fi
 cln_source_devel
 cd "$CLN_BUILD"

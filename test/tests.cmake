@@ -73,9 +73,10 @@ target_include_directories(test_vision_detect_lamps_tool SYSTEM PRIVATE ${OpenCV
 add_test(NAME core_without_ros COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/core_without_ros.sh ${PROJECT_SOURCE_DIR})
 # package.xml declares exactly the ROS packages that CMakeLists.txt finds.
 add_test(NAME package_deps COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/package_deps.sh ${PROJECT_SOURCE_DIR})
-# No function longer than 120 lines in src/ and include/ (skipped with a note where lizard is missing).
-add_test(NAME function_length COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/function_length.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/venv/bin/lizard)
-set_tests_properties(function_length PROPERTIES SKIP_RETURN_CODE 77)
+# No function longer than 120 lines in src/ and include/, as lizard counts them (lizard when
+# installed, cross-checked against the script's own counter, else that counter alone).
+add_test(NAME function_length COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lint/function_length.py
+  ${PROJECT_SOURCE_DIR} --lizard ${CMAKE_BINARY_DIR}/venv/bin/lizard)
 
 # --- rostests: nodelets in a manager ----------------------------------------------------------------
 # cln_rostest(<name> [LINK ...]): test/ros/<name>.test with test/ros/<name>.cpp as its gtest node.
