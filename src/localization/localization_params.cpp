@@ -193,18 +193,7 @@ const ParamTable<LocalizationNodeParams>& localizationParamTable()
 
 LocalizationNodeParams loadLocalizationParams(const std::string& path, YamlProblems& problems)
 {
-  LocalizationNodeParams p;
-  // An empty parameter file sets nothing; a missing or broken one is an error.
-  const YAML::Node root = loadYamlFile(path, problems, true);
-  if (!root.IsDefined() || root.IsNull())
-    return p;
-  if (!root.IsMap())
-  {
-    problems.fileError("expected a mapping of key: value, got " + describeYaml(root));
-    return p;
-  }
-  localizationParamTable().applyYaml(YamlMap(root, "", problems), p);
-  return p;
+  return localizationParamTable().loadFile(path, problems);
 }
 
 std::vector<std::string> LampLocalizer::validate(const LocalizerParams& p)

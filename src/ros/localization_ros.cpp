@@ -276,16 +276,16 @@ void LocalizationRos::outputCb(const FrontEndOutput& out)
                                        << (params_.odom_source == "tf" ? "tf " + params_.odom_frame + " -> " + params_.base_frame
                                                                        : nh_.resolveName("odom"))
                                        << "); using its newest pose");
-  publish(*msg, out.result);
+  publishOutputs(msg, out.result);
 }
 
-void LocalizationRos::publish(const ceiling_lamp_nav::LampArray& msg, const LocalizationResult& r)
+void LocalizationRos::publishOutputs(const ceiling_lamp_nav::LampArrayConstPtr& msg, const LocalizationResult& r)
 {
-  const std_msgs::Header& header = msg.header;
+  const std_msgs::Header& header = msg->header;
   // lamps: a new message, the same header and lamps, ids filled (the input is never modified).
   auto lamps = boost::make_shared<ceiling_lamp_nav::LampArray>();
   lamps->header = header;
-  lamps->lamps = msg.lamps;
+  lamps->lamps = msg->lamps;
   std::set<std::string> highlighted;
   for (std::size_t i = 0; i < lamps->lamps.size() && i < r.labels.size(); ++i)
   {

@@ -106,15 +106,7 @@ LampDetectorParams orderedDetectorParams(LampDetectorParams p)
 
 VisionNodeParams loadVisionParams(const std::string& path, YamlProblems& problems)
 {
-  VisionNodeParams p;
-  const YAML::Node root = loadYamlFile(path, problems, true);
-  if (root.IsDefined() && !root.IsNull())
-  {
-    if (!root.IsMap())
-      problems.fileError("expected a mapping of key: value, got " + describeYaml(root));
-    else
-      visionParamTable().applyYaml(YamlMap(root, "", problems), p);
-  }
+  VisionNodeParams p = visionParamTable().loadFile(path, problems);
   p.detector = orderedDetectorParams(p.detector);
   return p;
 }

@@ -175,9 +175,9 @@ public:
     std::vector<ParamProblem> out;
     for (const Row& r : rows_)
     {
-      if (r.spec.optional && isUnset(r.get(c)))
-        continue;
       ParamValue v = r.get(c);
+      if (r.spec.optional && isUnset(v))
+        continue;
       ParamSpec strict = r.spec;
       strict.clamp = false;  // a value already in the config must be in range
       const std::string what = checkParamValue(strict, v, nullptr);
@@ -211,6 +211,20 @@ public:
     }
     for (const ParamProblem& p : crossProblems(c))
       map.error(map.has(p.name) ? p.name : "", map.has(p.name) ? p.what : p.text());
+  }
+  //! @brief A parameter file (a flat `key: value` mapping) over the defaults. An empty file sets
+  //! nothing; a missing, broken or non-mapping file and every bad key go to `problems`.
+  Config loadFile(const std::string& path, YamlProblems& problems) const
+  {
+    Config c;
+    const YAML::Node root = loadYamlFile(path, problems, true);
+    if (!root.IsDefined() || root.IsNull())
+      return c;
+    if (!root.IsMap())
+      problems.fileError("expected a mapping of key: value, got " + describeYaml(root));
+    else
+      applyYaml(YamlMap(root, "", problems), c);
+    return c;
   }
   //! @brief One `KEY=VALUE` given as text (a command line): the value is parsed as YAML.
   //! Problems are reported as "<where>: KEY: what".

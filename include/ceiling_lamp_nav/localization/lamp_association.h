@@ -73,7 +73,7 @@ struct AssociationCandidate
   bool use_axis = true;  //!< the lamp's axis is measured (not a square lamp)
 };
 
-//! @brief The association's tunables (a subset of LocalizerParams).
+//! @brief The association's tunables (LocalizerParams::association).
 struct AssociationParams
 {
   double gate_probability = 0.99;             //!< chi-square quantile of the gate (3 dof; 2 without axis)

@@ -72,7 +72,9 @@ private:
   void addOdomFromTf(const ros::Time& stamp);
   //! The front end's answer for the oldest pending image.
   void outputCb(const FrontEndOutput& out);
-  void publish(const ceiling_lamp_nav::LampArray& msg, const LocalizationResult& r);
+  //! One image's outputs: a new lamps message with the ids (the input is never modified), pose,
+  //! graph position, status, tf and markers.
+  void publishOutputs(const ceiling_lamp_nav::LampArrayConstPtr& msg, const LocalizationResult& r);
   void publishTf(const std_msgs::Header& header, const LocalizationResult& r);
   void logState(const std_msgs::Header& header, const LocalizationResult& r);
   void publishMarkers(const std::set<std::string>& highlighted, const ros::Time& stamp, bool force);
