@@ -125,7 +125,7 @@ cln_library(localization
   LINK geometry config map vision)
 cln_library(sim
   SOURCES src/sim/base_model.cpp src/sim/camera_sim.cpp src/sim/ceiling_renderer.cpp src/sim/path_follower.cpp
-          src/sim/scenario.cpp src/sim/simulator.cpp
+          src/sim/random_world.cpp src/sim/scenario.cpp src/sim/simulator.cpp
   LINK geometry config vision map control)
 cln_library(eval
   SOURCES src/eval/offline_run.cpp src/eval/parameter_docs.cpp src/eval/run_score.cpp src/eval/score_report.cpp
@@ -171,6 +171,7 @@ endfunction()
 cln_executable(check_map src/tools/check_map.cpp LINK map)
 cln_executable(detect_lamps src/tools/detect_lamps.cpp LINK vision config)
 cln_executable(localize_scenario src/tools/localize_scenario.cpp LINK eval)
+cln_executable(random_world src/tools/random_world.cpp LINK sim)
 cln_executable(render_scenario_frame src/tools/render_scenario_frame.cpp LINK sim config)
 cln_executable(record_scenario src/tools/record_scenario.cpp LINK bag ROS)
 cln_executable(score_run src/tools/score_run.cpp LINK bag eval ROS)

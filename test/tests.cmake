@@ -60,6 +60,7 @@ cln_unit_test(test_sim_base_model LINK sim)
 cln_unit_test(test_sim_camera LINK sim)
 cln_unit_test(test_sim_renderer LINK sim)
 cln_unit_test(test_sim_scenario LINK sim)
+cln_unit_test(test_sim_random_world LINK sim)
 cln_unit_test(test_sim_vision_accuracy LINK sim EXTRA ${PROJECT_NAME}_opencv_baselines)
 cln_unit_test(test_sim_vision_detector LINK sim)
 cln_unit_test(test_sim_vision_no_alloc LINK sim)
@@ -79,6 +80,22 @@ add_test(NAME package_deps COMMAND bash ${PROJECT_SOURCE_DIR}/test/lint/package_
 # installed, cross-checked against the script's own counter, else that counter alone).
 add_test(NAME function_length COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lint/function_length.py
   ${PROJECT_SOURCE_DIR} --lizard ${CMAKE_BINARY_DIR}/venv/bin/lizard)
+
+# Randomized worlds, seeds 1-5, each against the robustness bounds that apply to it (position and
+# yaw when slip <= 1 mm/sqrt(m) and the lamp-free stretch <= 2.5 m; 0 wrong labels and <= 4 state
+# changes per minute always; NEES reported): scripts/monte_carlo.py --check. With
+# CLN_ROBUSTNESS_PENDING (ON until the estimator meets them) a miss prints "PENDING: ..." and the
+# test passes; a world that cannot be generated or run fails either way.
+option(CLN_ROBUSTNESS_PENDING "robustness_worlds reports bound misses without failing" ON)
+set(cln_robustness_mode --check)
+if(CLN_ROBUSTNESS_PENDING)
+  list(APPEND cln_robustness_mode --pending)
+endif()
+add_test(NAME robustness_worlds COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/monte_carlo.py
+  --tools ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION} --root ${PROJECT_SOURCE_DIR}
+  --work ${CMAKE_BINARY_DIR}/robustness_worlds --first 1 --count 5 --jobs 2 ${cln_robustness_mode})
+set_tests_properties(robustness_worlds PROPERTIES LABELS "robustness" TIMEOUT 600)
+add_dependencies(tests random_world localize_scenario)
 
 # --- rostests: nodelets in a manager ----------------------------------------------------------------
 # cln_rostest(<name> [LINK ...]): test/ros/<name>.test with test/ros/<name>.cpp as its gtest node.

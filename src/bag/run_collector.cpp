@@ -106,6 +106,8 @@ void RunCollector::statusCb(const LocalizationStatus::ConstPtr& msg)
     ++counts_.status_msgs;
     counts_.last_state = msg->state;
     counts_.last_reason = msg->reason;
+    const char* names[] = { "OK", "DEGRADED", "LOST" };
+    data_.states.push_back(StampedState{ msg->header.stamp.toSec(), msg->state < 3 ? names[msg->state] : "?" });
     hook = status_hook_;
   }
   if (hook)

@@ -82,6 +82,8 @@ RecordResult recordScenario(const Scenario& scenario, const std::string& bag_pat
     {
       sensor_msgs::ImagePtr img = newImageMsg(sim.camera(), n.camera_frame);
       const FrameInfo f = sim.captureFrame(img->data.data(), img->step);
+      if (f.dropped)
+        continue;  // lost on the camera link: neither the image nor its truth is recorded
       img->header.stamp = ros::Time(f.capture_time);
       img->header.seq = static_cast<uint32_t>(f.seq);
       const ros::Time pub(f.publish_time);

@@ -150,6 +150,11 @@ private:
     const std::size_t step = cam.step();
     frame_.resize(step * static_cast<std::size_t>(cam.mode().height));
     const FrameInfo f = sim_.captureFrame(frame_.data(), step);
+    if (f.dropped)
+    {
+      ++result_.counts.dropped_frames;  // lost on the camera link: no image, no truth message
+      return;
+    }
     const double stamp = rosStamp(f.capture_time);
     const CameraModel& model = cam.model(f.mode);
     ++result_.counts.frames;
@@ -234,6 +239,7 @@ private:
     }
     result_.data.lamps.push_back(std::move(labelled));
     counts.lost_frames += r.state == LocalizationState::Lost ? 1 : 0;
+    result_.data.states.push_back(StampedState{ image.stamp, toString(r.state) });
   }
 
   const OfflineRunOptions& options_;

@@ -506,11 +506,36 @@ LampScore scoreLamps(const std::vector<ImageLamps>& labelled_in, const std::vect
   return score;
 }
 
+StateScore scoreStates(const std::vector<StampedState>& states_in)
+{
+  StateScore score;
+  std::vector<StampedState> states = states_in;
+  std::stable_sort(states.begin(), states.end(),
+                   [](const StampedState& a, const StampedState& b) { return a.t < b.t; });
+  score.has_states = !states.empty();
+  score.samples = states.size();
+  for (std::size_t i = 0; i < states.size(); ++i)
+  {
+    const std::string& s = states[i].state;
+    score.ok += s == "OK" ? 1 : 0;
+    score.degraded += s == "DEGRADED" ? 1 : 0;
+    score.lost += s == "LOST" ? 1 : 0;
+    if (i > 0 && s != states[i - 1].state)
+      ++score.changes;
+  }
+  if (states.size() >= 2)
+    score.duration = states.back().t - states.front().t;
+  if (score.duration > 0.0)
+    score.changes_per_minute = 60.0 * static_cast<double>(score.changes) / score.duration;
+  return score;
+}
+
 RunScore scoreRun(const RunData& data, const ScoreOptions& options)
 {
   RunScore score;
   score.trajectory = scoreTrajectory(data.estimate, data.truth, options);
   score.lamps = scoreLamps(data.lamps, data.truth_lamps, options);
+  score.states = scoreStates(data.states);
   return score;
 }
 

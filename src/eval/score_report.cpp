@@ -94,6 +94,15 @@ std::vector<std::string> checkBounds(const RunScore& score, const ScoreBounds& b
                           t.nees.average, t.nees.lower_effective, t.nees.upper_effective, t.nees.n,
                           t.nees.autocorrelation_time, t.nees.effective_n));
   upper("max_nees", "average NEES", t.nees.average, b.max_nees, 1.0, "");
+  const StateScore& st = score.states;
+  if ((b.max_state_changes || b.max_state_changes_per_minute) && !st.has_states)
+    v.push_back("max_state_changes: no localization states to count changes in");
+  else
+  {
+    upperCount("max_state_changes", "localization state changes", st.changes, b.max_state_changes);
+    upper("max_state_changes_per_minute", "localization state changes per minute", st.changes_per_minute,
+          b.max_state_changes_per_minute, 1.0, "/min");
+  }
   return v;
 }
 
@@ -144,6 +153,12 @@ std::string formatReport(const RunScore& score)
              n.autocorrelation_time, n.effective_n, n.lower_effective, n.upper_effective,
              verdict(n.consistent_effective, n.upper_effective));
   }
+  const StateScore& st = score.states;
+  if (!st.has_states)
+    r += "[score] states: none recorded\n";
+  else
+    r += fmt("[score] states: %zu changes in %.2f s (%.2f per minute); %zu OK, %zu DEGRADED, %zu LOST samples\n",
+             st.changes, st.duration, st.changes_per_minute, st.ok, st.degraded, st.lost);
   if (!l.has_truth)
     r += fmt("[score] lamps: %zu detections in %zu images, %zu labelled, %zu unlabelled (no lamp truth: right/wrong "
              "not scored)\n",
@@ -210,7 +225,13 @@ std::string toJson(const RunScore& score, const std::vector<std::string>& violat
            jnum(l.pixel_error_max).c_str());
   for (std::size_t i = 0; i < l.wrong_examples.size(); ++i)
     o << (i ? ", " : "") << jsonString(l.wrong_examples[i]);
-  o << "]},\n  \"violations\": [";
+  o << "]},\n";
+  const StateScore& st = score.states;
+  o << fmt("  \"states\": {\"has_states\": %s, \"samples\": %zu, \"changes\": %zu, \"duration\": %s, "
+           "\"changes_per_minute\": %s, \"ok\": %zu, \"degraded\": %zu, \"lost\": %zu},\n",
+           st.has_states ? "true" : "false", st.samples, st.changes, jnum(st.duration).c_str(),
+           jnum(st.changes_per_minute).c_str(), st.ok, st.degraded, st.lost);
+  o << "  \"violations\": [";
   for (std::size_t i = 0; i < violations.size(); ++i)
     o << (i ? ", " : "") << jsonString(violations[i]);
   o << "],\n  \"passed\": " << (violations.empty() ? "true" : "false") << "\n}\n";

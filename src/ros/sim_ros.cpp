@@ -215,6 +215,8 @@ void SimRos::tickCb(const ros::WallTimerEvent&)
       Pending p;
       p.image = newImageMsg(sim_->camera(), names_.camera_frame);
       const FrameInfo f = sim_->captureFrame(p.image->data.data(), p.image->step);
+      if (f.dropped)
+        continue;  // lost on the camera link
       p.image->header.stamp = toRos(f.capture_time);
       p.image->header.seq = static_cast<uint32_t>(f.seq);
       p.info = cameraInfoMsg(sim_->camera().model(f.mode), p.image->header);

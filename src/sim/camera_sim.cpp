@@ -115,6 +115,8 @@ std::string CameraSimConfig::validate() const
   if (!(exposure.time > 0.0 && exposure.reference_time > 0.0 && exposure.min_time > 0.0 &&
         exposure.max_time >= exposure.min_time))
     s << "exposure times must be positive with min <= max; ";
+  if (!(drop_probability >= 0.0 && drop_probability < 1.0))
+    s << "drop_probability must be in [0, 1), got " << drop_probability << "; ";
   if (lamp_ids.size() != scene.lamps.size())
     s << "lamp_ids (" << lamp_ids.size() << ") do not match the scene's lamps (" << scene.lamps.size() << "); ";
   if (!schedules.empty() && schedules.size() != scene.lamps.size())
@@ -144,8 +146,10 @@ CameraSim::CameraSim(const CameraSimConfig& config, uint32_t seed) : config_(con
   // when, say, the resolution changes the number of noise samples.
   std::seed_seq noise_seed{ seed, 0x5eedu, 1u };
   std::seed_seq event_seed{ seed, 0x5eedu, 2u };
+  std::seed_seq drop_seed{ seed, 0x5eedu, 3u };
   noise_rng_.seed(noise_seed);
   event_rng_.seed(event_seed);
+  drop_rng_.seed(drop_seed);
   hist_.resize(256);
   for (const CeilingLamp& l : config_.scene.lamps)
     nominal_.push_back(l.radiance);
@@ -307,7 +311,10 @@ FrameInfo CameraSim::capture(const Pose2d& base_pose, double v, double w, uint8_
   }
   // A camera link delivers frames in order, however late.
   f.publish_time = std::max(f.capture_time + delay, last_publish_ + 1e-6);
-  last_publish_ = f.publish_time;
+  if (config_.drop_probability > 0.0)
+    f.dropped = std::uniform_real_distribution<double>(0.0, 1.0)(drop_rng_) < config_.drop_probability;
+  if (!f.dropped)
+    last_publish_ = f.publish_time;
   next_capture_ += 1.0 / m.fps;
   return f;
 }

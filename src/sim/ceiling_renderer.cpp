@@ -358,6 +358,10 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
     a.bar_level = static_cast<float>(std::clamp(l.louvre_level, 0.0, 1.0));
     a.bar_spacing = a.bars > 0 ? static_cast<float>(l.length / (a.bars + 1)) : 0.0f;
     a.bar_half_width = static_cast<float>(0.5 * std::clamp(l.louvre_bar_fraction, 0.0, 1.0)) * a.bar_spacing;
+    a.tubes = l.tubes == 2 ? 2 : 1;
+    a.gap_half = static_cast<float>(0.5 * std::clamp(l.tube_gap, 0.0, 0.9) * l.width);
+    a.gap_level = static_cast<float>(std::clamp(l.gap_level, 0.0, 1.0));
+    a.inv_soft_edge = l.soft_edge > 0.0 ? static_cast<float>(1.0 / l.soft_edge) : 0.0f;
     a.halo_r2 = halo ? static_cast<float>(options.halo_radius * options.halo_radius) : 0.0f;
     a.halo_gain = halo ? static_cast<float>(options.halo_strength * radiance) : 0.0f;
     // world-axis box of the rotated rectangle plus halo
@@ -487,7 +491,7 @@ struct CeilingRenderer::Frame
       const float b = -l->s * dx + l->c * dy;  // across
       const float aa = std::abs(a), ab = std::abs(b);
       if (aa <= l->hl && ab <= l->hw)
-        tube = std::max(tube, tubeRadiance(*l, a));
+        tube = std::max(tube, styled(*l, tubeRadiance(*l, a), aa, ab));
       else if (l->halo_r2 > 0.0f)
       {
         const float ea = std::max(aa - l->hl, 0.0f), eb = std::max(ab - l->hw, 0.0f);
@@ -512,6 +516,20 @@ struct CeilingRenderer::Frame
       const float k = std::nearbyint(pos);
       if (k >= 1.0f && k <= static_cast<float>(l.bars) && std::abs(pos - k) * l.bar_spacing <= l.bar_half_width)
         t *= l.bar_level;
+    }
+    return t;
+  }
+
+  //! The lamp styles beyond one louvred tube: the gap between two tubes (`ab` = |across|, m) and a
+  //! diffuser's soft edge (`aa` = |along|); `t` is the tube's radiance at that point.
+  float styled(const ActiveLamp& l, float t, float aa, float ab) const
+  {
+    if (l.tubes == 2 && ab < l.gap_half)
+      t *= l.gap_level;
+    if (l.inv_soft_edge > 0.0f)
+    {
+      const float f = std::min(1.0f, std::min(l.hl - aa, l.hw - ab) * l.inv_soft_edge);
+      t = ceil.albedo + (t - ceil.albedo) * f;
     }
     return t;
   }

@@ -64,7 +64,7 @@ public:
   {
     root_.checkKeys({ "name", "description", "map", "seed", "duration", "tail", "max_duration", "start_time", "start",
                       "robot", "odometry_errors", "follower", "path", "camera", "ceiling", "lamps_out_of_order",
-                      "flicker", "extras", "speed", "turn_rate", "turn_rate_deg" },
+                      "flicker", "extras", "lamp_styles", "speed", "turn_rate", "turn_rate_deg" },
                     UnknownKeyPolicy::Error);
     readRun(sc, seed_override);
     readMap(sc);
@@ -79,6 +79,7 @@ public:
       root_.error("duration", "a scenario without a path needs a duration (s)", root_.node().Mark());
     readCamera(root_.mapping("camera"), sc);
     readCeiling(root_.mapping("ceiling"), sc);
+    readLampStyles(sc);
     readLampEvents(sc);
     readExtras(sc);
     checkSwitches(sc);
@@ -501,7 +502,8 @@ private:
   void readCamera(const YamlMap& cam, Scenario& sc)
   {
     cam.checkKeys({ "modes", "mode", "encoding", "delay", "lens", "intrinsics", "exposure", "brightness", "contrast",
-                    "noise_sigma", "vignetting", "halo_strength", "halo_radius", "supersample", "mount", "switch" },
+                    "noise_sigma", "vignetting", "halo_strength", "halo_radius", "supersample", "mount", "switch",
+                    "drop_probability" },
                   UnknownKeyPolicy::Error);
     readModes(cam, sc.camera);
     readDelay(cam, sc.camera);
@@ -509,11 +511,15 @@ private:
     readResponse(cam, sc.camera);
     readMount(cam, sc.camera);
     readSwitches(cam, sc);
+    sc.camera.drop_probability =
+        cam.numberOr("drop_probability", 0.0, NumberRule::interval(0.0, 1.0, false, true));
   }
 
   void readCeiling(const YamlMap& ce, Scenario& sc)
   {
-    ce.checkKeys({ "tile_size", "albedo", "seam_darkening", "louvre_bars", "halo", "radiance" }, UnknownKeyPolicy::Error);
+    ce.checkKeys({ "tile_size", "albedo", "seam_darkening", "louvre_bars", "halo", "radiance", "tubes", "tube_gap",
+                   "soft_edge" },
+                 UnknownKeyPolicy::Error);
     CeilingScene& scene = sc.camera.scene;
     scene.ceiling_z = sc.map.ceiling_height > 0 ? sc.map.ceiling_height : 2.9;
     scene.tile_size = ce.numberOr("tile_size", scene.tile_size, kNonNegative);
@@ -522,6 +528,8 @@ private:
     const int bars = static_cast<int>(ce.numberOr("louvre_bars", 6, kNonNegative));
     const bool halo = ce.booleanOr("halo", true);
     const double radiance = ce.numberOr("radiance", 1.0, kPositive);
+    CeilingLamp style;
+    readTubes(ce, style);
     for (const MapLamp& l : sc.map.lamps)
     {
       CeilingLamp c;
@@ -534,10 +542,48 @@ private:
       c.radiance = radiance;
       c.louvre_bars = bars;
       c.halo = halo;
+      c.tubes = style.tubes;
+      c.tube_gap = style.tube_gap;
+      c.soft_edge = style.soft_edge;
       scene.lamps.push_back(c);
       sc.camera.lamp_ids.push_back(l.id);
     }
     sc.camera.schedules.assign(scene.lamps.size(), LampSchedule());
+  }
+
+  //! tubes (1 or 2), tube_gap and soft_edge of a lamp style (ceiling: or a lamp_styles entry).
+  void readTubes(const YamlMap& m, CeilingLamp& c)
+  {
+    c.tubes = static_cast<int>(m.numberOr("tubes", c.tubes, NumberRule::interval(1.0, 2.0)));
+    c.tube_gap = m.numberOr("tube_gap", c.tube_gap, NumberRule::interval(0.0, 0.9));
+    c.soft_edge = m.numberOr("soft_edge", c.soft_edge, kNonNegative);
+  }
+
+  //! Per-lamp appearance: {lamp: ID, radiance, louvre_bars, halo, tubes, tube_gap, soft_edge}.
+  void readLampStyle(const YamlMap& st, Scenario& sc)
+  {
+    st.checkKeys({ "lamp", "radiance", "louvre_bars", "halo", "tubes", "tube_gap", "soft_edge" },
+                 UnknownKeyPolicy::Error);
+    const int li = lampIndex(sc, st, "lamp", st.child("lamp"));
+    if (li < 0)
+      return;
+    CeilingLamp& c = sc.camera.scene.lamps[li];
+    c.radiance = st.numberOr("radiance", c.radiance, kPositive);
+    c.louvre_bars = static_cast<int>(st.numberOr("louvre_bars", c.louvre_bars, kNonNegative));
+    c.halo = st.booleanOr("halo", c.halo);
+    readTubes(st, c);
+  }
+
+  void readLampStyles(Scenario& sc)
+  {
+    forEach("lamp_styles", "{lamp, radiance, louvre_bars, halo, tubes, tube_gap, soft_edge}",
+            [&](size_t, const YAML::Node& n, const std::string& name) {
+              const YamlMap st(n, name, p_);
+              if (st.isMap())
+                readLampStyle(st, sc);
+              else
+                st.error("", "expected a mapping, got " + describeYaml(n), n.Mark());
+            });
   }
 
   //! The map lamp named by `n` (reported in `m` at `key` when it is none).

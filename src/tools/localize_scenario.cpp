@@ -41,9 +41,11 @@ const char* kUsage =
     "  --at-capture               hand each image to localization at its capture time, not its\n"
     "                             publication time (odometry extrapolated: lagging odom messages)\n"
     "  --report                   also print the full score report of every run ('[score] ' lines)\n"
+    "  --json F                   write the score of the (last) run as JSON to F (run_score.h toJson)\n"
     "  --help                     this text\n"
     "Per run one line: position RMSE and max error (mm), yaw max (deg), right / wrong labels, average\n"
-    "NEES (3 dof) and its two-sided 95 % chi-square bounds for the number of samples.\n";
+    "NEES (3 dof) and its two-sided 95 % chi-square bounds for the number of samples, localization\n"
+    "state changes (every change of OK / DEGRADED / LOST) and their number per minute.\n";
 
 [[noreturn]] void usageError(const std::string& what)
 {
@@ -118,7 +120,7 @@ std::string fmt(const char* format, ...)
 
 struct Arguments
 {
-  std::string scenario_path, package_dir, localization_path, vision_path;
+  std::string scenario_path, package_dir, localization_path, vision_path, json_path;
   long long seed = -1, seeds = 1;
   double duration = 0.0;
   bool report = false, at_capture = false;
@@ -157,6 +159,8 @@ Arguments parseArguments(int argc, char** argv)
       a.sets.push_back(parseAssignment(o, value()));
     else if (o == "--vision-set")
       a.vision_sets.push_back(parseAssignment(o, value()));
+    else if (o == "--json")
+      a.json_path = value();
     else if (o == "--report")
       a.report = true;
     else if (o == "--at-capture")
@@ -246,14 +250,27 @@ void printRun(const std::string& name, long long seed, const OfflineRunResult& r
   const OfflineRunCounts& c = run.counts;
   std::cout << fmt("[run] %s seed %lld: %zu frames (%zu forced, %zu lost), %zu lamps detected, %zu labelled; "
                    "RMSE %.2f mm, max %.2f mm, yaw max %.3f deg; labels right %zu wrong %zu; "
-                   "NEES %.3f [%.3f, %.3f] over %zu%s, [%.3f, %.3f] over %.1f effective%s; %.1f m in %.1f s sim, "
-                   "%.2f s wall\n",
+                   "NEES %.3f [%.3f, %.3f] over %zu%s, [%.3f, %.3f] over %.1f effective%s; state changes %zu "
+                   "(%.2f/min); %zu dropped frames; %.1f m in %.1f s sim, %.2f s wall\n",
                    name.c_str(), seed, c.frames, c.forced, c.lost_frames, c.lamps_detected, c.lamps_labelled,
                    t.position.rmse * 1e3, t.position.max_abs * 1e3, t.yaw.max_abs * 180.0 / M_PI, score.lamps.right,
                    score.lamps.wrong, nees.average, nees.lower, nees.upper, nees.n,
                    nees.consistent ? " consistent" : " NOT consistent", nees.lower_effective, nees.upper_effective,
-                   nees.effective_n, nees.consistent_effective ? " consistent" : " NOT consistent", c.distance,
-                   c.sim_seconds, c.wall_seconds);
+                   nees.effective_n, nees.consistent_effective ? " consistent" : " NOT consistent",
+                   score.states.changes, score.states.changes_per_minute, c.dropped_frames, c.distance, c.sim_seconds,
+                   c.wall_seconds);
+}
+
+bool writeJson(const std::string& path, const RunScore& score)
+{
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  const std::string text = toJson(score);
+  const bool ok = f && std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (f)
+    std::fclose(f);
+  if (!ok)
+    std::cerr << "localize_scenario: cannot write " << path << "\n";
+  return ok;
 }
 
 void printAggregate(const std::string& name, long long first_seed, long long seeds, const Aggregate& g)
@@ -326,6 +343,8 @@ int main(int argc, char** argv)
     printRun(scenario.name, static_cast<long long>(options.seed), run, score);
     if (a.report)
       std::cout << formatReport(score);
+    if (!a.json_path.empty() && !writeJson(a.json_path, score))
+      return 1;
     aggregate.add(score);
   }
   if (a.seeds > 1)

@@ -34,6 +34,7 @@
 #     mode: initial mode (first of modes)     switch: [{time: S from start, mode: M}, ...]
 #     encoding: mono8 | yuv422 (UYVY) | yuv422_yuy2 (YUYV) | rgb8 | bgr8  (grey; chroma 128)
 #     delay: S | {min: S, max: S}   capture stamp -> publication, uniform per frame, in order
+#     drop_probability: P (0)   chance that a frame is lost on the link (rendered, never published)
 #     lens: path of a camera_calibration yaml | intrinsics: {width, height, fx, fy, cx, cy,
 #           k1, k2, p1, p2, k3} (default 352x288, f 312 px, k1 -0.20, k2 0.05); modes scale it
 #     exposure: {time 0.01 s, reference_time 0.01 s (renders lamps at nominal brightness),
@@ -44,7 +45,12 @@
 #     mount: {x 0.10, y 0, z 0.40, roll, pitch, yaw (0)}: camera optical frame in base_link; with
 #           zero angles it looks straight up, image top = robot forward (optical x = base +y,
 #           optical y = base -x, optical z = base +z)
-#   ceiling: {tile_size 0.6, albedo 0.25, seam_darkening 0.3, louvre_bars 6, halo true, radiance 1}
+#   ceiling: {tile_size 0.6, albedo 0.25, seam_darkening 0.3, louvre_bars 6, halo true, radiance 1,
+#           tubes 1 (2 = two parallel tubes along the lamp), tube_gap 0.3 (gap between two tubes, fraction
+#           of the width, lit at 0.35 of a tube), soft_edge 0 (m: diffuser edge, radiance ramps from the
+#           ceiling's at the outline to the tube's this far inside)}   (every map lamp's style)
+#   lamp_styles: [{lamp: ID, radiance, louvre_bars, halo, tubes, tube_gap, soft_edge}]   one lamp's
+#           style and brightness, overriding `ceiling`
 #   lamps_out_of_order: [ID, ...]     never lit (and absent from ground_truth/lamps)
 #   flicker: [{lamp: ID, period: S (square wave, 0 = steady), duty 0.5, low 0 (radiance while
 #           off), phase 0 (s), random_off 0 (probability of a dark frame)}]

@@ -450,3 +450,39 @@ TEST(RunScore, TumLineFormat)
   EXPECT_EQ(s.rfind("# timestamp tx ty tz qx qy qz qw\n", 0), 0u);
   EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 3);
 }
+
+TEST(RunScore, StateChangesCountEveryChangeAndPerMinute)
+{
+  using ceiling_lamp_nav::StampedState;
+  std::vector<StampedState> s = { { 0.0, "OK" },  { 10.0, "OK" },   { 20.0, "DEGRADED" }, { 30.0, "OK" },
+                                  { 40.0, "LOST" }, { 50.0, "LOST" }, { 60.0, "OK" } };
+  const ceiling_lamp_nav::StateScore a = ceiling_lamp_nav::scoreStates(s);
+  EXPECT_TRUE(a.has_states);
+  EXPECT_EQ(a.changes, 4u);
+  EXPECT_DOUBLE_EQ(a.duration, 60.0);
+  EXPECT_DOUBLE_EQ(a.changes_per_minute, 4.0);
+  EXPECT_EQ(a.ok, 4u);
+  EXPECT_EQ(a.degraded, 1u);
+  EXPECT_EQ(a.lost, 2u);
+  EXPECT_FALSE(ceiling_lamp_nav::scoreStates({}).has_states);
+
+  ceiling_lamp_nav::RunData data;
+  data.states = s;
+  ceiling_lamp_nav::RunScore score = ceiling_lamp_nav::scoreRun(data);
+  ceiling_lamp_nav::ScoreBounds b;
+  b.max_state_changes = 4;
+  b.max_state_changes_per_minute = 4.0;
+  std::vector<std::string> v = ceiling_lamp_nav::checkBounds(score, b);
+  EXPECT_TRUE(v.empty()) << v.front();
+  b.max_state_changes = 3;
+  b.max_state_changes_per_minute = 3.5;
+  v = ceiling_lamp_nav::checkBounds(score, b);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_NE(v[0].find("max_state_changes"), std::string::npos);
+  EXPECT_NE(v[1].find("per minute"), std::string::npos);
+  EXPECT_NE(ceiling_lamp_nav::formatReport(score).find("4 changes in 60.00 s (4.00 per minute)"), std::string::npos);
+  EXPECT_NE(ceiling_lamp_nav::toJson(score).find("\"changes_per_minute\": 4"), std::string::npos);
+  data.states.clear();
+  score = ceiling_lamp_nav::scoreRun(data);
+  EXPECT_EQ(ceiling_lamp_nav::checkBounds(score, b).size(), 1u);  // no states to count
+}

@@ -58,7 +58,8 @@ struct OfflineRunOptions
 //! @brief Counts of one offline run.
 struct OfflineRunCounts
 {
-  std::size_t frames = 0;            //!< images captured
+  std::size_t frames = 0;            //!< images captured and published
+  std::size_t dropped_frames = 0;    //!< captured but lost on the camera link (not in `frames`)
   std::size_t encoder_samples = 0;
   std::size_t processed = 0;         //!< images the localizer processed (one estimate each)
   std::size_t forced = 0;            //!< of which newer than the odometry (end of the run)
@@ -76,7 +77,7 @@ struct OfflineRunCounts
 
 struct OfflineRunResult
 {
-  RunData data;  //!< truth, estimate (with covariance), labelled lamps, truth lamps
+  RunData data;  //!< truth, estimate (with covariance), labelled lamps, truth lamps, states
   //! vision output without ids (what vision/lamps carries), for the detection score
   std::vector<ImageLamps> vision_lamps;
   OfflineRunCounts counts;

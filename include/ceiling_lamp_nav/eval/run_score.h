@@ -64,6 +64,14 @@ struct ImageLamps
   std::vector<ImageLamp> lamps;
 };
 
+//! @brief The localization state (localization/status: "OK", "DEGRADED", "LOST") from one time
+//! (s) on.
+struct StampedState
+{
+  double t = 0.0;
+  std::string state;
+};
+
 //! @brief Everything a run is scored on.
 struct RunData
 {
@@ -71,6 +79,7 @@ struct RunData
   Trajectory2d estimate;                //!< localization/pose
   std::vector<ImageLamps> lamps;        //!< lamps (labelled by localization), one per image
   std::vector<ImageLamps> truth_lamps;  //!< ground_truth/lamps: true ids (and u, v) in view, may be empty
+  std::vector<StampedState> states;     //!< localization state per estimate or status message, may be empty
 };
 
 struct ScoreOptions
@@ -157,10 +166,26 @@ struct LampScore
   std::vector<std::string> wrong_examples;               //!< the first few wrong labels, described
 };
 
+//! @brief How often the localization state changed: every change between OK, DEGRADED and LOST
+//! counts (a flicker OK -> DEGRADED -> OK is two).
+struct StateScore
+{
+  bool has_states = false;  //!< states were given
+  std::size_t samples = 0;  //!< state samples
+  std::size_t changes = 0;  //!< samples whose state differs from the previous one's
+  double duration = 0.0;    //!< (s) from the first to the last sample
+  double changes_per_minute = AxisStats::kNone;  //!< changes / duration (NaN without a duration)
+  std::size_t ok = 0, degraded = 0, lost = 0;    //!< samples in each state
+};
+
+//! @brief Counts the changes of `states` (sorted by time inside, a copy).
+StateScore scoreStates(const std::vector<StampedState>& states);
+
 struct RunScore
 {
   TrajectoryScore trajectory;
   LampScore lamps;
+  StateScore states;
 };
 
 //! @brief Golden bounds; unset ones are not checked. Angles in rad, distances in m.
@@ -177,6 +202,8 @@ struct ScoreBounds
   std::optional<double> max_unmatched_fraction;              //!< unmatched / estimates
   bool require_nees_consistent = false;                      //!< average NEES within its bounds for the effective sample count
   std::optional<double> max_nees;                            //!< average NEES upper bound
+  std::optional<std::size_t> max_state_changes;              //!< localization state changes (count)
+  std::optional<double> max_state_changes_per_minute;        //!< localization state changes per minute
 };
 
 //! @brief Percentile p in [0, 100] of `values` with linear interpolation between order statistics

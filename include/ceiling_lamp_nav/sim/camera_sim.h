@@ -69,6 +69,9 @@ struct CameraSimConfig
   std::vector<std::string> lamp_ids; //!< map id of each scene.lamps entry (same order)
   std::vector<LampSchedule> schedules;  //!< empty or one per scene.lamps entry
   double lit_threshold = 0.2;        //!< radiance below which a lamp counts as dark in the ground truth
+  //! @brief Probability that a captured frame is lost on the camera link (FrameInfo::dropped: it
+  //! is rendered, so automatic exposure runs, but never published). Drawn from its own stream.
+  double drop_probability = 0.0;
 
   //! @brief Empty when usable; otherwise what is wrong.
   std::string validate() const;
@@ -96,6 +99,7 @@ struct FrameInfo
   Eigen::Vector2d blur_px{ 0.0, 0.0 };
   Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();
   std::vector<LampInFrame> lamps;  //!< lit map lamps whose centre projects into the image
+  bool dropped = false;  //!< lost on the link (CameraSimConfig::drop_probability): not to be published
 };
 
 class CameraSim
@@ -144,7 +148,7 @@ private:
   double last_publish_ = -1e300;
   uint64_t seq_ = 0;
   double exposure_time_ = 0.01;
-  std::mt19937 noise_rng_, event_rng_;
+  std::mt19937 noise_rng_, event_rng_, drop_rng_;
   std::vector<uint8_t> gray_;  //!< mono render buffer for the 4:2:2 and colour encodings
   std::vector<uint32_t> hist_;
   std::vector<double> nominal_, radiance_;  //!< per map lamp: configured and current radiance

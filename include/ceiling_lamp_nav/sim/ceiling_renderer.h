@@ -49,6 +49,14 @@ struct CeilingLamp
   //! position and the time slot floor(time * flicker_rate): deterministic, no state.
   double flicker = 0.0;
   double flicker_rate = 8.0;  //!< flicker changes per second (Hz)
+  //! @brief 1 = one tube filling the rectangle; 2 = two parallel tubes along the long axis with a
+  //! gap of `tube_gap` x width between them, lit at `gap_level` of the tube (the reflector).
+  int tubes = 1;
+  double tube_gap = 0.3;   //!< (fraction of the width) gap between two tubes
+  double gap_level = 0.35; //!< radiance of the gap relative to the tube (0..1)
+  //! @brief Diffuser edge (m): the radiance ramps from the ceiling's albedo at the outline to the
+  //! tube's at this distance inside it (0 = a sharp edge).
+  double soft_edge = 0.0;
 };
 
 //! @brief Radiance of `lamp` at `time` (s), flicker included (what render() uses).
@@ -146,6 +154,10 @@ private:
     float bar_spacing;     //!< (m), 0 = no bars
     float bar_half_width;  //!< (m)
     int bars;
+    int tubes;             //!< 1 or 2 (two tubes with a gap)
+    float gap_half;        //!< two tubes: half width of the gap between them (m)
+    float gap_level;       //!< two tubes: gap radiance relative to the tube
+    float inv_soft_edge;   //!< 1 / diffuser edge width (1/m), 0 = sharp edge
     float halo_r2;         //!< squared halo radius (m^2), 0 = none
     float halo_gain;       //!< halo radiance at the rectangle's edge
     float xmin, xmax, ymin, ymax;  //!< world box of rectangle plus halo (m)
