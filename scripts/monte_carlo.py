@@ -45,6 +45,8 @@ def num(x):
 def run_world(args, seed):
     out = os.path.join(args.work, str(seed))
     os.makedirs(out, exist_ok=True)
+    if args.reuse and os.path.exists(os.path.join(out, "score.json")):
+        return read_result(seed, out)
     gen = [os.path.join(args.tools, "random_world"), "--seed", str(seed), "--out", out]
     if args.cls:
         gen += ["--class", args.cls]
@@ -59,11 +61,17 @@ def run_world(args, seed):
         f.write(r.stdout + r.stderr)
     if r.returncode != 0:
         return {"seed": seed, "error": "localize_scenario: " + r.stderr.strip()[-300:]}
+    return read_result(seed, out)
+
+
+def read_result(seed, out):
+    """The figures of the world in `out` (world.txt, score.json, run.log)."""
     world = read_world(os.path.join(out, "world.txt"))
-    with open(score) as f:
+    with open(os.path.join(out, "score.json")) as f:
         s = json.load(f)
     t, nees, lamps, states = s["trajectory"], s["trajectory"]["nees"], s["lamps"], s["states"]
-    run_line = [l for l in r.stdout.splitlines() if l.startswith("[run]")]
+    with open(os.path.join(out, "run.log")) as f:
+        run_line = [l for l in f.read().splitlines() if l.startswith("[run]")]
     return {
         "seed": seed,
         "class": int(world["class_id"]),
@@ -82,6 +90,8 @@ def run_world(args, seed):
         "changes_per_min": num(states["changes_per_minute"]),
         "wrong": int(lamps["wrong"]),
         "right": int(lamps["right"]),
+        "detected": int(lamps["detections"]),
+        "missed": int(lamps["missed"]),
         "run_line": run_line[-1] if run_line else "",
     }
 
@@ -158,16 +168,22 @@ def markdown(worlds, failed, args):
               (b["rmse_mm"], b["max_mm"], b["yaw_max_deg"]), ""]
     L += ["## Per world", "",
           "| seed | class | resolution | layout | slip (mm/sqrt m) | lamp-free (m) | bounded | RMSE (mm) | max (mm) "
-          "| yaw max (deg) | NEES [bounds] | changes/min | wrong | right | misses |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| yaw max (deg) | NEES [bounds] | changes/min | detected | missed | wrong | right | misses |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for w in worlds:
-        L.append("| %d | %d | %s | %s | %.2f | %.2f | %s | %.1f | %.1f | %.2f | %.2f [%.2f, %.2f]%s | %.1f | %d | %d | %s |" %
+        L.append("| %d | %d | %s | %s | %.2f | %.2f | %s | %.1f | %.1f | %.2f | %.2f [%.2f, %.2f]%s | %.1f | %d | %d "
+                 "| %d | %d | %s |" %
                  (w["seed"], w["class"], w["resolution"], w["layout"], w["slip_mm"], w["stretch_m"],
                   "yes" if applies(w) else "no", w["rmse_mm"], w["max_mm"], w["yaw_max_deg"], w["nees"],
                   w["nees_lower"], w["nees_upper"], "" if w["nees_consistent"] else " x", w["changes_per_min"],
-                  w["wrong"], w["right"], "; ".join(violations(w)) or "-"))
+                  w["detected"], w["missed"], w["wrong"], w["right"], "; ".join(violations(w)) or "-"))
     for f in failed:
         L.append("| %d | failed: %s |" % (f["seed"], f["error"].replace("|", "/").replace("\n", " ")[:200]))
+    blind = [w["seed"] for w in worlds if w["detected"] < 10]
+    L += ["", "NEES \"x\": outside its bounds for the run's effective sample count. \"detected\": lamp detections "
+          "over the run, \"missed\": lit map lamps in view not detected (per image). %d worlds have fewer than 10 "
+          "detections (seeds %s): there the pose is dead reckoning, whatever the estimator." %
+          (len(blind), ", ".join(str(b) for b in blind) or "none")]
     L += ["", "Reproduce a world: `random_world --seed S --out /tmp/w && localize_scenario /tmp/w/scenario.yaml "
           "--package-dir . --report` (tools in build/devel/lib/ceiling_lamp_nav)."]
     return "\n".join(L) + "\n"
@@ -184,6 +200,7 @@ def main():
     ap.add_argument("--class", dest="cls", choices=["352", "176"], help="force one class")
     ap.add_argument("--markdown", help="write the report here")
     ap.add_argument("--label", default="this build", help="what estimator the figures are of")
+    ap.add_argument("--reuse", action="store_true", help="take the figures of worlds already run in --work")
     ap.add_argument("--check", action="store_true", help="check every world against its bounds")
     ap.add_argument("--pending", action="store_true", help="with --check: report misses, exit 0")
     args = ap.parse_args()

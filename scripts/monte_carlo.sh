@@ -4,7 +4,8 @@
 # writes doc/robustness.md (distributions per class, the bounds, a per-world table).
 # Usage: scripts/monte_carlo.sh [N=50] [FIRST_SEED=1]   (build first: random_world localize_scenario)
 # Environment: CLN_BUILD (build folder), MC_WORK (worlds and scores, default $CLN_BUILD/monte_carlo),
-# MC_JOBS (parallel runs, 2), MC_OUT (report, default doc/robustness.md).
+# MC_JOBS (parallel runs, 2), MC_OUT (report, default doc/robustness.md), MC_REUSE=1 (take the
+# worlds already run in MC_WORK instead of running them again).
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 N="${1:-50}"
@@ -15,8 +16,11 @@ for t in random_world localize_scenario; do
 done
 WORK="${MC_WORK:-$CLN_BUILD/monte_carlo}"
 OUT="${MC_OUT:-$CLN_ROOT/doc/robustness.md}"
-LABEL="$(git -C "$CLN_ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)"
-if ! git -C "$CLN_ROOT" diff --quiet HEAD -- src include config 2>/dev/null; then LABEL="$LABEL + local changes"; fi
+# The estimator's version: the last commit that changed localization, vision or their configs.
+EST=(src/localization include/ceiling_lamp_nav/localization src/vision include/ceiling_lamp_nav/vision config)
+LABEL="$(git -C "$CLN_ROOT" log -1 --format=%h -- "${EST[@]}" 2>/dev/null || echo unknown)"
+if ! git -C "$CLN_ROOT" diff --quiet HEAD -- "${EST[@]}" 2>/dev/null; then LABEL="$LABEL + local changes"; fi
 mkdir -p "$WORK"
 exec /usr/bin/python3 "$CLN_ROOT/scripts/monte_carlo.py" --tools "$TOOLS" --root "$CLN_ROOT" --work "$WORK" \
-  --first "$FIRST" --count "$N" --jobs "${MC_JOBS:-2}" --markdown "$OUT" --label "commit $LABEL"
+  --first "$FIRST" --count "$N" --jobs "${MC_JOBS:-2}" --markdown "$OUT" --label "commit $LABEL" \
+  ${MC_REUSE:+--reuse}

@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/bag/bag_trajectories.h"
 
+#include "ceiling_lamp_nav/LocalizationStatus.h"
+
 #include <ros/message_traits.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -147,6 +149,11 @@ BagReadInfo readRunFromBags(const std::string& truth_bag, const std::string& est
   info.has_lamps = readTopic<ceiling_lamp_nav::LampArray>(
       estimate, estimate_bag, topics.lamps, false,
       [&data](const ceiling_lamp_nav::LampArray& m) { data.lamps.push_back(fromLampArray(m)); });
+  info.has_status = readTopic<ceiling_lamp_nav::LocalizationStatus>(
+      estimate, estimate_bag, topics.status, false, [&data](const ceiling_lamp_nav::LocalizationStatus& m) {
+        const char* names[] = { "OK", "DEGRADED", "LOST" };
+        data.states.push_back(StampedState{ m.header.stamp.toSec(), m.state < 3 ? names[m.state] : "?" });
+      });
   return info;
 }
 

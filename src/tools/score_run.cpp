@@ -29,6 +29,7 @@ const char* kUsage =
     "  --truth-lamps-topic T      default ground_truth/lamps (ceiling_lamp_nav/LampArray, optional)\n"
     "  --estimate-topic T         default localization/pose (geometry_msgs/PoseWithCovarianceStamped)\n"
     "  --lamps-topic T            default lamps (ceiling_lamp_nav/LampArray with ids, optional)\n"
+    "  --status-topic T           default localization/status (ceiling_lamp_nav/LocalizationStatus, optional)\n"
     "  --max-truth-gap S          longest truth gap interpolated across (s, default 0.5)\n"
     "  --rpe-segments D1,D2,..    relative-pose-error segment lengths (m, default 1,5)\n"
     "  --lamp-match-px PX         detection-to-true-lamp pairing gate (px, default 25)\n"
@@ -38,7 +39,9 @@ const char* kUsage =
     "  --max-yaw-error DEG  --max-yaw-rmse DEG                                      heading (deg)\n"
     "  --max-rpe-trans PCT         mean translation RPE for every segment length (%)\n"
     "  --max-wrong-labels N  --max-not-labelled N  --max-pixel-error PX\n"
-    "  --min-matched N  --max-unmatched-fraction F  --max-nees X  --require-nees-consistent\n";
+    "  --min-matched N  --max-unmatched-fraction F  --max-nees X  --require-nees-consistent\n"
+    "  --max-state-changes N  --max-state-changes-per-minute R   localization/status changes (every\n"
+    "                             change of OK / DEGRADED / LOST counts)\n";
 
 [[noreturn]] void usageError(const std::string& what)
 {
@@ -107,6 +110,7 @@ int main(int argc, char** argv)
       {"--truth-lamps-topic", [&](const std::string&, const std::string& v) { topics.truth_lamps = v; }},
       {"--estimate-topic", [&](const std::string&, const std::string& v) { topics.estimate_pose = v; }},
       {"--lamps-topic", [&](const std::string&, const std::string& v) { topics.lamps = v; }},
+      {"--status-topic", [&](const std::string&, const std::string& v) { topics.status = v; }},
       {"--max-truth-gap", [&](const std::string& o, const std::string& v) { options.max_truth_gap = parseDouble(o, v); }},
       {"--lamp-match-px", [&](const std::string& o, const std::string& v) { options.lamp_match_px = parseDouble(o, v); }},
       {"--lamp-stamp-tolerance",
@@ -136,6 +140,10 @@ int main(int argc, char** argv)
       {"--max-not-labelled", [&](const std::string& o, const std::string& v) { bounds.max_not_labelled = parseCount(o, v); }},
       {"--max-pixel-error", [&](const std::string& o, const std::string& v) { bounds.max_pixel_error = parseDouble(o, v); }},
       {"--min-matched", [&](const std::string& o, const std::string& v) { bounds.min_matched = parseCount(o, v); }},
+      {"--max-state-changes",
+       [&](const std::string& o, const std::string& v) { bounds.max_state_changes = parseCount(o, v); }},
+      {"--max-state-changes-per-minute",
+       [&](const std::string& o, const std::string& v) { bounds.max_state_changes_per_minute = parseDouble(o, v); }},
       {"--max-unmatched-fraction",
        [&](const std::string& o, const std::string& v) { bounds.max_unmatched_fraction = parseDouble(o, v); }},
       {"--max-nees", [&](const std::string& o, const std::string& v) { bounds.max_nees = parseDouble(o, v); }},

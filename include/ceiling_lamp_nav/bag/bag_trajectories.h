@@ -35,6 +35,7 @@ struct BagTopics
   std::string truth_lamps = "ground_truth/lamps";  //!< ceiling_lamp_nav/LampArray, truth bag, optional
   std::string estimate_pose = "localization/pose"; //!< geometry_msgs/PoseWithCovarianceStamped, estimate bag
   std::string lamps = "lamps";                     //!< ceiling_lamp_nav/LampArray, estimate bag, optional
+  std::string status = "localization/status";      //!< ceiling_lamp_nav/LocalizationStatus, estimate bag, optional
 };
 
 //! @brief What was found while reading (for the report).
@@ -42,6 +43,7 @@ struct BagReadInfo
 {
   bool has_truth_lamps = false;  //!< the truth lamp topic was in the truth bag
   bool has_lamps = false;        //!< the labelled lamp topic was in the estimate bag
+  bool has_status = false;       //!< the localization status topic was in the estimate bag
 };
 
 //! @brief Reads truth (truth_pose, truth_lamps) from `truth_bag` and the estimate (estimate_pose,
