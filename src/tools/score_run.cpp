@@ -90,6 +90,35 @@ bool writeFile(const std::string& path, const std::function<void(std::ostream&)>
   std::cout << "[score] wrote " << path << "\n";
   return true;
 }
+
+using ValueOptions = std::map<std::string, std::function<void(const std::string&, const std::string&)>>;
+
+//! Applies the arguments (`with_value`: the options taking a value); false after --help.
+bool parseCommandLine(int argc, char** argv, const ValueOptions& with_value, ScoreBounds& bounds)
+{
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help")
+    {
+      std::cout << kUsage;
+      return false;
+    }
+    if (arg == "--require-nees-consistent")
+    {
+      bounds.require_nees_consistent = true;
+      continue;
+    }
+    const auto it = with_value.find(arg);
+    if (it == with_value.end())
+      usageError("unknown argument '" + arg + "'");
+    if (i + 1 >= argc)
+      usageError(arg + ": missing value");
+    it->second(arg, argv[++i]);
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -101,7 +130,7 @@ int main(int argc, char** argv)
   constexpr double deg = M_PI / 180.0;
 
   // Options taking a value.
-  const std::map<std::string, std::function<void(const std::string&, const std::string&)>> with_value = {
+  const ValueOptions with_value = {
       {"--truth", [&](const std::string&, const std::string& v) { truth_bag = v; }},
       {"--estimate", [&](const std::string&, const std::string& v) { estimate_bag = v; }},
       {"--tum-prefix", [&](const std::string&, const std::string& v) { tum_prefix = v; }},
@@ -148,26 +177,8 @@ int main(int argc, char** argv)
        [&](const std::string& o, const std::string& v) { bounds.max_unmatched_fraction = parseDouble(o, v); }},
       {"--max-nees", [&](const std::string& o, const std::string& v) { bounds.max_nees = parseDouble(o, v); }},
   };
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string arg = argv[i];
-    if (arg == "-h" || arg == "--help")
-    {
-      std::cout << kUsage;
-      return 0;
-    }
-    if (arg == "--require-nees-consistent")
-    {
-      bounds.require_nees_consistent = true;
-      continue;
-    }
-    const auto it = with_value.find(arg);
-    if (it == with_value.end())
-      usageError("unknown argument '" + arg + "'");
-    if (i + 1 >= argc)
-      usageError(arg + ": missing value");
-    it->second(arg, argv[++i]);
-  }
+  if (!parseCommandLine(argc, argv, with_value, bounds))
+    return 0;
   if (truth_bag.empty() || estimate_bag.empty())
     usageError("--truth and --estimate are required");
 
