@@ -1,6 +1,6 @@
 # Parameters of the vision nodelet (ceiling_lamp_nav/VisionNodelet), loaded into its private
 # namespace by launch/vision.launch. Every parameter: default, unit, meaning.
-# The detector tunables (threshold ... border_margin) are also live-tunable through
+# The detector tunables (threshold ... min_fill) are also live-tunable through
 # dynamic_reconfigure (cfg/Vision.cfg): `rosrun dynamic_reconfigure dynparam set /vision threshold 150`.
 # Every parameter with its default, unit and valid range: doc/parameters.md.
 
@@ -24,15 +24,43 @@ recovery_min_area: 4000.0     # (px at reference width, default 4000) a partial 
 morphology_radius: 1          # (px, default 1) erosion then dilation radius; 0 = off
 border_margin: 1.0            # (px, default 1) a component this close to the image border or the
                               # edge of the valid undistorted region is marked partial
+# Area bounds from geometry: expected lamp area = length x width x fx x fy / distance^2 (rectified
+# focal lengths of camera_info), from the map's lamp sizes (or lamp_length/lamp_width with
+# lamp_distance) and the camera height from tf; what is not known takes the plausible_* range.
+area_from_geometry: true      # (bool, default true) bounds and shape tests from the expected lamp
+                              # size; false = the paper's pixel counts min_area .. recovery_min_area
+min_area_factor: 0.55         # (fraction, default 0.55 = paper 3500 / 6300 px) smallest component,
+                              # of the smallest expected lamp area; less of a partial lamp cannot
+                              # be completed and its centroid lies up to half a lamp off
+max_area_factor: 2.5          # (factor, default 2.5) largest component, times the largest expected
+                              # lamp area (the thresholded blob includes the halo)
+recovery_area_fraction: 0.5   # (fraction, default 0.5) a partial lamp showing at least this much of
+                              # its known area is completed from the known shape
+aspect_tolerance: 1.3         # (factor, default 1.3) a whole lamp's length/width must lie in the
+                              # expected range widened by this factor (exit signs, skylights fail)
+min_fill: 0.88                # (fraction, default 0.88) a whole lamp's area over the box of its
+                              # outline (1 = rectangle, 0.75 = ellipse): blobs are no lamps
 # --- known lamp shape (partial-lamp recovery) ---------------------------------------------------
-lamp_length: 1.2              # (m, default 1.2) long side of the lamps; <= 0 disables recovery
+lamp_length: 1.2              # (m, default 1.2) long side of the lamps; <= 0 disables recovery;
+                              # narrows the detector's size bounds only with lamp_distance
 lamp_width: 0.3               # (m, default 0.3) short side of the lamps
 lamp_distance: 0.0            # (m, default 0 = unknown) camera to lamp plane; without it (and
                               # without map_file) partial lamps are flagged but not recovered
 map_file: ""                  # (path, default empty) when set, lamp size and ceiling_height come
                               # from this map and the camera height from tf base_frame -> the
-                              # image's frame_id at the image time (base_frame on the floor)
+                              # image's frame_id (at the image time when tf has it, else the latest:
+                              # a rigid mount may come on /tf at a low rate; base_frame on the floor)
 base_frame: base_link         # (frame, default base_link) robot frame for the camera height
+# --- plausible lamps: detector bounds for what is not known -----------------------------------
+plausible_lamp_length_min: 0.3  # (m, default 0.3) shortest lamp when no size is known
+plausible_lamp_length_max: 1.5  # (m, default 1.5) longest lamp when no size is known
+plausible_lamp_width_min: 0.1   # (m, default 0.1) narrowest lamp when no size is known
+plausible_lamp_width_max: 0.6   # (m, default 0.6) widest lamp when no size is known
+plausible_lamp_aspect_min: 1.5  # (ratio, default 1.5) smallest length/width when no size is known;
+                                # squarer blobs look like skylights (give square lamps' size)
+plausible_distance_min: 1.5     # (m, default 1.5) nearest lamp plane above the camera when the
+                                # distance is not known (no map + tf, no lamp_distance)
+plausible_distance_max: 4.0     # (m, default 4) farthest lamp plane above the camera
 # --- lamp tracker (track_id in vision/lamps) ------------------------------------------------------
 tracker_gate_px: 30.0         # (px, default 30) max distance between a track's prediction and a
                               # detection for them to be the same lamp

@@ -59,6 +59,12 @@ LampDetectorParams paramsFromConfig(const VisionConfig& c)
   p.recovery_min_area = c.recovery_min_area;
   p.morphology_radius = c.morphology_radius;
   p.border_margin = c.border_margin;
+  p.area_from_geometry = c.area_from_geometry;
+  p.min_area_factor = c.min_area_factor;
+  p.max_area_factor = c.max_area_factor;
+  p.recovery_area_fraction = c.recovery_area_fraction;
+  p.aspect_tolerance = c.aspect_tolerance;
+  p.min_fill = c.min_fill;
   return orderedDetectorParams(p);
 }
 
@@ -90,7 +96,10 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
   for (const std::string& w : warnings)
     ROS_WARN_STREAM("[" << name_ << "] " << w);
   pipeline_.setTrackerParams(params_.tracker);
+  // The configured lamp size narrows the detector's bounds only with lamp_distance (a default
+  // size is no knowledge of this ceiling); the plausible ranges cover the rest.
   pipeline_.setFallbackShape(params_.lamp_length, params_.lamp_width, params_.lamp_distance);
+  pipeline_.setPlausibleLamps(params_.plausible);
   if (!params_.map_file.empty())
     loadMapShape(params_.map_file);
   if (!pipeline_.shapeFromMap() && (params_.lamp_length <= 0.0 || params_.lamp_width <= 0.0))
@@ -215,18 +224,21 @@ std::optional<double> VisionRos::cameraHeight(const std_msgs::Header& header)
 {
   if (!pipeline_.shapeFromMap())
     return std::nullopt;
-  // Camera height above the floor (base_link on the floor plane) from tf at the image time.
+  // Camera height above the floor (base_link on the floor plane) from tf: at the image time
+  // when tf has it, else the latest transform. The mount is rigid, so a fixed joint published
+  // on /tf at a low rate (older bags, some robots) serves as well as one on /tf_static.
   try
   {
-    const geometry_msgs::TransformStamped t =
-        tf_buffer_->lookupTransform(params_.base_frame, header.frame_id, header.stamp, ros::Duration(0.0));
+    const ros::Time when =
+        tf_buffer_->canTransform(params_.base_frame, header.frame_id, header.stamp) ? header.stamp : ros::Time(0);
+    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(params_.base_frame, header.frame_id, when);
     return t.transform.translation.z;
   }
   catch (const tf2::TransformException& e)
   {
     ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": no tf " << params_.base_frame << " -> "
-                                      << header.frame_id << " at the image time (" << e.what()
-                                      << "); partial lamps not recovered until it is available");
+                                      << header.frame_id << " at all (" << e.what()
+                                      << "); partial lamps not recovered until the camera mount is published");
     return std::nullopt;
   }
 }
@@ -458,6 +470,7 @@ void VisionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("Components", stats_.detector.components);
   stat.add("Rejected small (reflections)", stats_.detector.rejected_small);
   stat.add("Rejected large", stats_.detector.rejected_large);
+  stat.add("Rejected shape (aspect, fill)", stats_.detector.rejected_shape);
   stat.add("Lamps (last frame)", stats_.detector.lamps);
   stat.add("Partial (last frame)", stats_.detector.partial);
   stat.add("Recovered (last frame)", stats_.detector.recovered);

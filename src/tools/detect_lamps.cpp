@@ -1,7 +1,7 @@
 // detect_lamps: the vision nodelet's per-frame path (LampPipeline: luminance, detector, tracker,
 // lamp shape) on image files, without a ROS master.
 //
-//   detect_lamps --camera-info CAMERA.yaml [--lamp-size LENGTH WIDTH --distance Z] IMAGE...
+//   detect_lamps --camera-info CAMERA.yaml [--lamp-size LENGTH WIDTH] [--distance Z] [--pixel-areas] IMAGE...
 //
 // Standard output: one JSON object per lamp per line (contract: ../shared/interface.md);
 // standard error: logs. Exit 0 when every image was read (even with no lamp), 1 when an image
@@ -28,15 +28,25 @@ namespace
 {
 
 const char* const kUsage =
-    "usage: detect_lamps --camera-info CAMERA.yaml [--lamp-size LENGTH WIDTH --distance Z] IMAGE...\n"
+    "usage: detect_lamps --camera-info CAMERA.yaml [--lamp-size LENGTH WIDTH] [--distance Z] [--pixel-areas] IMAGE...\n"
     "  Detects ceiling lamps in grey or colour image files (PNG/JPEG/PGM) with the vision nodelet's\n"
     "  detector and prints one JSON object per lamp per line on standard output:\n"
     "  {\"image\": PATH, \"u\": .., \"v\": .., \"theta\": .., \"area\": .., \"partial\": .., \"recovered\": .., ...}\n"
     "  u, v: centre of the lamp rectangle in undistorted pixels (the frame of the projection matrix);\n"
     "  theta: long axis from +u toward +v (rad); area: visible pixels in the raw image.\n"
     "  --camera-info CAMERA.yaml   calibration in camera_calibration's format (required)\n"
-    "  --lamp-size LENGTH WIDTH    lamp rectangle (m) and\n"
-    "  --distance Z                camera to lamp plane (m): enable recovery of partial lamps\n"
+    "  --lamp-size LENGTH WIDTH    lamp rectangle (m; also LENGTHxWIDTH): narrows the detector's size\n"
+    "                              bounds and aspect test to lamps of this shape\n"
+    "  --distance Z                camera to lamp plane (m): narrows the bounds to that distance;\n"
+    "                              with --lamp-size it enables recovery of partial lamps\n"
+    "  --pixel-areas               the paper's area bounds in pixels (min_area 3500, max_area 40000,\n"
+    "                              recovery_min_area 4000 at 352 px width) instead of bounds from geometry\n"
+    "  Area bounds: the expected lamp area is length x width x fx x fy / Z^2 with fx, fy the\n"
+    "  rectified focal lengths of CAMERA.yaml; what is not given takes its plausible range (lamps\n"
+    "  0.3-1.5 m long, 0.1-0.6 m wide, length/width >= 1.5, 1.5-4 m above the camera). Components\n"
+    "  from 0.55x the smallest to 2.5x the largest expected area are measured; whole lamps must then\n"
+    "  pass the shape tests (aspect ratio within 1.3x of the expected range, area >= 0.88 of the box\n"
+    "  of their outline), which keep exit signs, skylights and reflections out.\n"
     "  Exit status: 0 every image read, 1 an image or the camera file could not be used, 2 usage.\n";
 
 int usageError(const std::string& why)
@@ -97,8 +107,37 @@ struct Arguments
 {
   std::string camera_file;
   std::optional<double> length, width, distance;
+  bool pixel_areas = false;
   std::vector<std::string> images;
 };
+
+//! --lamp-size LENGTH WIDTH or --lamp-size LENGTHxWIDTH at argv[i]; advances i past it.
+bool parseLampSize(int argc, char** argv, int& i, Arguments& a, int& status)
+{
+  double l = 0.0, w = 0.0;
+  const std::string first = i + 1 < argc ? argv[i + 1] : "";
+  const std::size_t x = first.find_first_of("xX");
+  if (x != std::string::npos)
+  {
+    const std::string ls = first.substr(0, x), ws = first.substr(x + 1);
+    if (!parsePositive(ls.c_str(), l) || !parsePositive(ws.c_str(), w))
+      return (status = usageError("--lamp-size " + first + ": LENGTHxWIDTH must be positive numbers (m)")), false;
+    i += 1;
+  }
+  else
+  {
+    if (i + 2 >= argc)
+      return (status = usageError("--lamp-size needs LENGTH and WIDTH (m)")), false;
+    if (!parsePositive(argv[i + 1], l) || !parsePositive(argv[i + 2], w))
+      return (status = usageError(std::string("--lamp-size ") + argv[i + 1] + " " + argv[i + 2] +
+                                  ": LENGTH and WIDTH must be positive numbers (m)")),
+             false;
+    i += 2;
+  }
+  a.length = l;
+  a.width = w;
+  return true;
+}
 
 //! Parses the command line; a usage error returns its exit status (2) in `status`.
 bool parseArguments(int argc, char** argv, Arguments& a, int& status)
@@ -123,17 +162,11 @@ bool parseArguments(int argc, char** argv, Arguments& a, int& status)
     }
     else if (!options_done && o == "--lamp-size")
     {
-      if (i + 2 >= argc)
-        return (status = usageError("--lamp-size needs LENGTH and WIDTH (m)")), false;
-      double l = 0.0, w = 0.0;
-      if (!parsePositive(argv[i + 1], l) || !parsePositive(argv[i + 2], w))
-        return (status = usageError(std::string("--lamp-size ") + argv[i + 1] + " " + argv[i + 2] +
-                                    ": LENGTH and WIDTH must be positive numbers (m)")),
-               false;
-      a.length = l;
-      a.width = w;
-      i += 2;
+      if (!parseLampSize(argc, argv, i, a, status))
+        return false;
     }
+    else if (!options_done && o == "--pixel-areas")
+      a.pixel_areas = true;
     else if (!options_done && o == "--distance")
     {
       if (i + 1 >= argc)
@@ -152,8 +185,6 @@ bool parseArguments(int argc, char** argv, Arguments& a, int& status)
   }
   if (a.camera_file.empty())
     return (status = usageError("--camera-info CAMERA.yaml is required")), false;
-  if (a.length.has_value() != a.distance.has_value())
-    return (status = usageError("--lamp-size and --distance go together (both give the lamp shape in pixels)")), false;
   if (a.images.empty())
     return (status = usageError("no IMAGE given")), false;
   return true;
@@ -229,8 +260,15 @@ int main(int argc, char** argv)
       std::fprintf(stderr, "detect_lamps: %s: %s\n", a.camera_file.c_str(), what.c_str());
     return 1;
   }
-  if (a.length)
-    pipeline.setFallbackShape(*a.length, *a.width, *a.distance);
+  // What is given narrows the detector's expected lamp size; recovery needs both.
+  pipeline.setFallbackShape(a.length.value_or(0.0), a.width.value_or(0.0), a.distance.value_or(0.0),
+                            a.length.has_value());
+  if (a.pixel_areas)
+  {
+    LampDetectorParams p = pipeline.detector().params();
+    p.area_from_geometry = false;
+    pipeline.setDetectorParams(p);
+  }
   int failures = 0;
   for (std::size_t i = 0; i < a.images.size(); ++i)
     failures += detectIn(a.images[i], i, camera, a.camera_file, pipeline) ? 0 : 1;

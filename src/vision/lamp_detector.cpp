@@ -263,6 +263,8 @@ public:
   //! Known lamp rectangles (the map may have several lamp sizes), most common first; empty = no
   //! recovery.
   std::vector<LampShape> shapes;
+  //! Expected whole-lamp size (area bounds, shape tests); nullopt = the paper's pixel counts.
+  std::optional<ExpectedLampSize> expected;
   LensTables tables;
   RunLabeler labeler;
   cv::Mat rect_map1, rect_map2;  //!< rectified pixel -> raw source (CV_16SC2 + CV_16UC1)
@@ -311,6 +313,18 @@ public:
     return s * s;
   }
 
+  //! True when the bounds come from the expected lamp size (else the paper's pixel counts).
+  bool geometric() const { return params.area_from_geometry && expected && expected->max_area > 0.0; }
+
+  //! Why `comp` is not measured: -1 too small, +1 too large, 0 in bounds. With the expected
+  //! size, its area is compared in rectified px (raw area times the lens Jacobian at its centre:
+  //! barrel distortion shrinks lamps toward the border in raw pixels, not in rectified ones).
+  int areaVerdict(const RunComponent& comp) const;
+  //! Shape tests of a measured lamp against the expected size (only with one): a whole lamp's
+  //! aspect ratio and fill, a partial lamp's visible part no larger than the largest lamp.
+  bool shapeFits(const LampDetection& out) const;
+
+  bool shape_rejected = false;  //!< the last measure() returned false for the shape tests
   //! Measures one component; false when nothing of it survives as a lamp.
   bool measure(const GrayView& img, const RunComponent& comp, LampDetection& out);
 
@@ -333,6 +347,9 @@ private:
   VisiblePart visiblePart(const LampDetection& out) const;
   bool fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
                      const LampShape*& chosen) const;
+  bool fitOneShape(const LampShape& sh, const VisiblePart& vp, const LampDetection& out,
+                   RectangleEstimate& fit) const;
+  bool unseenPartOutOfView(const RectangleEstimate& f, const VisiblePart& vp, const LampDetection& out) const;
 
   // Level planes from the rings in \ in_core (lamp) and out \ out_core (background).
   void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
@@ -361,6 +378,7 @@ private:
 
 bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, LampDetection& out)
 {
+  shape_rejected = false;
   const Window win = componentWindow(comp, img.width, img.height);
   const int mr = std::max(0, params.morphology_radius);
 
@@ -402,6 +420,9 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   // 6. Results: the region moments, checked by a rectangle fit of the outline, or for a partial
   //    lamp the known rectangle fitted to its visible sides.
   describeByMoments(comp, moments, out);
+  shape_rejected = geometric() && !shapeFits(out);
+  if (shape_rejected)
+    return false;
   if (moments.partial)
     scorePartialLamp(comp, moments.m0, out);
   else
@@ -842,13 +863,24 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
 //! III-B): the known rectangle fitted to the visible sides replaces the moments.
 void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const
 {
-  const double min_rec = params.recovery_min_area * areaScale();
   const LampShape* primary = shapes.empty() ? nullptr : &shapes.front();
   const double visible0 = primary ? std::min(1.0, visible_area / (primary->length_px * primary->width_px)) : 0.5;
   out.reliability = 0.2 * visible0;
   out.sigma_u = out.sigma_v = 0.5 * std::max(out.length, out.width) * (1.0 - visible0) + 1.0;
   out.sigma_theta = 0.2;
-  if (!primary || comp.area < min_rec)
+  if (!primary)
+    return;
+  if (geometric())
+  {
+    // Enough of the smallest known lamp is visible (rectified area, independent of where the
+    // lens puts it).
+    double smallest = std::numeric_limits<double>::infinity();
+    for (const LampShape& sh : shapes)
+      smallest = std::min(smallest, sh.length_px * sh.width_px);
+    if (visible_area < params.recovery_area_fraction * smallest)
+      return;
+  }
+  else if (comp.area < params.recovery_min_area * areaScale())
     return;
 
   if (edges.size() < 8)
@@ -870,6 +902,44 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
   out.sigma_v = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[1][1])));
   out.sigma_theta = std::max(0.005, std::sqrt(std::max(0.0, fit.cov[2][2])));
   out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
+}
+
+int LampDetectorImpl::areaVerdict(const RunComponent& comp) const
+{
+  if (!geometric())
+  {
+    const double scale = areaScale();
+    if (comp.area < params.min_area * scale)
+      return -1;
+    return comp.area > params.max_area * scale ? 1 : 0;
+  }
+  const size_t centre = tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2);
+  const double area = comp.area * std::max(1e-3, static_cast<double>(tables.jacobian[centre]));
+  if (area < params.min_area_factor * expected->min_area)
+    return -1;
+  return area > params.max_area_factor * expected->max_area ? 1 : 0;
+}
+
+bool LampDetectorImpl::shapeFits(const LampDetection& out) const
+{
+  const ExpectedLampSize& e = *expected;
+  const double tol = std::max(1.0, params.aspect_tolerance);
+  if (out.partial)
+  {
+    // Only a piece is seen. A piece of a lamp is no wider (moment sides) than the lamp, so it
+    // must fit inside the largest expected lamp: pieces of skylights do not.
+    return !(e.max_width > 0.0 && out.width > tol * e.max_width) &&
+           !(e.max_length > 0.0 && out.length > tol * e.max_length);
+  }
+  const VisiblePart vp = visiblePart(out);
+  const double along = std::max(0.0, vp.amax - vp.amin), across = std::max(0.0, vp.bmax - vp.bmin);
+  if (!(out.width > 0.0) || edges.size() < 8)
+    return false;
+  const double aspect = out.length / out.width;
+  if (e.max_aspect > 0.0 && (aspect < e.min_aspect / tol || aspect > e.max_aspect * tol))
+    return false;
+  // Fill: the rectangle with the region's second moments over the box of the outline.
+  return along * across > 0.0 && out.length * out.width / (along * across) >= params.min_fill;
 }
 
 //! The outline and cut points of `out` in the frame of its moment axis.
@@ -910,11 +980,8 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
 bool LampDetectorImpl::fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
                                      const LampShape*& chosen) const
 {
-  const double c = vp.c, s = vp.s;
   const double amin = vp.amin, amax = vp.amax, bmin = vp.bmin, bmax = vp.bmax, ca = vp.ca, cb = vp.cb;
   const bool several = shapes.size() > 1;
-  RectangleEstimate init;
-  init.theta = out.theta;
   chosen = nullptr;
   bool ambiguous = false;
   for (const LampShape& sh : shapes)
@@ -931,17 +998,8 @@ bool LampDetectorImpl::fitKnownShape(const VisiblePart& vp, const LampDetection&
       if (short_b && (cut_points.empty() || std::abs(cb - 0.5 * (bmin + bmax)) < 0.25 * (bmax - bmin)))
         continue;
     }
-    double a0 = 0.5 * (amin + amax), b0 = 0.5 * (bmin + bmax);
-    if (short_a)
-      a0 = ca > 0 ? amin + 0.5 * L : amax - 0.5 * L;
-    if (short_b)
-      b0 = cb > 0 ? bmin + 0.5 * Wd : bmax - 0.5 * Wd;
-    init.u = out.u + c * a0 - s * b0;
-    init.v = out.v + s * a0 + c * b0;
-    init.length = L;
-    init.width = Wd;
-    const RectangleEstimate f = fitRectangle(edges.data(), edges.size(), init, true);
-    if (!f.ok)
+    RectangleEstimate f;
+    if (!fitOneShape(sh, vp, out, f))
     {
       // A size the visible part allows but that cannot be fitted is not ruled out either.
       ambiguous = ambiguous || several;
@@ -965,6 +1023,71 @@ bool LampDetectorImpl::fitKnownShape(const VisiblePart& vp, const LampDetection&
     }
   }
   return chosen && !ambiguous;
+}
+
+//! The known rectangle `sh` fitted to the visible sides, slid away from the cut along each axis
+//! that is too short. The side of the cut is a guess from the cut points (a corner cut puts
+//! them on both sides), so both slides are tried along a short axis; of the fits whose unseen
+//! part lies out of view, the one with the smallest RMS wins. True with `fit` set.
+//! (px^2) largest centre variance of a recovered lamp: more means its visible sides leave the
+//! centre free along a direction (a cut at both ends), not a measurement.
+constexpr double kMaxRecoveredVariance = 1.0;
+
+bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, const LampDetection& out,
+                                   RectangleEstimate& fit) const
+{
+  const double L = sh.length_px, Wd = sh.width_px;
+  const bool short_a = vp.amax - vp.amin < L - 1.0, short_b = vp.bmax - vp.bmin < Wd - 1.0;
+  // Candidate centres along each axis, the cut points' guess first.
+  const double a_mid = 0.5 * (vp.amin + vp.amax), b_mid = 0.5 * (vp.bmin + vp.bmax);
+  const double a_lo = vp.amin + 0.5 * L, a_hi = vp.amax - 0.5 * L;
+  const double b_lo = vp.bmin + 0.5 * Wd, b_hi = vp.bmax - 0.5 * Wd;
+  const double as[2] = { vp.ca > 0 ? a_lo : a_hi, vp.ca > 0 ? a_hi : a_lo };
+  const double bs[2] = { vp.cb > 0 ? b_lo : b_hi, vp.cb > 0 ? b_hi : b_lo };
+  bool found = false;
+  for (int ia = 0; ia < (short_a ? 2 : 1); ++ia)
+    for (int ib = 0; ib < (short_b ? 2 : 1); ++ib)
+    {
+      const double a0 = short_a ? as[ia] : a_mid, b0 = short_b ? bs[ib] : b_mid;
+      RectangleEstimate init;
+      init.theta = out.theta;
+      init.u = out.u + vp.c * a0 - vp.s * b0;
+      init.v = out.v + vp.s * a0 + vp.c * b0;
+      init.length = L;
+      init.width = Wd;
+      const RectangleEstimate f = fitRectangle(edges.data(), edges.size(), init, true);
+      // The visible sides must fix the centre (a lamp cut at both ends slides along its axis).
+      if (!f.ok || !(std::max(f.cov[0][0], f.cov[1][1]) < kMaxRecoveredVariance) || !unseenPartOutOfView(f, vp, out))
+        continue;
+      if (!found || f.rms < fit.rms)
+        fit = f;
+      found = true;
+    }
+  return found;
+}
+
+//! True when every corner of `f` that lies beyond the visible part of `out` (by more than 2 px)
+//! is out of the camera's view: a lamp there would have been seen.
+bool LampDetectorImpl::unseenPartOutOfView(const RectangleEstimate& f, const VisiblePart& vp,
+                                           const LampDetection& out) const
+{
+  const double c = std::cos(f.theta), s = std::sin(f.theta), hl = 0.5 * f.length, hw = 0.5 * f.width;
+  const double margin = 2.0, inner = 3.0;
+  for (const double sl : { -1.0, 1.0 })
+    for (const double sw : { -1.0, 1.0 })
+    {
+      const Point2d p{ f.u + sl * hl * c - sw * hw * s, f.v + sl * hl * s + sw * hw * c };
+      const double a = vp.c * (p.x - out.u) + vp.s * (p.y - out.v), b = -vp.s * (p.x - out.u) + vp.c * (p.y - out.v);
+      if (a >= vp.amin - margin && a <= vp.amax + margin && b >= vp.bmin - margin && b <= vp.bmax + margin)
+        continue;  // seen
+      const Point2d raw = camera.rectifiedToRaw(p);
+      if (!(raw.x >= inner && raw.y >= inner && raw.x <= camera.width - 1 - inner && raw.y <= camera.height - 1 - inner))
+        continue;  // out of the image
+      const int x = static_cast<int>(std::lround(raw.x)), y = static_cast<int>(std::lround(raw.y));
+      if ((tables.flags[tables.index(x, y)] & kLensValid) && !(tables.flags[tables.index(x, y)] & kLensNearEdge))
+        return false;
+    }
+  return true;
 }
 
 // --- LampDetector ---------------------------------------------------------------------------------
@@ -1006,6 +1129,13 @@ void LampDetector::setLampShape(const std::optional<LampShape>& shape)
     impl_->shapes.push_back(*shape);
 }
 
+void LampDetector::setExpectedLampSize(const std::optional<ExpectedLampSize>& expected)
+{
+  impl_->expected = expected;
+}
+
+const std::optional<ExpectedLampSize>& LampDetector::expectedLampSize() const { return impl_->expected; }
+
 void LampDetector::setLampShapes(const std::vector<LampShape>& shapes)
 {
   impl_->shapes.clear();
@@ -1031,25 +1161,19 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
   const int threshold = chooseThreshold(image, d.params, d.histogram.data(), &d.stats.background);
   d.stats.threshold_used = threshold;
   d.labeler.label(image, threshold);
-  const double scale = d.areaScale();
-  const double min_area = d.params.min_area * scale, max_area = d.params.max_area * scale;
   d.stats.components = static_cast<int>(d.labeler.components().size());
   for (const RunComponent& comp : d.labeler.components())
   {
-    if (comp.area < min_area)
+    const int verdict = d.areaVerdict(comp);
+    if (verdict != 0)
     {
-      ++d.stats.rejected_small;
-      continue;
-    }
-    if (comp.area > max_area)
-    {
-      ++d.stats.rejected_large;
+      ++(verdict < 0 ? d.stats.rejected_small : d.stats.rejected_large);
       continue;
     }
     LampDetection det;
     if (!d.measure(image, comp, det))
     {
-      ++d.stats.rejected_small;
+      ++(d.shape_rejected ? d.stats.rejected_shape : d.stats.rejected_small);
       continue;
     }
     lamps.push_back(det);

@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -17,7 +19,60 @@ bool sameShapes(const std::vector<LampShape>& a, const std::vector<LampShape>& b
       return false;
   return true;
 }
+bool sameExpected(const std::optional<ExpectedLampSize>& a, const ExpectedLampSize& b)
+{
+  return a && a->min_area == b.min_area && a->max_area == b.max_area && a->min_aspect == b.min_aspect &&
+         a->max_aspect == b.max_aspect && a->max_length == b.max_length && a->max_width == b.max_width;
+}
 }  // namespace
+
+ExpectedLampSize expectedLampSize(const CameraModel& camera, const std::vector<std::pair<double, double>>& sizes,
+                                  double distance_min, double distance_max, const PlausibleLamps& plausible)
+{
+  double a_min = plausible.length_min * plausible.width_min, a_max = plausible.length_max * plausible.width_max;
+  double r_min = plausible.aspect_min, r_max = plausible.length_max / std::max(1e-6, plausible.width_min);
+  double l_max = plausible.length_max, w_max = plausible.width_max;
+  if (!sizes.empty())
+  {
+    a_min = r_min = std::numeric_limits<double>::infinity();
+    a_max = r_max = l_max = w_max = 0.0;
+    for (const auto& sz : sizes)
+    {
+      const double l = std::max(sz.first, sz.second), w = std::max(1e-6, std::min(sz.first, sz.second));
+      a_min = std::min(a_min, l * w);
+      a_max = std::max(a_max, l * w);
+      r_min = std::min(r_min, l / w);
+      r_max = std::max(r_max, l / w);
+      l_max = std::max(l_max, l);
+      w_max = std::max(w_max, w);
+    }
+  }
+  const double f = 0.5 * (camera.pfx + camera.pfy), f2 = camera.pfx * camera.pfy;
+  const double z_min = std::max(1e-3, std::min(distance_min, distance_max)), z_max = std::max(distance_min, distance_max);
+  ExpectedLampSize e;
+  e.min_area = a_min * f2 / (z_max * z_max);
+  e.max_area = a_max * f2 / (z_min * z_min);
+  e.min_aspect = r_min;
+  e.max_aspect = r_max;
+  e.max_length = l_max * f / z_min;
+  e.max_width = w_max * f / z_min;
+  return e;
+}
+
+ExpectedLampSize LampPipeline::expectedFor(const CameraModel& camera, std::optional<double> camera_height) const
+{
+  // Per frame: no copy of the size lists (the per-frame path allocates nothing).
+  double z_min = plausible_.distance_min, z_max = plausible_.distance_max;
+  if (!map_sizes_.empty())
+  {
+    if (camera_height && plane_height_ - *camera_height > 0.0)
+      z_min = z_max = plane_height_ - *camera_height;
+    return expectedLampSize(camera, map_sizes_, z_min, z_max, plausible_);
+  }
+  if (fallback_distance_ > 0.0)
+    z_min = z_max = fallback_distance_;
+  return expectedLampSize(camera, fallback_sizes_, z_min, z_max, plausible_);
+}
 
 LampPipeline::LampPipeline()
 {
@@ -31,8 +86,11 @@ void LampPipeline::setMapLampSizes(const std::vector<std::pair<double, double>>&
   plane_height_ = plane_height;
 }
 
-void LampPipeline::setFallbackShape(double length, double width, double distance)
+void LampPipeline::setFallbackShape(double length, double width, double distance, bool size_known)
 {
+  fallback_sizes_.clear();
+  if (size_known && length > 0.0 && width > 0.0)
+    fallback_sizes_.emplace_back(length, width);
   fallback_length_ = length;
   fallback_width_ = width;
   fallback_distance_ = distance;
@@ -84,6 +142,9 @@ const std::vector<LampDetection>& LampPipeline::process(const FrameView& frame, 
     shapes_ = scratch_shapes_;
     shapes_set_ = true;
   }
+  const ExpectedLampSize expected = expectedFor(camera, camera_height);
+  if (!sameExpected(detector_.expectedLampSize(), expected))
+    detector_.setExpectedLampSize(expected);
 
   // Zero copy: a packed mono8 frame is read where it lies; anything else is converted once into
   // luma_, which keeps its allocation while the size stays the same.

@@ -56,14 +56,41 @@ ParamTable<C> makeTable()
       .add(live("morphology_radius", "px", "erosion then dilation radius; 0 = off", ParamRange::closed(0, 5)),
            [](C& c) -> int& { return c.detector.morphology_radius; })
       .add(live("border_margin", "px", "a component this close to the image border or the edge of the valid undistorted region is partial", ParamRange::closed(0.0, 20.0)),
-           [](C& c) -> double& { return c.detector.border_margin; });
+           [](C& c) -> double& { return c.detector.border_margin; })
+      .add(live("area_from_geometry", "bool", "area bounds and shape tests from the expected lamp size (lamp sizes, distance, focal length); false = the pixel counts min_area .. recovery_min_area"),
+           [](C& c) -> bool& { return c.detector.area_from_geometry; })
+      .add(live("min_area_factor", "fraction", "smallest component, of the smallest expected lamp area (rectified px)", ParamRange::closed(0.0, 1.0)),
+           [](C& c) -> double& { return c.detector.min_area_factor; })
+      .add(live("max_area_factor", "factor", "largest component, times the largest expected lamp area (a halo grows the blob)", ParamRange::closed(1.0, 100.0)),
+           [](C& c) -> double& { return c.detector.max_area_factor; })
+      .add(live("recovery_area_fraction", "fraction", "a partial lamp showing at least this fraction of its known area is completed from the known shape", ParamRange::closed(0.0, 1.0)),
+           [](C& c) -> double& { return c.detector.recovery_area_fraction; })
+      .add(live("aspect_tolerance", "factor", "a whole lamp's length/width must be within the expected aspect range widened by this factor", ParamRange::closed(1.0, 10.0)),
+           [](C& c) -> double& { return c.detector.aspect_tolerance; })
+      .add(live("min_fill", "fraction", "a whole lamp's area over the box of its outline (1 = rectangle, 0.75 = ellipse)", ParamRange::closed(0.0, 1.0)),
+           [](C& c) -> double& { return c.detector.min_fill; });
+  t.section("Plausible lamps (detector bounds for what is not known)")
+      .add(paramSpec("plausible_lamp_length_min", "m", "shortest lamp when no size is known", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.plausible.length_min; })
+      .add(paramSpec("plausible_lamp_length_max", "m", "longest lamp when no size is known", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.plausible.length_max; })
+      .add(paramSpec("plausible_lamp_width_min", "m", "narrowest lamp when no size is known", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.plausible.width_min; })
+      .add(paramSpec("plausible_lamp_width_max", "m", "widest lamp when no size is known", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.plausible.width_max; })
+      .add(paramSpec("plausible_lamp_aspect_min", "ratio", "smallest length/width when no size is known (squarer blobs look like skylights)", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.plausible.aspect_min; })
+      .add(paramSpec("plausible_distance_min", "m", "nearest lamp plane above the camera when the distance is not known", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.plausible.distance_min; })
+      .add(paramSpec("plausible_distance_max", "m", "farthest lamp plane above the camera when the distance is not known", ParamRange::above(0.0)),
+           [](C& c) -> double& { return c.plausible.distance_max; });
   t.section("Known lamp shape (partial-lamp recovery)")
       .add(paramSpec("lamp_length", "m", "long side of the lamps without a map; <= 0 disables recovery"),
            [](C& c) -> double& { return c.lamp_length; })
       .add(paramSpec("lamp_width", "m", "short side of the lamps without a map"), [](C& c) -> double& { return c.lamp_width; })
       .add(paramSpec("lamp_distance", "m", "camera to lamp plane without a map (0 = unknown: partial lamps flagged but not recovered)"),
            [](C& c) -> double& { return c.lamp_distance; })
-      .add(rosOnly(paramSpec("map_file", "path", "when set, lamp sizes and heights come from this map and the camera height from tf base_frame -> the image's frame_id at the image time")),
+      .add(rosOnly(paramSpec("map_file", "path", "when set, lamp sizes and heights come from this map and the camera height from tf base_frame -> the image's frame_id (at the image time, else the latest: a rigid mount)")),
            [](C& c) -> std::string& { return c.map_file; })
       .add(rosOnly(paramSpec("base_frame", "frame", "robot frame (on the floor) for the camera height")),
            [](C& c) -> std::string& { return c.base_frame; });

@@ -13,6 +13,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
 #include <cstdio>
@@ -62,7 +63,10 @@ struct Fixture
     for (const auto& s : m->status)
     {
       const std::string suffix = "Lamp detection";
-      if (s.name.size() >= suffix.size() && s.name.compare(s.name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      // (the nodelets of the tf test, in tfs/ and tfd/, report too)
+      const bool tf_test = s.name.find("tfs") != std::string::npos || s.name.find("tfd") != std::string::npos;
+      if (!tf_test && s.name.size() >= suffix.size() &&
+          s.name.compare(s.name.size() - suffix.size(), suffix.size(), suffix) == 0)
       {
         diag.clear();
         for (const auto& kv : s.values)
@@ -414,6 +418,142 @@ TEST(VisionNodelet, DebugImageOnlyWhileSubscribed)
   std::printf("[info] vision nodelet per-frame time since start: mean %s us (last window max %s us), %s frames\n",
               fx.diag["Processing time mean since start (us)"].c_str(), fx.diag["Processing time max (us)"].c_str(),
               fx.diag["Frames processed"].c_str());
+}
+
+namespace
+{
+//! One vision nodelet with a map (tfs/ or tfd/ in vision_nodelet.test): its input and output.
+struct MapVision
+{
+  ros::Publisher image_pub, info_pub;
+  ros::Subscriber lamps_sub;
+  std::map<uint64_t, ceiling_lamp_nav::LampArray> lamps;  // by stamp (ns), under g_fx->mutex
+
+  MapVision(ros::NodeHandle& nh, const std::string& ns)
+  {
+    image_pub = nh.advertise<sensor_msgs::Image>(ns + "/camera/image_raw", 10);
+    info_pub = nh.advertise<sensor_msgs::CameraInfo>(ns + "/camera/camera_info", 10);
+    lamps_sub = nh.subscribe<ceiling_lamp_nav::LampArray>(ns + "/vision/lamps", 10, [this](const ceiling_lamp_nav::LampArrayConstPtr& m) {
+      std::lock_guard<std::mutex> l(g_fx->mutex);
+      lamps[m->header.stamp.toNSec()] = *m;
+    });
+  }
+  bool connected() const
+  {
+    return image_pub.getNumSubscribers() > 0 && info_pub.getNumSubscribers() > 0 && lamps_sub.getNumPublishers() > 0;
+  }
+
+  void send(const CameraModel& camera, const std::vector<uint8_t>& grey, const std::string& frame,
+            const ros::Time& stamp)
+  {
+    auto img = boost::make_shared<sensor_msgs::Image>();
+    img->header.stamp = stamp;
+    img->header.frame_id = frame;
+    img->width = static_cast<uint32_t>(camera.width);
+    img->height = static_cast<uint32_t>(camera.height);
+    img->encoding = "mono8";
+    img->step = img->width;
+    img->data = grey;
+    auto info = boost::make_shared<sensor_msgs::CameraInfo>();
+    cameraModelToMsg(camera, *info);
+    info->header = img->header;
+    info_pub.publish(info);
+    image_pub.publish(img);
+  }
+
+  //! A lamp of the frame with this stamp was recovered (call under g_fx->mutex).
+  bool recoveredAt(uint64_t key) const
+  {
+    auto it = lamps.find(key);
+    if (it == lamps.end())
+      return false;
+    for (const auto& l : it->second.lamps)
+      if (l.recovered)
+        return true;
+    return false;
+  }
+};
+
+//! The reference lens 2.5 m under a lamp of maps/l_corridor.yaml that the image border cuts.
+std::vector<uint8_t> cutLampFrame(const CameraModel& camera, LampTruth& truth)
+{
+  CeilingScene ceiling;
+  CeilingLamp lamp;
+  lamp.z = 2.9;
+  ceiling.lamps.push_back(lamp);
+  const Eigen::Isometry3d pose = upwardCameraPose(-0.85, 0.0, 0.0, 0.4);
+  truth = projectLamp(camera, pose, lamp);
+  CeilingRenderer renderer(camera);
+  std::mt19937 rng(9);
+  std::vector<uint8_t> grey(static_cast<size_t>(camera.width) * camera.height);
+  renderer.render(ceiling, pose, RenderOptions(), rng, grey.data(), static_cast<size_t>(camera.width));
+  return grey;
+}
+}  // namespace
+
+TEST(VisionNodelet, CameraMountOnTfAtALowRateRecoversLikeOnTfStatic)
+{
+  // The same frame, a lamp cut by the image border, goes to two nodelets that take the lamp
+  // shape from maps/l_corridor.yaml and the camera height from tf: one camera frame is mounted on
+  // /tf_static (launch file), the other on /tf at 5 Hz (here), as older bags and some robots
+  // publish fixed joints. The image stamps are newer than the last /tf message.
+  Fixture& fx = *g_fx;
+  MapVision on_static(fx.nh, "tfs"), on_tf(fx.nh, "tfd");
+  tf2_ros::TransformBroadcaster broadcaster;
+  geometry_msgs::TransformStamped mount;
+  mount.header.frame_id = "tf_test_base";
+  mount.child_frame_id = "tf_test_camera_dynamic";
+  mount.transform.translation.z = 0.4;
+  mount.transform.rotation.w = 1.0;
+  ros::WallTimer timer = fx.nh.createWallTimer(ros::WallDuration(0.2), [&](const ros::WallTimerEvent&) {
+    mount.header.stamp = ros::Time::now();
+    broadcaster.sendTransform(mount);
+  });
+  ASSERT_TRUE(fx.waitFor([&] { return on_static.connected() && on_tf.connected(); }));
+
+  const CameraModel camera = referenceWideLens();
+  LampTruth truth;
+  const std::vector<uint8_t> grey = cutLampFrame(camera, truth);
+  ASSERT_TRUE(truth.in_view && !truth.fully_visible);
+  auto sendBoth = [&](const ros::Time& stamp) {
+    on_static.send(camera, grey, "tf_test_camera_static", stamp);
+    on_tf.send(camera, grey, "tf_test_camera_dynamic", stamp);
+    return stamp.toNSec();
+  };
+  // Frames until both mounts have reached their nodelets' tf buffers (bounded).
+  uint64_t key = 0;
+  bool both = false;
+  for (int i = 0; i < 100 && !both; ++i)
+  {
+    key = sendBoth(ros::Time::now());
+    ASSERT_TRUE(fx.waitFor([&] { return on_static.lamps.count(key) && on_tf.lamps.count(key); }));
+    {
+      std::lock_guard<std::mutex> l(fx.mutex);
+      both = on_static.recoveredAt(key) && on_tf.recoveredAt(key);
+    }
+    if (!both)
+      ros::WallDuration(0.05).sleep();  // pace the retries: the first /tf message is due within 0.2 s
+  }
+  ASSERT_TRUE(both) << "the lamp was not recovered with the mount on /tf at 5 Hz";
+  // From then on every frame gives the same lamps through either mount.
+  for (int i = 0; i < 3; ++i)
+  {
+    key = sendBoth(ros::Time::now());
+    ASSERT_TRUE(fx.waitFor([&] { return on_static.lamps.count(key) && on_tf.lamps.count(key); }));
+    std::lock_guard<std::mutex> l(fx.mutex);
+    const auto& a = on_static.lamps[key].lamps;
+    const auto& b = on_tf.lamps[key].lamps;
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_EQ(a.size(), 1u);
+    EXPECT_TRUE(a[0].recovered);
+    EXPECT_EQ(a[0].recovered, b[0].recovered);
+    EXPECT_DOUBLE_EQ(a[0].u, b[0].u);
+    EXPECT_DOUBLE_EQ(a[0].v, b[0].v);
+    EXPECT_DOUBLE_EQ(a[0].theta, b[0].theta);
+    EXPECT_NEAR(a[0].u, truth.u, 2.0);
+    EXPECT_NEAR(a[0].v, truth.v, 2.0);
+  }
+  timer.stop();
 }
 
 int main(int argc, char** argv)

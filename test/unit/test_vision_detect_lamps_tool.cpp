@@ -262,8 +262,11 @@ TEST_F(DetectLampsTool, UsageErrorsExitTwo)
   EXPECT_EQ(run(img).status, 2) << "no --camera-info";
   EXPECT_EQ(run("--camera-info " + camera_).status, 2) << "no image";
   EXPECT_EQ(run("--camera-info").status, 2);
-  EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size 1.2 0.3 " + img).status, 2) << "no --distance";
-  EXPECT_EQ(run("--camera-info " + camera_ + " --distance 2.5 " + img).status, 2) << "no --lamp-size";
+  // --lamp-size and --distance each narrow the size bounds on their own (recovery needs both)
+  EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size 1.2 0.3 " + img).status, 0) << "no --distance";
+  EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size 1.2x0.3 " + img).status, 0) << "LENGTHxWIDTH";
+  EXPECT_EQ(run("--camera-info " + camera_ + " --distance 2.5 " + img).status, 0) << "no --lamp-size";
+  EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size 1.2x " + img).status, 2);
   EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size 1.2 " + img).status, 2);
   EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size -1 0.3 --distance 2 " + img).status, 2);
   EXPECT_EQ(run("--camera-info " + camera_ + " --lamp-size 1.2 0.3 --distance abc " + img).status, 2);

@@ -16,7 +16,14 @@
 namespace ceiling_lamp_nav
 {
 
-//! @brief Tunables of the recognition chain. Areas are given for a reference image width
+//! @brief Tunables of the recognition chain.
+//!
+//! Area bounds come from the expected lamp size in pixels (setExpectedLampSize: the lamp sizes
+//! and distances that are known, or the plausible ranges, times the focal length) when one is
+//! set and area_from_geometry is on: a component is measured when its rectified area lies within
+//! [min_area_factor x the smallest, max_area_factor x the largest] expected whole-lamp area, and
+//! a whole lamp must then pass the shape tests (aspect ratio, fill). Otherwise the paper's pixel
+//! counts apply: min_area, max_area and recovery_min_area are given for a reference image width
 //! (paper: 352 px) and scaled by (width / reference_width)^2 for other resolutions.
 struct LampDetectorParams
 {
@@ -31,6 +38,37 @@ struct LampDetectorParams
   double recovery_min_area = 4000.0;  //!< (px at reference width) partial lamps above this are recovered
   int morphology_radius = 1;        //!< (px) erosion then dilation radius (0 = off)
   double border_margin = 1.0;       //!< (px) a component this close to the border/valid edge is partial
+  //! Bounds from the expected lamp size when one is set; false = the paper's pixel counts above.
+  bool area_from_geometry = true;
+  //! Smallest component, as a fraction of the smallest expected whole-lamp area (rectified px;
+  //! paper: 3500 of about 6300 px): a whole one this small is no lamp, and a partial lamp
+  //! showing less cannot be completed while its visible centroid lies up to half a lamp off
+  //! (its centre may be out of view): reporting it only adds ambiguity.
+  double min_area_factor = 0.55;
+  //! Largest component, as a multiple of the largest expected whole-lamp area (a bright halo
+  //! grows the thresholded blob beyond the tube).
+  double max_area_factor = 2.5;
+  //! A partial lamp is recovered when its visible area (rectified px) is at least this fraction
+  //! of its known area (paper: 4000 of about 6300 px, 0.63; lower, since the known-rectangle fit
+  //! stays accurate down to about half a lamp).
+  double recovery_area_fraction = 0.5;
+  //! A whole lamp's length / width must lie within [min_aspect / tol, max_aspect * tol].
+  double aspect_tolerance = 1.3;
+  //! A whole lamp's area (of the rectangle with its second moments) over the box of its outline
+  //! along its own axes: 1 for a rectangle, 0.75 for an ellipse; blobs are no lamps.
+  double min_fill = 0.88;
+};
+
+//! @brief Expected whole-lamp size in the rectified image (px), from the lamp sizes and the
+//! camera-to-lamp distances that are known, or their plausible ranges (LampPipeline).
+struct ExpectedLampSize
+{
+  double min_area = 0.0;    //!< (px^2) smallest lamp at the largest distance
+  double max_area = 0.0;    //!< (px^2) largest lamp at the smallest distance
+  double min_aspect = 1.0;  //!< length / width, smallest
+  double max_aspect = 0.0;  //!< length / width, largest (0: no aspect test)
+  double max_length = 0.0;  //!< (px) longest side at the smallest distance (0: no test)
+  double max_width = 0.0;   //!< (px) widest short side at the smallest distance (0: no test)
 };
 
 //! @brief Known lamp rectangle in the rectified image (needed for partial-lamp recovery).
@@ -48,6 +86,7 @@ struct DetectorStats
   int components = 0;         //!< connected components above threshold
   int rejected_small = 0;     //!< below min_area (reflections)
   int rejected_large = 0;     //!< above max_area
+  int rejected_shape = 0;     //!< failed the shape tests (aspect ratio, fill, visible part too wide)
   int lamps = 0;              //!< lamps reported
   int partial = 0;            //!< of which partial
   int recovered = 0;          //!< of which recovered
@@ -88,6 +127,10 @@ public:
   //! size; a partial lamp is recovered with the size that fits its visible sides, and left
   //! unrecovered when two sizes fit equally well with different centres.
   void setLampShapes(const std::vector<LampShape>& shapes);
+  //! @brief Expected whole-lamp size for the area bounds and shape tests (see
+  //! LampDetectorParams); nullopt: the paper's pixel counts.
+  void setExpectedLampSize(const std::optional<ExpectedLampSize>& expected);
+  const std::optional<ExpectedLampSize>& expectedLampSize() const;
 
   //! @brief Lamps in `image` (its size must equal the camera's). `lamps` is cleared and filled;
   //! its capacity is reused across calls. u, v are the geometric centre of the lamp rectangle

@@ -10,6 +10,12 @@
 //! offline): distance = lamp plane height - camera height. Without a map the fallback size and
 //! distance are used (setFallbackShape). A shape in pixels is length / distance * f with f the
 //! mean rectified focal length (pinhole); the map's other lamp sizes are scaled likewise.
+//!
+//! Expected lamp size (the detector's area bounds and shape tests, ExpectedLampSize): the lamp
+//! sizes that are known (the map's, or the fallback size when it is marked known) at the distance
+//! that is known (map plane height - camera height, or the fallback distance), each unknown one
+//! replaced by its plausible range (PlausibleLamps), all through the rectified focal length of
+//! camera_info: area = length * width * fx * fy / distance^2.
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
@@ -34,6 +40,24 @@ struct FrameView
   std::size_t step = 0;
 };
 
+//! @brief Lamps and distances any ceiling may have, for what is not known (m; aspect = length /
+//! width). The defaults take fluorescent and LED fittings from a 0.3 m strip to a 1.5 m tube,
+//! 0.1-0.6 m wide, 1.5-4 m above the camera; square fittings (aspect below 1.5) look like
+//! skylights and need their size given (map or fallback size).
+struct PlausibleLamps
+{
+  double length_min = 0.3, length_max = 1.5;
+  double width_min = 0.1, width_max = 0.6;
+  double aspect_min = 1.5;
+  double distance_min = 1.5, distance_max = 4.0;
+};
+
+//! @brief The expected whole-lamp size in the rectified image of `camera` for lamps of `sizes`
+//! (length, width; m; empty = unknown: `plausible`) at a camera-to-lamp distance in
+//! [distance_min, distance_max] (m).
+ExpectedLampSize expectedLampSize(const CameraModel& camera, const std::vector<std::pair<double, double>>& sizes,
+                                  double distance_min, double distance_max, const PlausibleLamps& plausible);
+
 //! @brief What one process() call did, for diagnostics.
 struct PipelineFrameStats
 {
@@ -57,8 +81,19 @@ public:
   //! of the most common lamp plane above the floor. Empty `sizes`: back to the fallback shape.
   void setMapLampSizes(const std::vector<std::pair<double, double>>& sizes, double plane_height);
   //! @brief Lamp size (m) and camera-to-lamp distance (m) used without map sizes; a size or
-  //! distance <= 0 turns recovery off.
-  void setFallbackShape(double length, double width, double distance);
+  //! distance <= 0 turns recovery off. `size_known`: the size also narrows the detector's
+  //! expected lamp size (else the plausible sizes do; a distance > 0 always does).
+  void setFallbackShape(double length, double width, double distance, bool size_known);
+  //! @brief Same; the size counts as known when the distance is given too (a configured
+  //! default size alone is no knowledge of this ceiling).
+  void setFallbackShape(double length, double width, double distance)
+  {
+    setFallbackShape(length, width, distance, distance > 0.0);
+  }
+  //! @brief Ranges for what is not known (detector bounds).
+  void setPlausibleLamps(const PlausibleLamps& plausible) { plausible_ = plausible; }
+  //! @brief The expected lamp size process() gives the detector for `camera`.
+  ExpectedLampSize expectedFor(const CameraModel& camera, std::optional<double> camera_height) const;
   bool shapeFromMap() const { return !map_sizes_.empty(); }
 
   //! @brief Detects and tracks the lamps of one frame. `camera` describes this frame (its size
@@ -95,6 +130,8 @@ private:
   std::vector<std::pair<double, double>> map_sizes_;  //!< (m), most common first
   double plane_height_ = 0.0;                         //!< (m)
   double fallback_length_ = 0.0, fallback_width_ = 0.0, fallback_distance_ = 0.0;  //!< (m)
+  std::vector<std::pair<double, double>> fallback_sizes_;  //!< the fallback size when known (m)
+  PlausibleLamps plausible_;
   std::vector<LampShape> shapes_, scratch_shapes_;
   bool shapes_set_ = false;
   int tracker_width_ = -1, tracker_height_ = -1;

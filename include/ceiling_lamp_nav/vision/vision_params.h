@@ -7,6 +7,7 @@
 
 #include "ceiling_lamp_nav/config/param_table.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 #include "ceiling_lamp_nav/vision/lamp_tracker.h"
 
 #include <string>
@@ -22,6 +23,7 @@ struct VisionNodeParams
   double lamp_length = 1.2;      //!< (m) used when no map gives lamp sizes; <= 0 disables recovery
   double lamp_width = 0.3;       //!< (m)
   double lamp_distance = 0.0;    //!< (m) camera to lamp plane without a map (0 = unknown: no recovery)
+  PlausibleLamps plausible;      //!< ranges for what is not known (detector bounds)
   // read by the ROS node only
   std::string map_file;          //!< map for the lamp sizes and heights
   std::string base_frame = "base_link";
