@@ -24,7 +24,13 @@ std::map<std::string, double> values(const VisionConfig& c)
            { "max_area", c.max_area },
            { "recovery_min_area", c.recovery_min_area },
            { "morphology_radius", c.morphology_radius },
-           { "border_margin", c.border_margin } };
+           { "border_margin", c.border_margin },
+           { "area_from_geometry", c.area_from_geometry ? 1.0 : 0.0 },
+           { "min_area_factor", c.min_area_factor },
+           { "max_area_factor", c.max_area_factor },
+           { "recovery_area_fraction", c.recovery_area_fraction },
+           { "aspect_tolerance", c.aspect_tolerance },
+           { "min_fill", c.min_fill } };
 }
 
 double number(const ParamValue& v)

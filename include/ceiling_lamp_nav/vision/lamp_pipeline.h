@@ -6,10 +6,11 @@
 //! vision nodelet, the offline pipeline and detect_lamps all run frames through this class.
 //!
 //! Lamp shapes: with the map's lamp sizes (setMapLampSizes) the shapes follow the camera's height
-//! above the floor, given per frame (tf at the image time in the nodelet; the camera mount
-//! offline): distance = lamp plane height - camera height. Without a map the fallback size and
-//! distance are used (setFallbackShape). A shape in pixels is length / distance * f with f the
-//! mean rectified focal length (pinhole); the map's other lamp sizes are scaled likewise.
+//! above the floor, given per frame (tf in the nodelet, at the image time or else the latest: a
+//! rigid mount; the camera mount offline): distance = lamp plane height - camera height. Without
+//! a map the fallback size and distance are used (setFallbackShape). A shape in pixels is
+//! length / distance * f with f the mean rectified focal length (pinhole); the map's other lamp
+//! sizes are scaled likewise.
 //!
 //! Expected lamp size (the detector's area bounds and shape tests, ExpectedLampSize): the lamp
 //! sizes that are known (the map's, or the fallback size when it is marked known) at the distance
