@@ -45,6 +45,18 @@ bias_yaw_per_m_walk: 0.0005         # (rad/m/sqrt(m)) random walk of the drift p
 bias_scale_walk: 0.0005             # (1/sqrt(m)) random walk of the scale error per metre
 bias_rot_scale_walk: 0.0005         # (1/sqrt(rad)) random walk of the rotation scale per radian turned
 
+# --- noise that adapts to the innovations (covariance matching, bounded) ----------------------------
+# The configured odometry and lamp noise are the floor: the filter never becomes more confident
+# than them. When the innovations say the noise is larger (another robot's slip, another lens or
+# lamp look), the factors below grow, each bounded, estimated over the last adapt_window updates:
+# updates dominated by the prediction inform the process noise factor, those dominated by the
+# lamps the measurement noise factor.
+adapt_window: 40.0                 # (images) forgetting window of the measurement noise statistics (0 = no adaptation at all)
+adapt_lamp_window: 10.0            # (lamps) forgetting window of the process noise statistics, from lamps associated afresh (their innovations test the state's covariance)
+adapt_max_process_scale: 16.0      # (1) largest factor on the odometry process noise variance (4x sigma)
+adapt_max_noise_scale: 25.0        # (1) largest factor on the lamp measurement variance (5x sigma)
+gate_retry_inflation: 9.0          # (1) all usable lamps of an image failed the gate: associate once more with the predicted pose covariance times this (3x sigma; 1 = no retry); two candidates passing stays ambiguous
+
 # --- measurement noise (lamp -> base_link through the camera intrinsics and tf extrinsics) --------
 # The floors are the detector's measured accuracy (doc/vision.md: ~0.06 px per axis (0.07 px radial), ~0.02 deg axis
 # on full lamps); the map and mount terms are small because the simulated map and camera mount are
@@ -77,14 +89,18 @@ pose_floor_sigma_xy: 0.00015        # (m) the posterior position 1-sigma is kept
 pose_floor_sigma_yaw: 0.0           # (rad) the same for yaw
 reset_reliability: 0.5             # (1) reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)
 
-# --- health: OK / DEGRADED / LOST ---------------------------------------------------------------
+# --- health: OK / DEGRADED / LOST (doc/localization.md#health: the state machine) -----------------
+# Worsening is immediate, improving needs evidence (recover_images) and dwell (min_dwell); each
+# change is published with its reason. A single failed gate changes nothing.
 image_margin: 0.08           # (1) a map lamp is "expected in view" when its predicted centre is this fraction inside the image
-degraded_distance: 1.5       # (m) driven with lamps expected in view and none matched -> DEGRADED
-lost_distance: 5.0           # (m) same -> LOST
-degraded_time: 5.0           # (s) without a matched lamp while lamps are expected in view -> DEGRADED
-degraded_gate_failures: 1    # (count) consecutive images whose lamps fail the gate -> DEGRADED
-lost_gate_failures: 5        # (count) same -> LOST (innovations too large)
+degraded_distance: 3.0       # (m) driven with lamps expected in view and none matched -> DEGRADED (longer than one dark lamp)
+lost_distance: 8.0           # (m) same -> LOST
+degraded_gate_failures: 3    # (count, >= 2) consecutive images whose usable lamps all fail the gate -> DEGRADED
+lost_gate_failures: 10       # (count) same -> LOST (innovations too large)
 degraded_sigma: 0.10         # (m) position 1-sigma (largest axis) above this -> DEGRADED
+recover_sigma: 0.07          # (m) DEGRADED -> OK needs the position 1-sigma below this (hysteresis)
 lost_sigma: 0.60             # (m) above this -> LOST
+recover_images: 3            # (count) DEGRADED -> OK needs lamps matched in this many consecutive images
+min_dwell: 1.0               # (s) a state is held at least this long before it may improve
 lost_inflate_sigma_xy: 0.35  # (m) entering LOST, the position sigma is raised to at least this
 lost_inflate_sigma_yaw: 0.10 # (rad) and the yaw sigma to at least this

@@ -169,9 +169,9 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
     const double dt = std::max(0.0, s.t - tprev);
     // Variance linear in distance and rotation: a random walk whose size does not depend on how
     // finely the odometry is sampled. Position noise along and across the step's mean heading.
-    const double qa = qalong_m * ds + qxy_s * dt;
-    const double qc = qcross_m * ds + qxy_s * dt;
-    const double qyaw = qyaw_m * ds + qyaw_r * std::abs(d.yaw);
+    const double qa = q_scale_ * (qalong_m * ds + qxy_s * dt);
+    const double qc = q_scale_ * (qcross_m * ds + qxy_s * dt);
+    const double qyaw = q_scale_ * (qyaw_m * ds + qyaw_r * std::abs(d.yaw));
     const double hm = x.yaw + 0.5 * dc.yaw;
     const double ch = std::cos(hm), sh = std::sin(hm);
     P = F * P * F.transpose();
@@ -213,7 +213,7 @@ bool LampLocalizer::predict(double t, Pose2d* pose, Eigen::Matrix3d* cov) const
 
 bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                                  const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
-                                 double* nis, int* dof) const
+                                 UpdateInfo* info) const
 {
   std::vector<std::size_t> used;
   int n = 0;
@@ -257,8 +257,13 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     K = Pp * H.transpose() * S.inverse();
     if (it == 0)
     {
-      *nis = r.dot(S.ldlt().solve(r));
-      *dof = n;
+      const auto Sd = S.ldlt();
+      info->nis = r.dot(Sd.solve(r));
+      info->dof = n;
+      info->measured = Sd.solve(R).trace();
+      const Eigen::MatrixXd HPH = H * Pp * H.transpose();
+      info->predicted = Sd.solve(HPH).trace();
+      freshLampStatistics(used, chosen, r, S, HPH, info);
     }
     const Eigen::Matrix<double, 6, 1> dx = K * innov;
     Pose2d next{ xp.x + dx(0), xp.y + dx(1), wrapAngle(xp.yaw + dx(2)) };
@@ -387,6 +392,7 @@ std::vector<LampObservation> LampLocalizer::observe(const LampImage& image, bool
       continue;
     obs[i].valid = true;
     obs[i].z = *z;
+    obs[i].z.covariance *= r_scale_;
     obs[i].full = !d.partial;
     obs[i].usable = !old && (!d.partial || d.recovered || params_.use_partial_unrecovered) &&
                     !(d.reliability > 0.0 && d.reliability < params_.min_reliability);
@@ -400,7 +406,10 @@ void LampLocalizer::remeasureAtLampHeight(const LampImage& image, const std::vec
   for (std::size_t i = 0; i < obs->size(); ++i)
     if (chosen[i].index >= 0 && std::abs(map_.lamps[chosen[i].index].z - plane_z) > 1e-4)
       if (auto z = measureLamp(image.lamps[i], image.camera, map_.lamps[chosen[i].index].z, params_.noise))
+      {
         (*obs)[i].z = *z;
+        (*obs)[i].z.covariance *= r_scale_;
+      }
 }
 
 LampLocalizer::LabelCounts LampLocalizer::countOutcomes(const std::vector<LampLabel>& labels,
@@ -444,17 +453,36 @@ LampLocalizer::LabelCounts LampLocalizer::countOutcomes(const std::vector<LampLa
 
 bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObservation>& obs,
                             const std::vector<LampLabel>& labels, const std::vector<AssociationCandidate>& chosen,
-                            Prediction* pred, LocalizationResult* res)
+                            double inflation, Prediction* pred, LocalizationResult* res)
 {
   bool corrected = false;
   if (params_.mode == CorrectionMode::Filter)
-    corrected = filterUpdate(obs, labels, chosen, &pred->x, &bias_, &pred->P, &res->nis, &res->nis_dof);
+  {
+    UpdateInfo info;
+    info.inflation = inflation;
+    // Afresh: a tracked lamp associated by search (not kept from its track); without tracks, a
+    // map lamp the previous update did not use.
+    info.fresh.assign(labels.size(), 0);
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      info.fresh[i] = image.lamps[i].track_id != 0
+                          ? labels[i].outcome == LabelOutcome::Matched
+                          : std::find(last_used_.begin(), last_used_.end(), chosen[i].index) == last_used_.end();
+    corrected = filterUpdate(obs, labels, chosen, &pred->x, &bias_, &pred->P, &info);
+    res->nis = info.nis;
+    res->nis_dof = info.dof;
+    if (corrected)
+      adaptNoise(info);
+  }
   else
     corrected = resetUpdate(image, obs, labels, chosen, &pred->x, &pred->P);
   if (!corrected)
     return false;
   ++stats_.corrections;
   applyPoseFloor(&pred->P);
+  last_used_.clear();
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
+      last_used_.push_back(chosen[i].index);
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
     {
@@ -480,8 +508,8 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   std::vector<LampObservation> obs = observe(image, pred.old, plane_z_default);
   std::vector<LampLabel> labels;
   std::vector<AssociationCandidate> chosen;
-  associator_.associate(image, obs, pred.x, pred.P.topLeftCorner<3, 3>(), health_.state() == LocalizationState::Lost,
-                        &labels, &chosen);
+  double inflation = 1.0;
+  associateWithRetry(image, obs, &pred, &labels, &chosen, &inflation);
   remeasureAtLampHeight(image, chosen, plane_z_default, &obs);
   LabelCounts counts = countOutcomes(labels, obs);
   ++stats_.images;
@@ -498,12 +526,14 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
     return true;
   }
 
-  const bool corrected = correct(image, obs, labels, chosen, &pred, &res);
+  const bool corrected = correct(image, obs, labels, chosen, inflation, &pred, &res);
   if (!corrected)
     counts.used_full = counts.used_partial = 0;
   x_ = pred.x;
   P_ = pred.P;
+  const LocalizationState state_before = health_.state();
   updateHealth(image.stamp, pred.distance, res.expected_in_view, counts);
+  stats_.state_changes += health_.state() != state_before ? 1 : 0;
   t_ = image.stamp;
   odom_at_t_ = pred.odom;
   map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
@@ -512,6 +542,103 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   finishResult(x_, P_, pred.odom, &res);
   *out = std::move(res);
   return true;
+}
+
+void LampLocalizer::associateWithRetry(const LampImage& image, const std::vector<LampObservation>& obs,
+                                       Prediction* pred, std::vector<LampLabel>* labels,
+                                       std::vector<AssociationCandidate>* chosen, double* inflation)
+{
+  const bool lost = health_.state() == LocalizationState::Lost;
+  associator_.associate(image, obs, pred->x, pred->P.topLeftCorner<3, 3>(), lost, labels, chosen);
+  const double k = params_.gate_retry_inflation;
+  if (pred->old || lost || k <= 1.0)
+    return;
+  bool any_used = false, any_failed = false;
+  for (std::size_t i = 0; i < labels->size(); ++i)
+  {
+    const LabelOutcome o = (*labels)[i].outcome;
+    any_used |= o == LabelOutcome::Matched || o == LabelOutcome::TrackKept;
+    any_failed |= o == LabelOutcome::GateFailed && obs[i].usable;
+  }
+  if (any_used || !any_failed)
+    return;
+  // Every usable lamp failed the gate: the odometry may have been worse than modelled (a slip, a
+  // bump). Retry once with the pose covariance inflated (D P D, D = diag(sqrt k, sqrt k, sqrt k,
+  // 1, 1, 1), so P stays positive definite); two candidates passing stays ambiguous.
+  StateCov P = pred->P;
+  const double r = std::sqrt(k);
+  P.topLeftCorner<3, 3>() *= k;
+  P.topRightCorner<3, 3>() *= r;
+  P.bottomLeftCorner<3, 3>() *= r;
+  std::vector<LampLabel> l2;
+  std::vector<AssociationCandidate> c2;
+  associator_.associate(image, obs, pred->x, P.topLeftCorner<3, 3>(), false, &l2, &c2);
+  for (const LampLabel& l : l2)
+    if (l.outcome == LabelOutcome::Matched || l.outcome == LabelOutcome::TrackKept)
+    {
+      pred->P = P;
+      *labels = std::move(l2);
+      *chosen = std::move(c2);
+      *inflation = k;
+      ++stats_.gate_retries;
+      return;
+    }
+}
+
+void LampLocalizer::freshLampStatistics(const std::vector<std::size_t>& used,
+                                        const std::vector<AssociationCandidate>& chosen, const Eigen::VectorXd& r,
+                                        const Eigen::MatrixXd& S, const Eigen::MatrixXd& HPH, UpdateInfo* info) const
+{
+  // A lamp associated afresh (not used in the previous update) tests the state's covariance: its
+  // innovation carries the error the state has accumulated, including what the lamps seen before
+  // left behind (their errors persist over many frames and are not averaged out as the filter
+  // assumes), so these innovations are the ones that tell whether the covariance is honest.
+  int row = 0;
+  for (std::size_t i : used)
+  {
+    const int m = chosen[i].use_axis ? 3 : 2;
+    if (i < info->fresh.size() && info->fresh[i])
+    {
+      const Eigen::MatrixXd Si = S.block(row, row, m, m);
+      const auto Sd = Si.ldlt();
+      const Eigen::VectorXd ri = r.segment(row, m);
+      info->fresh_nis += ri.dot(Sd.solve(ri));
+      info->fresh_predicted += Sd.solve(HPH.block(row, row, m, m)).trace();
+      info->fresh_measured += Sd.solve(Si - HPH.block(row, row, m, m)).trace();
+    }
+    row += m;
+  }
+}
+
+void LampLocalizer::adaptNoise(const UpdateInfo& u)
+{
+  if (params_.adapt_window <= 0.0 || u.dof <= 0 || !std::isfinite(u.nis))
+    return;
+  // Covariance matching: E[NIS] = tr(S^-1 H P Hᵀ) q*/q + tr(S^-1 R) r*/r for true scales q*, r*
+  // of the noise the filter assumes scaled by q, r; both scales kept in [1, max] (never more
+  // confident than configured). The process noise scale learns from the lamps associated afresh
+  // (forgetting over adapt_lamp_window of them), the measurement noise scale from the updates
+  // whose S the lamps dominate (forgetting over adapt_window updates).
+  const double a = u.predicted, b = u.measured;
+  if (u.fresh_predicted > 0.0 && std::isfinite(u.fresh_nis))
+  {
+    const double fq = 1.0 - 1.0 / std::max(1.0, params_.adapt_lamp_window);
+    q_num_ = fq * q_num_ + std::max(0.0, u.fresh_nis - u.fresh_measured);
+    q_den_ = fq * q_den_ + u.fresh_predicted / (q_scale_ * u.inflation);
+    q_n_ = fq * q_n_ + 1.0;
+    // At least three lamps' worth of evidence before the scale moves.
+    if (q_n_ >= 3.0 && q_den_ > 0.0)
+      q_scale_ = std::clamp(q_num_ / q_den_, 1.0, params_.adapt_max_process_scale);
+  }
+  if (b > a)
+  {
+    const double fr = 1.0 - 1.0 / std::max(1.0, params_.adapt_window);
+    r_num_ = fr * r_num_ + std::max(0.0, u.nis - a);
+    r_den_ = fr * r_den_ + b / r_scale_;
+    r_n_ = fr * r_n_ + 1.0;
+    if (r_n_ >= 10.0 && r_den_ > 0.0)
+      r_scale_ = std::clamp(r_num_ / r_den_, 1.0, params_.adapt_max_noise_scale);
+  }
 }
 
 void LampLocalizer::updateHealth(double t, double distance, int expected, const LabelCounts& counts)

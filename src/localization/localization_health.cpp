@@ -36,9 +36,10 @@ void LocalizationHealth::reset(double t)
   state_ = LocalizationState::Ok;
   reason_.clear();
   last_match_t_ = t;
+  since_ = t;
   dist_unmatched_expected_ = 0.0;
-  time_unmatched_expected_ = 0.0;
   gate_failure_streak_ = 0;
+  match_streak_ = 0;
 }
 
 std::string LocalizationHealth::lostReason(double sigma) const
@@ -53,53 +54,88 @@ std::string LocalizationHealth::lostReason(double sigma) const
   return "";
 }
 
-std::string LocalizationHealth::degradedReason(const HealthEvidence& e) const
+std::string LocalizationHealth::degradedReason(double sigma) const
 {
   if (gate_failure_streak_ >= params_.degraded_gate_failures)
     return "lamps in view failed the gate or were ambiguous in " + std::to_string(gate_failure_streak_) +
            " consecutive images";
   if (dist_unmatched_expected_ >= params_.degraded_distance)
     return "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
-  if (time_unmatched_expected_ >= params_.degraded_time)
-    return "no lamp matched for " + fmt(time_unmatched_expected_, 1) + " s while lamps were expected in view";
-  if (e.position_sigma >= params_.degraded_sigma)
-    return "position uncertainty " + fmt(e.position_sigma) + " m (1 sigma) exceeds degraded_sigma";
-  if (e.used_full == 0 && e.used_partial > 0)
-    return "only partial lamps matched";
+  if (sigma >= params_.degraded_sigma)
+    return "position uncertainty " + fmt(sigma) + " m (1 sigma) exceeds degraded_sigma";
   return "";
+}
+
+void LocalizationHealth::accumulate(const HealthEvidence& e)
+{
+  if (e.used_full + e.used_partial > 0)
+  {
+    last_match_t_ = e.t;
+    dist_unmatched_expected_ = 0.0;
+    gate_failure_streak_ = 0;
+    ++match_streak_;
+    return;
+  }
+  match_streak_ = 0;
+  if (e.expected > 0)
+    dist_unmatched_expected_ += e.distance;
+  if (e.gate_failures > 0)
+    ++gate_failure_streak_;
+}
+
+void LocalizationHealth::change(double t, LocalizationState to, const std::string& reason)
+{
+  last_change_ = { t, state_, to, reason };
+  ++changes_;
+  state_ = to;
+  since_ = t;
 }
 
 bool LocalizationHealth::update(const HealthEvidence& e)
 {
-  const bool matched = e.used_full + e.used_partial > 0;
-  if (matched)
+  accumulate(e);
+  const bool matched = match_streak_ > 0;
+  const std::string lost = lostReason(e.position_sigma);
+  if (!lost.empty())
   {
-    last_match_t_ = e.t;
-    dist_unmatched_expected_ = 0.0;
-    time_unmatched_expected_ = 0.0;
-    gate_failure_streak_ = 0;
-  }
-  else
-  {
-    if (e.expected > 0)
-    {
-      dist_unmatched_expected_ += e.distance;
-      time_unmatched_expected_ += e.dt;
-    }
-    if (e.gate_failures > 0)
-      ++gate_failure_streak_;
-  }
-  const std::string lost_reason = lostReason(e.position_sigma);
-  if (!lost_reason.empty() || (state_ == LocalizationState::Lost && !matched))
-  {
+    // Worsening is immediate; staying LOST keeps (and refreshes) the reason.
     const bool entered = state_ != LocalizationState::Lost;
-    if (entered || !lost_reason.empty())
-      reason_ = lost_reason;
-    state_ = LocalizationState::Lost;
+    if (entered)
+      change(e.t, LocalizationState::Lost, lost);
+    reason_ = lost;
     return entered;
   }
-  reason_ = degradedReason(e);
-  state_ = reason_.empty() ? LocalizationState::Ok : LocalizationState::Degraded;
+  const std::string degraded = degradedReason(e.position_sigma);
+  const bool dwelt = e.t - since_ >= params_.min_dwell;
+  switch (state_)
+  {
+    case LocalizationState::Lost:
+      // Re-acquired in the wider gate: the pose is corrected again but not yet confirmed.
+      if (matched)
+      {
+        reason_ = "re-acquired: a lamp matched after LOST (" + reason_ + "), confirming";
+        change(e.t, LocalizationState::Degraded, reason_);
+      }
+      break;
+    case LocalizationState::Degraded:
+      if (!degraded.empty())
+        reason_ = degraded;
+      else if (matched && match_streak_ >= params_.recover_images && dwelt && e.position_sigma < params_.recover_sigma)
+      {
+        change(e.t, LocalizationState::Ok,
+               "recovered: lamps matched in " + std::to_string(match_streak_) + " consecutive images, uncertainty " +
+                   fmt(e.position_sigma, 3) + " m");
+        reason_.clear();
+      }
+      break;
+    case LocalizationState::Ok:
+      if (!degraded.empty())
+      {
+        reason_ = degraded;
+        change(e.t, LocalizationState::Degraded, degraded);
+      }
+      break;
+  }
   return false;
 }
 

@@ -83,6 +83,17 @@ void addPrediction(ParamTable<C>& t)
            [](C& c) -> double& { return c.filter.bias_scale_walk; })
       .add(paramSpec("bias_rot_scale_walk", "1/sqrt(rad)", "random walk of the rotation scale per radian turned", kNonNegative),
            [](C& c) -> double& { return c.filter.bias_rot_scale_walk; });
+  t.section("Noise that adapts to the innovations (covariance matching, bounded)")
+      .add(paramSpec("adapt_window", "images", "forgetting window of the innovation statistics the process and measurement noise scales are estimated from (0 = off)", kNonNegative),
+           [](C& c) -> double& { return c.filter.adapt_window; })
+      .add(paramSpec("adapt_lamp_window", "lamps", "forgetting window of the process noise scale, estimated from the innovations of lamps associated afresh", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.adapt_lamp_window; })
+      .add(paramSpec("adapt_max_process_scale", "1", "largest factor on the odometry process noise variance", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.adapt_max_process_scale; })
+      .add(paramSpec("adapt_max_noise_scale", "1", "largest factor on the lamp measurement variance", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.adapt_max_noise_scale; })
+      .add(paramSpec("gate_retry_inflation", "1", "every usable lamp of an image failed the gate: association is retried once with the predicted pose covariance times this (1 = no retry)", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.gate_retry_inflation; });
 }
 
 void addMeasurement(ParamTable<C>& t)
@@ -150,15 +161,19 @@ void addHealth(ParamTable<C>& t)
       .add(paramSpec("degraded_distance", "m", "driven with lamps expected in view and none matched -> DEGRADED", kPositive),
            [](C& c) -> double& { return c.filter.health.degraded_distance; })
       .add(paramSpec("lost_distance", "m", "same -> LOST", kPositive), [](C& c) -> double& { return c.filter.health.lost_distance; })
-      .add(paramSpec("degraded_time", "s", "without a matched lamp while lamps are expected in view -> DEGRADED", kPositive),
-           [](C& c) -> double& { return c.filter.health.degraded_time; })
-      .add(paramSpec("degraded_gate_failures", "count", "consecutive images whose lamps fail the gate -> DEGRADED", ParamRange::atLeast(1)),
+      .add(paramSpec("degraded_gate_failures", "count", "consecutive images whose usable lamps all fail the gate -> DEGRADED (a single failure changes nothing)", ParamRange::atLeast(2)),
            [](C& c) -> int& { return c.filter.health.degraded_gate_failures; })
       .add(paramSpec("lost_gate_failures", "count", "same -> LOST (innovations too large); at least degraded_gate_failures", ParamRange::atLeast(1)),
            [](C& c) -> int& { return c.filter.health.lost_gate_failures; })
       .add(paramSpec("degraded_sigma", "m", "position 1-sigma (largest axis) above this -> DEGRADED", kPositive),
            [](C& c) -> double& { return c.filter.health.degraded_sigma; })
+      .add(paramSpec("recover_sigma", "m", "DEGRADED -> OK needs the position 1-sigma below this (hysteresis; at most degraded_sigma)", kPositive),
+           [](C& c) -> double& { return c.filter.health.recover_sigma; })
       .add(paramSpec("lost_sigma", "m", "above this -> LOST", kPositive), [](C& c) -> double& { return c.filter.health.lost_sigma; })
+      .add(paramSpec("recover_images", "count", "DEGRADED -> OK needs lamps matched in this many consecutive images", ParamRange::atLeast(1)),
+           [](C& c) -> int& { return c.filter.health.recover_images; })
+      .add(paramSpec("min_dwell", "s", "a state is held at least this long before it may improve (worsening is immediate)", kNonNegative),
+           [](C& c) -> double& { return c.filter.health.min_dwell; })
       .add(paramSpec("lost_inflate_sigma_xy", "m", "entering LOST, the position sigma is raised to at least this", kNonNegative),
            [](C& c) -> double& { return c.filter.lost_inflate_sigma_xy; })
       .add(paramSpec("lost_inflate_sigma_yaw", "rad", "and the yaw sigma to at least this", kNonNegative),
@@ -177,6 +192,12 @@ ParamTable<C> makeTable()
     if (c.filter.association.reacquire_gate_probability < c.filter.association.gate_probability)
       out.push_back({ "reacquire_gate_probability", "must not be below gate_probability (" +
                                                         formatParamValue(c.filter.association.gate_probability) + ")" });
+    if (c.filter.health.recover_sigma > c.filter.health.degraded_sigma)
+      out.push_back({ "recover_sigma", "must not be above degraded_sigma (" + formatParamValue(c.filter.health.degraded_sigma) + ")" });
+    if (c.filter.health.lost_sigma < c.filter.health.degraded_sigma)
+      out.push_back({ "lost_sigma", "must not be below degraded_sigma (" + formatParamValue(c.filter.health.degraded_sigma) + ")" });
+    if (c.filter.health.lost_distance < c.filter.health.degraded_distance)
+      out.push_back({ "lost_distance", "must not be below degraded_distance (" + formatParamValue(c.filter.health.degraded_distance) + ")" });
     if (c.filter.health.lost_gate_failures < c.filter.health.degraded_gate_failures)
       out.push_back({ "lost_gate_failures", "must be >= degraded_gate_failures (" +
                                                 std::to_string(c.filter.health.degraded_gate_failures) + ")" });

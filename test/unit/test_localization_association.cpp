@@ -262,20 +262,21 @@ TEST(LostDetection, KidnappedRobotBecomesLostWithInflatedCovariance)
   EXPECT_NE(reason.find("gate"), std::string::npos) << reason;
   EXPECT_GE(lost_sigma, 0.34);
   EXPECT_EQ(sc.wrong, 0) << "never a wrong label, even while lost";
-  // Never a confident wrong pose: whenever the error is large the state is not OK, and once LOST
-  // the covariance says so.
+  // Never a confident wrong pose: a single failed gate changes nothing, but once the gate has
+  // failed in degraded_gate_failures images in a row the state is not OK while the error is large,
+  // and once LOST the covariance says so.
+  int ok_with_large_error = 0;
   for (std::size_t i = 0; i < sc.results.size(); ++i)
   {
     const auto& r = sc.results[i];
-    if (sc.errors[i] > 0.2)
-    {
-      EXPECT_NE(r.state, LocalizationState::Ok) << r.stamp;
-    }
+    if (sc.errors[i] > 0.2 && r.state == LocalizationState::Ok)
+      ++ok_with_large_error;
     if (sc.errors[i] > 0.2 && r.state == LocalizationState::Lost)
     {
       EXPECT_GT(std::sqrt(r.covariance.topLeftCorner<2, 2>().trace()), sc.errors[i] / 3.0) << r.stamp;
     }
   }
+  EXPECT_LT(ok_with_large_error, LocalizerParams{}.health.degraded_gate_failures);
   EXPECT_GE(loc.stats().lost_events, 1u);
 }
 
@@ -314,10 +315,10 @@ TEST(LostDetection, NoLampsForTooLongIsLost)
   std::mt19937 rng(43);
   DriveSim sim;
   sim.start = { 0.0, 0.0, 0.0 };
-  sim.segments = { { 0.5, 0.0, 24.0 } };
+  sim.segments = { { 0.5, 0.0, 30.0 } };
   for (const auto& l : q.map().lamps)
     if (l.x > 4.0)
-      sim.dark.insert(l.id);  // the power fails after L2
+      sim.dark.insert(l.id);  // the power fails after L2: 11 m with dark lamps in view
   sim.run(q.map(), rng);
   LampLocalizer loc(q, LocalizerParams{});
   const RunScore sc = replay(loc, sim, diag(0.02, 0.01));

@@ -324,3 +324,47 @@ TEST(LampLocalizer, PoseFloorBoundsTheConfidenceOfAStandingRobot)
   EXPECT_GE(floored(2, 2), 0.0004 * 0.0004 * (1.0 - 1e-9));
   EXPECT_LT(std::sqrt(floored(0, 0)), 0.002) << "the floor is a floor, not an inflation";
 }
+
+TEST(LampLocalizer, BiasStatesLearnWheelRadiusAndWheelBaseErrorsWithinAFewLamps)
+{
+  // Odometry 2 % long in distance (wheel radius mismatch) and 2 % long in rotation (wheel base
+  // error), drifting 1 deg/m: along the first leg past three lamps, then one turn in place under
+  // L3 and on. The shipped priors and walks (LocalizerParams defaults of the bias block, as in
+  // config/localization.yaml) must be wide enough for the bias states to learn both.
+  const MapQueries q(makeLCorridor());
+  LocalizerParams p = honestParams();
+  p.bias_yaw_per_m_walk = p.bias_scale_walk = p.bias_rot_scale_walk = 0.0005;  // config/localization.yaml
+  auto drive = [&](const std::vector<DriveSim::Segment>& segments, Eigen::Vector3d* bias, Eigen::Matrix3d* cov) {
+    std::mt19937 rng(5);
+    DriveSim sim;
+    sim.start = { 0.0, 0.0, 0.0 };
+    sim.scale_error = 0.02;
+    sim.rot_scale_error = 0.02;
+    sim.segments = segments;
+    sim.run(q.map(), rng);
+    LampLocalizer loc(q, p);
+    const RunScore sc = replay(loc, sim, startCov());
+    EXPECT_EQ(sc.wrong, 0);
+    *bias = loc.odometryBias();
+    *cov = loc.odometryBiasCovariance();
+    return sc;
+  };
+  const double expected = 1.0 / 1.02 - 1.0;  // the correction of a 2 % long odometry
+  Eigen::Vector3d b;
+  Eigen::Matrix3d C;
+  // Three lamps (L1, L2, L3 at 1.2, 3.6, 6.0 m): 6 m at 0.5 m/s.
+  const DriveSim::Segment straight{ 0.5, 0.0, 12.0 };
+  drive({ straight }, &b, &C);
+  EXPECT_NEAR(b(1), expected, 0.004) << "distance scale after three lamps";
+  EXPECT_NEAR(b(0), -1.0 * M_PI / 180.0 / 1.02, 0.003) << "heading drift per metre";
+  EXPECT_LT(std::sqrt(C(1, 1)), 0.005);
+  const DriveSim::Segment turn{ 0.0, 0.5, 2.0 * M_PI / 0.5 };
+  const RunScore sc = drive({ straight, turn, { 0.5, 0.0, 6.0 } }, &b, &C);
+  EXPECT_NEAR(b(2), expected, 0.004) << "rotation scale after one turn in place";
+  EXPECT_NEAR(b(1), expected, 0.004);
+  EXPECT_LT(sc.yaw_max, 0.5 * M_PI / 180.0);
+  EXPECT_LT(sc.max_err, 0.02);
+  std::cout << "learned: drift " << b(0) << " rad/m, scale " << b(1) << ", rotation scale " << b(2) << " (expected "
+            << expected << "), sigmas " << std::sqrt(C(0, 0)) << ", " << std::sqrt(C(1, 1)) << ", " << std::sqrt(C(2, 2))
+            << "\n";
+}

@@ -1,4 +1,5 @@
-// LocalizationHealth on its own: the evidence of each image and the state it gives.
+// LocalizationHealth on its own: each transition of the state machine (doc/localization.md#health),
+// its reason, and the hysteresis (separate enter / leave thresholds, evidence and dwell).
 #include "ceiling_lamp_nav/localization/localization_health.h"
 
 #include <gtest/gtest.h>
@@ -20,65 +21,160 @@ HealthEvidence image(double t, int used_full, int gate_failures = 0, double dist
   e.position_sigma = sigma;
   return e;
 }
+
+//! Feeds `n` images 0.1 s apart from `t` (returned: the next stamp).
+double feed(LocalizationHealth& h, double t, int n, int used, int gate_failures = 0, double sigma = 0.01)
+{
+  for (int k = 0; k < n; ++k, t += 0.1)
+    h.update(image(t, used, gate_failures, 0.05, 1, sigma));
+  return t;
+}
 }  // namespace
 
-TEST(LocalizationHealth, GateFailuresDegradeThenLoseAndAMatchRecovers)
+TEST(LocalizationHealth, ASingleFailedGateChangesNothing)
 {
-  LocalizationHealth h;  // degraded after 1, lost after 5 consecutive gate failures
+  LocalizationHealth h;  // degraded after 3, lost after 10 consecutive gate failures
   h.reset(0.0);
-  EXPECT_FALSE(h.update(image(0.1, 1)));
-  EXPECT_EQ(h.state(), LocalizationState::Ok);
-  EXPECT_TRUE(h.reason().empty());
-  for (int k = 1; k <= 4; ++k)
+  double t = feed(h, 0.1, 5, 1);
+  for (int k = 0; k < 20; ++k)
   {
-    EXPECT_FALSE(h.update(image(0.1 + 0.1 * k, 0, 1)));
-    EXPECT_EQ(h.state(), LocalizationState::Degraded) << k;
+    // One image of gate failures between matches, again and again: never a change.
+    EXPECT_FALSE(h.update(image(t, 0, 1)));
+    t = feed(h, t + 0.1, 2, 1);
+    EXPECT_EQ(h.state(), LocalizationState::Ok);
   }
-  EXPECT_TRUE(h.update(image(0.6, 0, 1))) << "the fifth in a row enters LOST, once";
-  EXPECT_EQ(h.state(), LocalizationState::Lost);
-  EXPECT_EQ(h.reason(), "innovations too large: lamps in view failed the gate or were ambiguous in 5 consecutive images");
-  EXPECT_FALSE(h.update(image(0.7, 0, 0))) << "LOST is sticky, not entered again";
-  EXPECT_EQ(h.state(), LocalizationState::Lost);
-  EXPECT_FALSE(h.update(image(0.8, 1)));
-  EXPECT_EQ(h.state(), LocalizationState::Ok);
-  EXPECT_EQ(h.lastMatchTime(), 0.8);
+  h.update(image(t, 0, 1));
+  h.update(image(t + 0.1, 0, 1));
+  EXPECT_EQ(h.state(), LocalizationState::Ok) << "two in a row are still no evidence";
+  EXPECT_EQ(h.changes(), 0u);
 }
 
-TEST(LocalizationHealth, DistanceAndTimeWithoutAMatchCountOnlyWhileLampsAreExpected)
+TEST(LocalizationHealth, GateFailuresDegradeThenLoseWithTheirReasons)
+{
+  LocalizationHealth h;
+  h.reset(0.0);
+  double t = feed(h, 0.1, 3, 1);
+  t = feed(h, t, 2, 0, 1);
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  EXPECT_FALSE(h.update(image(t, 0, 1)));
+  EXPECT_EQ(h.state(), LocalizationState::Degraded);
+  EXPECT_EQ(h.reason(), "lamps in view failed the gate or were ambiguous in 3 consecutive images");
+  EXPECT_EQ(h.lastChange().from, LocalizationState::Ok);
+  EXPECT_EQ(h.lastChange().to, LocalizationState::Degraded);
+  t = feed(h, t + 0.1, 6, 0, 1);
+  EXPECT_EQ(h.state(), LocalizationState::Degraded);
+  EXPECT_TRUE(h.update(image(t, 0, 1))) << "the tenth in a row enters LOST, once";
+  EXPECT_EQ(h.state(), LocalizationState::Lost);
+  EXPECT_EQ(h.reason(), "innovations too large: lamps in view failed the gate or were ambiguous in 10 consecutive images");
+  EXPECT_EQ(h.lastChange().reason, h.reason());
+  EXPECT_FALSE(h.update(image(t + 0.1, 0, 1))) << "LOST is not entered again";
+  EXPECT_EQ(h.changes(), 2u);
+}
+
+TEST(LocalizationHealth, LostLeavesOnlyThroughDegradedWithEvidenceAndDwell)
 {
   HealthParams p;
-  p.degraded_distance = 1.0;
-  p.lost_distance = 3.0;
-  p.degraded_time = 100.0;
+  p.min_dwell = 1.0;
+  p.recover_images = 3;
   LocalizationHealth h(p);
   h.reset(0.0);
-  h.update(image(0.1, 0, 0, 5.0, 0));  // 5 m with no lamp expected in view: nothing wrong
-  EXPECT_EQ(h.state(), LocalizationState::Ok);
-  h.update(image(0.2, 0, 0, 1.5, 1));
+  double t = feed(h, 0.1, 10, 0, 1);
+  ASSERT_EQ(h.state(), LocalizationState::Lost);
+  const double lost_at = h.lastChange().t;
+  t = feed(h, t, 5, 0, 0);  // nothing matched: stays LOST
+  EXPECT_EQ(h.state(), LocalizationState::Lost);
+  h.update(image(t, 1));  // re-acquired
   EXPECT_EQ(h.state(), LocalizationState::Degraded);
-  EXPECT_EQ(h.reason(), "no lamp matched for 1.50 m while lamps were expected in view");
-  EXPECT_TRUE(h.update(image(0.3, 0, 0, 1.5, 1)));
-  EXPECT_EQ(h.reason(), "no lamp matched for 3.00 m while lamps were expected in view");
+  EXPECT_EQ(h.lastChange().from, LocalizationState::Lost);
+  EXPECT_NE(h.reason().find("re-acquired"), std::string::npos) << h.reason();
+  const double reacquired_at = t;
+  EXPECT_GT(reacquired_at - lost_at, 0.0);
+  // Matches in every image: OK only after min_dwell in DEGRADED (recover_images is met earlier).
+  t += 0.1;
+  while (h.state() == LocalizationState::Degraded && t < reacquired_at + 5.0)
+  {
+    h.update(image(t, 1));
+    t += 0.1;
+  }
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  EXPECT_GE(h.lastChange().t - reacquired_at, 1.0 - 1e-9);
+  EXPECT_LT(h.lastChange().t - reacquired_at, 1.2);
+  EXPECT_NE(h.lastChange().reason.find("recovered"), std::string::npos) << h.lastChange().reason;
+  EXPECT_TRUE(h.reason().empty());
+  EXPECT_EQ(h.changes(), 4u);  // OK -> DEGRADED -> LOST -> DEGRADED -> OK
 }
 
-TEST(LocalizationHealth, UncertaintyAndPartialOnlyMatches)
+TEST(LocalizationHealth, RecoveryNeedsConsecutiveMatches)
 {
-  LocalizationHealth h;  // degraded_sigma 0.10 m, lost_sigma 0.60 m
+  HealthParams p;
+  p.min_dwell = 0.0;
+  p.recover_images = 3;
+  LocalizationHealth h(p);
   h.reset(0.0);
-  h.update(image(0.1, 1, 0, 0.1, 1, 0.2));
+  double t = feed(h, 0.1, 3, 0, 1);
+  ASSERT_EQ(h.state(), LocalizationState::Degraded);
+  // Matches interrupted by gate failures before three in a row: still DEGRADED.
+  for (int k = 0; k < 5; ++k)
+  {
+    t = feed(h, t, 2, 1);
+    h.update(image(t, 0, 1));
+    t += 0.1;
+    EXPECT_EQ(h.state(), LocalizationState::Degraded) << k;
+  }
+  t = feed(h, t, 3, 1);
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+}
+
+TEST(LocalizationHealth, UncertaintyHasSeparateEnterAndLeaveThresholds)
+{
+  HealthParams p;  // degraded_sigma 0.10, recover_sigma 0.07, lost_sigma 0.60
+  p.min_dwell = 0.0;
+  LocalizationHealth h(p);
+  h.reset(0.0);
+  double t = feed(h, 0.1, 3, 1, 0, 0.09);
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  h.update(image(t, 1, 0, 0.1, 1, 0.11));
   EXPECT_EQ(h.state(), LocalizationState::Degraded);
-  EXPECT_EQ(h.reason(), "position uncertainty 0.20 m (1 sigma) exceeds degraded_sigma");
-  HealthEvidence partial = image(0.2, 0);
-  partial.used_partial = 1;
-  h.update(partial);
+  EXPECT_EQ(h.reason(), "position uncertainty 0.11 m (1 sigma) exceeds degraded_sigma");
+  // Back below the enter threshold but above the leave one: stays DEGRADED however long.
+  t = feed(h, t + 0.1, 30, 1, 0, 0.08);
   EXPECT_EQ(h.state(), LocalizationState::Degraded);
-  EXPECT_EQ(h.reason(), "only partial lamps matched");
-  EXPECT_TRUE(h.update(image(0.3, 1, 0, 0.1, 1, 0.7)));
+  t = feed(h, t, 3, 1, 0, 0.06);
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  EXPECT_TRUE(h.update(image(t, 1, 0, 0.1, 1, 0.7)));
   EXPECT_EQ(h.reason(), "position uncertainty 0.70 m (1 sigma) exceeds lost_sigma");
+  EXPECT_EQ(h.changes(), 3u);
   h.reset(1.0);
   EXPECT_EQ(h.state(), LocalizationState::Ok);
   EXPECT_TRUE(h.reason().empty());
   EXPECT_EQ(h.lastMatchTime(), 1.0);
+}
+
+TEST(LocalizationHealth, StretchesBetweenLampsAreOkAndOnlyExpectedUnseenLampsCount)
+{
+  HealthParams p;  // degraded_distance 3 m, lost_distance 8 m
+  LocalizationHealth h(p);
+  h.reset(0.0);
+  h.update(image(0.1, 0, 0, 6.0, 0));  // 6 m with no lamp expected in view: an ordinary stretch
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  h.update(image(0.2, 0, 0, 2.5, 1));  // a dark lamp: 2.5 m with it expected, not seen
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  h.update(image(0.3, 0, 0, 1.0, 1));
+  EXPECT_EQ(h.state(), LocalizationState::Degraded);
+  EXPECT_EQ(h.reason(), "no lamp matched for 3.50 m while lamps were expected in view");
+  EXPECT_TRUE(h.update(image(0.4, 0, 0, 4.5, 1)));
+  EXPECT_EQ(h.reason(), "no lamp matched for 8.00 m while lamps were expected in view");
+}
+
+TEST(LocalizationHealth, PartialLampsThatCorrectThePoseAreNoReasonToDegrade)
+{
+  LocalizationHealth h;
+  h.reset(0.0);
+  HealthEvidence partial = image(0.1, 0);
+  partial.used_partial = 1;
+  h.update(partial);
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  EXPECT_EQ(h.lastMatchTime(), 0.1);
 }
 
 TEST(LocalizationHealth, StateNames)

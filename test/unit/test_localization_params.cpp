@@ -104,7 +104,8 @@ TEST(LocalizationParams, ValidateNamesTheParametersOfTheConfigFile)
   const std::vector<std::string> expected = {
     "reliability_floor: must be > 0, got 0", "gate_probability: must be in (0.5, 1), got 0.3",
     "lost_distance: must be > 0, got -1", "lost_gate_failures: must be >= 1, got 0",
-    "lost_gate_failures: must be >= degraded_gate_failures (1)",
+    "lost_distance: must not be below degraded_distance (3)",
+    "lost_gate_failures: must be >= degraded_gate_failures (3)",
   };
   EXPECT_EQ(e, expected);
   EXPECT_TRUE(LampLocalizer::validate(LocalizerParams{}).empty());

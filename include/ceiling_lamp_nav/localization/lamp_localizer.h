@@ -82,6 +82,18 @@ struct LocalizerParams
   double bias_scale_walk = 0.001;             //!< (1/sqrt(m)) random walk of the scale error per metre
   double bias_rot_scale_walk = 0.001;         //!< (1/sqrt(rad)) random walk of the rotation scale per radian
 
+  // --- noise that adapts to the innovations (covariance matching, bounded) ------------------------
+  //! (images) forgetting window of the innovation statistics the two scales are estimated from
+  //! (0 = no adaptation: the configured noise is used as it is)
+  double adapt_window = 40.0;
+  //! (lamps) forgetting window of the process noise scale, estimated from lamps associated afresh
+  double adapt_lamp_window = 10.0;
+  double adapt_max_process_scale = 16.0;  //!< (1) largest factor on the odometry process noise variance
+  double adapt_max_noise_scale = 25.0;    //!< (1) largest factor on the lamp measurement variance
+  //! (1) when every usable lamp of an image fails the gate, association is retried once with the
+  //! predicted pose covariance times this (the odometry was worse than modelled); 1 = no retry
+  double gate_retry_inflation = 9.0;
+
   // --- measurements -----------------------------------------------------------------------------
   bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
   double min_reliability = 0.2;          //!< detections below this (and > 0; 0 = not given) are labelled only
@@ -130,6 +142,8 @@ struct LocalizerStats
 {
   uint64_t images = 0, corrections = 0, matched = 0, ambiguous = 0, gate_failed = 0, no_candidate = 0,
            shape_mismatch = 0, conflicts = 0, out_of_order_images = 0, lost_events = 0, resets = 0;
+  uint64_t state_changes = 0;
+  uint64_t gate_retries = 0;   //!< images matched only with the retry's inflated prediction  //!< changes of the health state (OK / DEGRADED / LOST), resets not counted
 };
 
 class LampLocalizer
@@ -168,6 +182,9 @@ public:
   const Eigen::Vector3d& odometryBias() const { return bias_; }
   //! @brief Their covariance.
   Eigen::Matrix3d odometryBiasCovariance() const { return P_.bottomRightCorner<3, 3>(); }
+  //! @brief The adapted factors on the process noise and on the measurement variance (>= 1).
+  double processNoiseScale() const { return q_scale_; }
+  double measurementNoiseScale() const { return r_scale_; }
   double stamp() const { return t_; }
   //! @brief map->odom from the last processed image (identity-anchored at initialization).
   const Pose2d& mapToOdom() const { return map_T_odom_; }
@@ -197,6 +214,17 @@ private:
   {
     int used_full = 0, used_partial = 0, gate_failures = 0;
   };
+  //! What one stacked update says about the noise: NIS and its parts expected from the
+  //! prediction (tr S^-1 H P Hᵀ) and from the measurements (tr S^-1 R).
+  struct UpdateInfo
+  {
+    double nis = 0.0, predicted = 0.0, measured = 0.0;
+    int dof = 0;
+    double inflation = 1.0;  //!< factor the prediction's pose covariance was inflated by (gate retry)
+    //! The same for the lamps associated afresh (not used in the previous update) only.
+    double fresh_nis = 0.0, fresh_predicted = 0.0, fresh_measured = 0.0;
+    std::vector<char> fresh;  //!< input: per observation, whether it was associated afresh
+  };
 
   bool propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1, StateCov* P1,
                  Pose2d* odom1, double* distance) const;
@@ -206,10 +234,20 @@ private:
                              std::vector<LampObservation>* obs) const;
   LabelCounts countOutcomes(const std::vector<LampLabel>& labels, const std::vector<LampObservation>& obs);
   bool correct(const LampImage& image, const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
-               const std::vector<AssociationCandidate>& chosen, Prediction* pred, LocalizationResult* res);
+               const std::vector<AssociationCandidate>& chosen, double inflation, Prediction* pred,
+               LocalizationResult* res);
   bool filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                     const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
-                    double* nis, int* dof) const;
+                    UpdateInfo* info) const;
+  void freshLampStatistics(const std::vector<std::size_t>& used,
+                           const std::vector<AssociationCandidate>& chosen, const Eigen::VectorXd& r,
+                           const Eigen::MatrixXd& S, const Eigen::MatrixXd& HPH, UpdateInfo* info) const;
+  //! @brief Covariance matching: the process and measurement noise scales from one update.
+  void adaptNoise(const UpdateInfo& info);
+  //! @brief Association, retried with an inflated prediction when every usable lamp failed the gate.
+  void associateWithRetry(const LampImage& image, const std::vector<LampObservation>& obs, Prediction* pred,
+                          std::vector<LampLabel>* labels, std::vector<AssociationCandidate>* chosen,
+                          double* inflation);
   bool resetUpdate(const LampImage& image, const std::vector<LampObservation>& obs,
                    const std::vector<LampLabel>& labels, const std::vector<AssociationCandidate>& chosen, Pose2d* x,
                    StateCov* P) const;
@@ -236,6 +274,9 @@ private:
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
   StateCov P_ = StateCov::Zero();
   bool bias_initialized_ = false;
+  double q_scale_ = 1.0, r_scale_ = 1.0;  // adapted noise factors
+  std::vector<int> last_used_;            // map lamps of the last update (the others are fresh)
+  double q_num_ = 0.0, q_den_ = 0.0, q_n_ = 0.0, r_num_ = 0.0, r_den_ = 0.0, r_n_ = 0.0;  // their forgetting sums
   Pose2d odom_at_t_;
   Pose2d map_T_odom_;
   std::string last_lamp_;

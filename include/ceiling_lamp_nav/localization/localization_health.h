@@ -1,11 +1,20 @@
 #pragma once
 //! @file localization_health.h
 //! @brief OK / DEGRADED / LOST with a reason (ROS-free): what `localization/status` says about
-//! the estimate. Evidence per processed image: whether a lamp corrected the pose, whether lamps
-//! were expected in view, whether the lamps that could correct the pose failed the gate or were
-//! ambiguous, the distance and time driven, the position uncertainty. LOST is sticky until a lamp
-//! matches again; entering it is reported so that the estimator inflates its covariance (never a
-//! confident wrong pose). Units: m, s.
+//! the estimate. One state machine with hysteresis (doc/localization.md#health is its
+//! specification):
+//!  - OK: the pose is trustworthy, including the ordinary stretches between lamps.
+//!  - DEGRADED: the position uncertainty exceeds `degraded_sigma`, or lamps expected in view have
+//!    not been matched for `degraded_distance` m, or the lamps that could correct the pose failed
+//!    the gate (or were ambiguous) in `degraded_gate_failures` (>= 2) consecutive images.
+//!  - LOST: the pose cannot be trusted: uncertainty above `lost_sigma`, `lost_distance` m without
+//!    a match while lamps are expected, or `lost_gate_failures` consecutive images of gate
+//!    failures. Entering it is reported so that the estimator inflates its covariance.
+//!  Worsening is immediate; improving needs evidence and dwell: DEGRADED -> OK only after
+//!  `recover_images` consecutive images with a matched lamp, every DEGRADED condition clear with
+//!  the uncertainty below `recover_sigma`, and at least `min_dwell` s in DEGRADED. LOST ->
+//!  DEGRADED on the first image with a matched lamp (re-acquired in the wider gate), never straight
+//!  to OK. Each change records its reason. A single failed gate changes nothing. Units: m, s.
 
 #include <cstdint>
 #include <string>
@@ -24,13 +33,15 @@ const char* toString(LocalizationState s);
 
 struct HealthParams
 {
-  double degraded_distance = 1.5;  //!< (m) travelled with lamps expected in view and none matched -> DEGRADED
-  double lost_distance = 5.0;      //!< (m) same -> LOST
-  double degraded_time = 5.0;      //!< (s) without a matched lamp while lamps are expected -> DEGRADED
-  int degraded_gate_failures = 1;  //!< consecutive images whose in-view lamps all fail the gate -> DEGRADED
-  int lost_gate_failures = 5;      //!< ... -> LOST
+  double degraded_distance = 3.0;  //!< (m) travelled with lamps expected in view and none matched -> DEGRADED
+  double lost_distance = 8.0;      //!< (m) same -> LOST
+  int degraded_gate_failures = 3;  //!< consecutive images whose usable lamps all fail the gate -> DEGRADED (>= 2)
+  int lost_gate_failures = 10;     //!< ... -> LOST
   double degraded_sigma = 0.10;    //!< (m) position 1-sigma (largest axis) above this -> DEGRADED
+  double recover_sigma = 0.07;     //!< (m) DEGRADED -> OK needs the position 1-sigma below this (<= degraded_sigma)
   double lost_sigma = 0.60;        //!< (m) ... -> LOST
+  int recover_images = 3;          //!< consecutive images with a matched lamp needed to leave DEGRADED
+  double min_dwell = 1.0;          //!< (s) a state is held at least this long before it may improve
 };
 
 //! @brief The evidence of one processed image.
@@ -46,35 +57,52 @@ struct HealthEvidence
   double position_sigma = 0.0;  //!< (m) largest position 1-sigma after the update
 };
 
+//! @brief One state change.
+struct HealthChange
+{
+  double t = 0.0;
+  LocalizationState from = LocalizationState::Ok, to = LocalizationState::Ok;
+  std::string reason;  //!< why (for a change to OK: what cleared)
+};
+
 class LocalizationHealth
 {
 public:
   explicit LocalizationHealth(const HealthParams& params = {}) : params_(params) {}
   void setParams(const HealthParams& params) { params_ = params; }
 
-  //! @brief Back to OK at time t (a new initial pose).
+  //! @brief Back to OK at time t (a new initial pose). Not counted as a change.
   void reset(double t);
   //! @brief Updates the state from one image. @return true when the state just became LOST.
   bool update(const HealthEvidence& e);
 
   LocalizationState state() const { return state_; }
+  //! @brief Why the state is not OK (empty when OK).
   const std::string& reason() const { return reason_; }
   //! @brief (s) stamp of the last image in which a lamp corrected the pose.
   double lastMatchTime() const { return last_match_t_; }
+  //! @brief State changes since construction (resets not counted), and the last one.
+  uint64_t changes() const { return changes_; }
+  const HealthChange& lastChange() const { return last_change_; }
 
 private:
   //! @brief Why the state should be LOST now (empty: no reason).
   std::string lostReason(double sigma) const;
-  //! @brief Why the state should be DEGRADED now (empty: OK).
-  std::string degradedReason(const HealthEvidence& e) const;
+  //! @brief Why the state should be DEGRADED now (empty: none).
+  std::string degradedReason(double sigma) const;
+  void accumulate(const HealthEvidence& e);
+  void change(double t, LocalizationState to, const std::string& reason);
 
   HealthParams params_;
   LocalizationState state_ = LocalizationState::Ok;
   std::string reason_;
   double last_match_t_ = 0.0;
+  double since_ = 0.0;  // stamp of the last change
   double dist_unmatched_expected_ = 0.0;
-  double time_unmatched_expected_ = 0.0;
   int gate_failure_streak_ = 0;
+  int match_streak_ = 0;
+  uint64_t changes_ = 0;
+  HealthChange last_change_;
 };
 
 }  // namespace ceiling_lamp_nav
