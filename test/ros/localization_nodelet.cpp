@@ -286,9 +286,11 @@ public:
     // --- 2. localization/status -------------------------------------------------------------------
     EXPECT_EQ(c.statuses.size(), n) << "one localization/status per image";
     ros::Time first_match;
+    // A lamp that can correct the pose: partial lamps that were not completed are labelled only
+    // (LocalizationStatus.last_lamp is the last lamp used for a correction).
     for (const auto& l : c.lamps)
       for (const auto& lamp : l->lamps)
-        if (!lamp.id.empty() && first_match.isZero())
+        if (!lamp.id.empty() && (!lamp.partial || lamp.recovered) && first_match.isZero())
           first_match = l->header.stamp;
     ASSERT_FALSE(first_match.isZero()) << "no lamp was identified in the whole bag";
     std::size_t ok = 0;
