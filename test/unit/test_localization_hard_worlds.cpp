@@ -55,13 +55,6 @@ Figures runHard(const std::string& name)
   OfflineRunOptions o;
   o.localization = loadLocalizationParams(kSource + "/config/localization.yaml", lp);
   o.vision = loadVisionParams(kSource + "/config/vision.yaml", vp);
-  // The shipped area bounds are pixel counts for f = 312 px at 352 px width; these lenses are
-  // wider, so their lamps are smaller (the detector's own defaults are not what is tested here).
-  if (name.rfind("hard_", 0) == 0)
-  {
-    o.vision.detector.min_area = 1000.0;
-    o.vision.detector.recovery_min_area = 1500.0;
-  }
   o.vision.detector = orderedDetectorParams(o.vision.detector);
   EXPECT_TRUE(lp.ok() && vp.ok());
   const Scenario s = loadScenario(kSource + "/test/regression/" + name + ".yaml", { kSource });
