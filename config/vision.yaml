@@ -1,6 +1,6 @@
 # Parameters of the vision nodelet (ceiling_lamp_nav/VisionNodelet), loaded into its private
 # namespace by launch/vision.launch. Every parameter: default, unit, meaning.
-# The detector tunables (threshold ... min_fill) are also live-tunable through
+# The detector tunables (threshold ... pair_tubes) are also live-tunable through
 # dynamic_reconfigure (cfg/Vision.cfg): `rosrun dynamic_reconfigure dynparam set /vision threshold 150`.
 # Every parameter with its default, unit and valid range: doc/parameters.md.
 
@@ -40,6 +40,12 @@ aspect_tolerance: 1.3         # (factor, default 1.3) a whole lamp's length/widt
                               # expected range widened by this factor (exit signs, skylights fail)
 min_fill: 0.88                # (fraction, default 0.88) a whole lamp's area over the box of its
                               # outline (1 = rectangle, 0.75 = ellipse): blobs are no lamps
+edge_slack: 2.0               # (px, default 2) slack on a whole lamp's sides in the aspect test and
+                              # the size check of its reliability: soft diffuser edges and blur move
+                              # each side by a pixel or so, a lot on a lamp a few px wide
+pair_tubes: true              # (bool, default true) two too-small components within half a lamp
+                              # width whose union has a lamp's area and shape are one lamp (two
+                              # tubes with a dim gap); a cut pair only when completed (recovered)
 # --- known lamp shape (partial-lamp recovery) ---------------------------------------------------
 lamp_length: 1.2              # (m, default 1.2) long side of the lamps; <= 0 disables recovery;
                               # narrows the detector's size bounds only with lamp_distance

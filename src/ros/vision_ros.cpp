@@ -65,6 +65,8 @@ LampDetectorParams paramsFromConfig(const VisionConfig& c)
   p.recovery_area_fraction = c.recovery_area_fraction;
   p.aspect_tolerance = c.aspect_tolerance;
   p.min_fill = c.min_fill;
+  p.edge_slack = c.edge_slack;
+  p.pair_tubes = c.pair_tubes;
   return orderedDetectorParams(p);
 }
 

@@ -254,6 +254,9 @@ int chooseThreshold(const GrayView& img, const LampDetectorParams& params, uint3
   return std::clamp(t, params.adaptive_min, params.adaptive_max);
 }
 
+//! Only the first this many components of a frame are tried in pairs (two tubes of one lamp).
+constexpr std::size_t kMaxPairedComponents = 64;
+
 class LampDetectorImpl
 {
 public:
@@ -295,6 +298,7 @@ public:
     cut_points.reserve(4 * (w + h) + 16);
     ring.clear();
     ring.reserve(16 * (w + h) + 64);
+    used.assign(kMaxPairedComponents, 0);
     // Debug rectification maps from our own full plumb_bob model.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
     for (int v = 0; v < camera.height; ++v)
@@ -325,6 +329,14 @@ public:
   bool shapeFits(const LampDetection& out) const;
 
   bool shape_rejected = false;  //!< the last measure() returned false for the shape tests
+  //! Run list measured together with the component's own (-1: none): the other tube of a
+  //! two-tube lamp, see measureTubePairs().
+  int32_t partner_first_run = -1;
+  std::vector<uint8_t> used;  //!< per component: measured as one tube of a pair
+  //! Measures pairs of too-small components that may be the two tubes of one lamp; marks the
+  //! pairs that make a lamp in `used`.
+  void measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps);
+  void addLamp(const LampDetection& det, std::vector<LampDetection>& lamps);
   //! Measures one component; false when nothing of it survives as a lamp.
   bool measure(const GrayView& img, const RunComponent& comp, LampDetection& out);
 
@@ -431,22 +443,25 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
 }
 
 //! hull = per row of the window, the span from the component's leftmost to its rightmost pixel.
+//! With a partner (the other tube of a two-tube lamp) both run lists make the hull, so that
+//! the dim gap between the tubes lies inside it.
 void LampDetectorImpl::rowHull(const RunComponent& comp, const Window& win)
 {
   for (int y = win.lo; y <= win.hi; ++y)
     hull[y] = Span();
-  for (int32_t r = comp.first_run; r >= 0; r = labeler.runs()[r].next)
-  {
-    const PixelRun& run = labeler.runs()[r];
-    Span& s = hull[run.y];
-    if (s.empty())
-      s = Span{ run.x0, run.x1 - 1 };
-    else
+  for (const int32_t first : { comp.first_run, partner_first_run })
+    for (int32_t r = first; r >= 0; r = labeler.runs()[r].next)
     {
-      s.a = std::min(s.a, run.x0);
-      s.b = std::max(s.b, run.x1 - 1);
+      const PixelRun& run = labeler.runs()[r];
+      Span& s = hull[run.y];
+      if (s.empty())
+        s = Span{ run.x0, run.x1 - 1 };
+      else
+      {
+        s.a = std::min(s.a, run.x0);
+        s.b = std::max(s.b, run.x1 - 1);
+      }
     }
-  }
 }
 
 //! L from a ring 2..3 px inside the opened mask, B from a ring 3 px outside; each fitted twice,
@@ -458,7 +473,12 @@ void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
   erodeSpans(opened, e4, 4, win.lo, win.hi);
   dilateSpans(opened, d2, 2, win.lo, win.hi, img.width);
   dilateSpans(opened, d3, 3, win.lo, win.hi, img.width);
-  fitLevels(img, e2, e4, d3, d2, win, levels, 1);
+  // A lamp at most 4 px across (thin lamps far away, small images) has no ring 2 px inside its
+  // mask: its level comes from the mask itself (its high quantile, the lamp's own peak).
+  if (anySpan(e2, win))
+    fitLevels(img, e2, e4, d3, d2, win, levels, 1);
+  else
+    fitLevels(img, opened, e2, d3, d2, win, levels, 1);
 }
 
 //! tmp = each row of `opened` trimmed to its outermost pixels brighter than (L + B) / 2.
@@ -843,11 +863,13 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
   else
     rel = 0.5;
   // Size check against the nearest known lamp size: a wider lamp of the map is no outlier.
+  // Sizes within edge_slack px count as equal (soft edges, blur).
   double best_size_d2 = std::numeric_limits<double>::infinity();
+  const double slack = std::max(0.0, params.edge_slack);
   for (const LampShape& sh : shapes)
   {
-    const double dl = (out.length - sh.length_px) / sh.length_px;
-    const double dw = (out.width - sh.width_px) / sh.width_px;
+    const double dl = std::max(0.0, std::abs(out.length - sh.length_px) - slack) / sh.length_px;
+    const double dw = std::max(0.0, std::abs(out.width - sh.width_px) - slack) / sh.width_px;
     best_size_d2 = std::min(best_size_d2, dl * dl + dw * dw);
   }
   if (!shapes.empty())
@@ -935,8 +957,12 @@ bool LampDetectorImpl::shapeFits(const LampDetection& out) const
   const double along = std::max(0.0, vp.amax - vp.amin), across = std::max(0.0, vp.bmax - vp.bmin);
   if (!(out.width > 0.0) || edges.size() < 8)
     return false;
-  const double aspect = out.length / out.width;
-  if (e.max_aspect > 0.0 && (aspect < e.min_aspect / tol || aspect > e.max_aspect * tol))
+  // Soft edges and blur move a lamp's sides by a pixel or two whatever its size: on a lamp a
+  // few px wide that changes the aspect a lot, so the width is taken within +- edge_slack px.
+  const double slack = std::max(0.0, params.edge_slack);
+  const double aspect_lo = out.length / (out.width + slack);
+  const double aspect_hi = out.length / std::max(0.5 * out.width, out.width - slack);
+  if (e.max_aspect > 0.0 && (aspect_hi < e.min_aspect / tol || aspect_lo > e.max_aspect * tol))
     return false;
   // Fill: the rectangle with the region's second moments over the box of the outline.
   return along * across > 0.0 && out.length * out.width / (along * across) >= params.min_fill;
@@ -1162,8 +1188,12 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
   d.stats.threshold_used = threshold;
   d.labeler.label(image, threshold);
   d.stats.components = static_cast<int>(d.labeler.components().size());
-  for (const RunComponent& comp : d.labeler.components())
+  d.measureTubePairs(image, lamps);
+  for (std::size_t i = 0; i < d.labeler.components().size(); ++i)
   {
+    const RunComponent& comp = d.labeler.components()[i];
+    if (i < kMaxPairedComponents && d.used[i])
+      continue;
     const int verdict = d.areaVerdict(comp);
     if (verdict != 0)
     {
@@ -1176,10 +1206,64 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
       ++(d.shape_rejected ? d.stats.rejected_shape : d.stats.rejected_small);
       continue;
     }
-    lamps.push_back(det);
-    ++d.stats.lamps;
-    d.stats.partial += det.partial ? 1 : 0;
-    d.stats.recovered += det.recovered ? 1 : 0;
+    d.addLamp(det, lamps);
+  }
+}
+
+void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetection>& lamps)
+{
+  lamps.push_back(det);
+  ++stats.lamps;
+  stats.partial += det.partial ? 1 : 0;
+  stats.recovered += det.recovered ? 1 : 0;
+}
+
+//! Two tubes of one lamp with a dim gap between them are two components, each too small for a
+//! lamp. Two too-small components whose boxes lie within half the widest expected lamp of each
+//! other and whose union has a lamp's area are measured as one (the hull of both, gap included);
+//! the union must then pass the same shape tests as any lamp (aspect, fill: two blobs side by
+//! side that are no rectangle fail), and a cut union must be completed from the known shape.
+void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps)
+{
+  const auto& comps = labeler.components();
+  const std::size_t n = std::min(comps.size(), kMaxPairedComponents);
+  std::fill(used.begin(), used.end(), 0);
+  if (!geometric() || !params.pair_tubes)
+    return;
+  const double gap = std::max(2.0, 0.5 * expected->max_width);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (used[i] || areaVerdict(comps[i]) >= 0)
+      continue;
+    for (std::size_t j = i + 1; j < n && !used[i]; ++j)
+    {
+      const RunComponent& a = comps[i];
+      const RunComponent& b = comps[j];
+      if (used[j] || areaVerdict(b) >= 0)
+        continue;
+      const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
+      const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
+      if (std::max(dx, dy) > gap)
+        continue;
+      RunComponent u = a;
+      u.area = a.area + b.area;
+      u.x_min = std::min(a.x_min, b.x_min);
+      u.y_min = std::min(a.y_min, b.y_min);
+      u.x_max = std::max(a.x_max, b.x_max);
+      u.y_max = std::max(a.y_max, b.y_max);
+      if (areaVerdict(u) != 0)
+        continue;
+      LampDetection det;
+      partner_first_run = b.first_run;
+      const bool ok = measure(img, u, det);
+      partner_first_run = -1;
+      // A cut pair is kept only when completed from the known shape: the moments of its
+      // visible part lie up to half a lamp off, and a pair of tubes makes a wide part.
+      if (!ok || (det.partial && !det.recovered))
+        continue;
+      used[i] = used[j] = 1;
+      addLamp(det, lamps);
+    }
   }
 }
 

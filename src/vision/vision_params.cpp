@@ -68,7 +68,11 @@ ParamTable<C> makeTable()
       .add(live("aspect_tolerance", "factor", "a whole lamp's length/width must be within the expected aspect range widened by this factor", ParamRange::closed(1.0, 10.0)),
            [](C& c) -> double& { return c.detector.aspect_tolerance; })
       .add(live("min_fill", "fraction", "a whole lamp's area over the box of its outline (1 = rectangle, 0.75 = ellipse)", ParamRange::closed(0.0, 1.0)),
-           [](C& c) -> double& { return c.detector.min_fill; });
+           [](C& c) -> double& { return c.detector.min_fill; })
+      .add(live("edge_slack", "px", "slack on a whole lamp's sides in the aspect test and the size check of its reliability (soft diffuser edges and blur move each side by a pixel or so, a lot on a thin lamp)", ParamRange::closed(0.0, 10.0)),
+           [](C& c) -> double& { return c.detector.edge_slack; })
+      .add(live("pair_tubes", "bool", "two too-small components within half a lamp width whose union has a lamp's area and shape are one lamp (two tubes with a dim gap); cut pairs only when recovered"),
+           [](C& c) -> bool& { return c.detector.pair_tubes; });
   t.section("Plausible lamps (detector bounds for what is not known)")
       .add(paramSpec("plausible_lamp_length_min", "m", "shortest lamp when no size is known", ParamRange::above(0.0)),
            [](C& c) -> double& { return c.plausible.length_min; })

@@ -30,7 +30,9 @@ std::map<std::string, double> values(const VisionConfig& c)
            { "max_area_factor", c.max_area_factor },
            { "recovery_area_fraction", c.recovery_area_fraction },
            { "aspect_tolerance", c.aspect_tolerance },
-           { "min_fill", c.min_fill } };
+           { "min_fill", c.min_fill },
+           { "edge_slack", c.edge_slack },
+           { "pair_tubes", c.pair_tubes ? 1.0 : 0.0 } };
 }
 
 double number(const ParamValue& v)

@@ -54,6 +54,13 @@ struct LampDetectorParams
   double recovery_area_fraction = 0.5;
   //! A whole lamp's length / width must lie within [min_aspect / tol, max_aspect * tol].
   double aspect_tolerance = 1.3;
+  //! (px) Slack on a whole lamp's sides in the aspect test and the size check of its
+  //! reliability: soft diffuser edges and blur move each side by a pixel or so whatever the
+  //! lamp's size, which on a thin lamp a few px wide changes its aspect and width a lot.
+  double edge_slack = 2.0;
+  //! Two too-small components close together whose union has a lamp's area and shape are
+  //! measured as one lamp (two tubes with a dim gap between them); only with the expected size.
+  bool pair_tubes = true;
   //! A whole lamp's area (of the rectangle with its second moments) over the box of its outline
   //! along its own axes: 1 for a rectangle, 0.75 for an ellipse; blobs are no lamps.
   double min_fill = 0.88;
