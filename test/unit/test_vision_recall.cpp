@@ -1,0 +1,144 @@
+// Recall on lamps that are plainly visible but hard for a threshold: thin diffuser lamps a few px
+// wide (soft edges shift each side by about a pixel) and two tubes with a dim gap between them
+// (two components, each too small), at 176x144 with the map's lamp sizes and the camera height
+// known. Every fully visible lamp is found, accurately, and exit signs beside them are not.
+
+#include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/lamp_pipeline.h"
+#include "ceiling_lamp_nav/vision/reference_lenses.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace ceiling_lamp_nav;
+
+namespace
+{
+constexpr double kCameraZ = 0.38;  // (m) optical centre above the floor
+
+struct Style
+{
+  std::string name;
+  double length, width, ceiling;
+  int tubes, bars;
+  double soft_edge;  // (m)
+};
+
+//! Twin rows of lamps along x in `style`, two exit signs beside them.
+CeilingScene scene(const Style& st)
+{
+  CeilingScene s;
+  s.ceiling_z = st.ceiling;
+  for (int i = -3; i <= 3; ++i)
+    for (double y : { -0.8, 0.8 })
+    {
+      CeilingLamp l;
+      l.x = 2.1 * i;
+      l.y = y;
+      l.z = st.ceiling;
+      l.length = st.length;
+      l.width = st.width;
+      l.tubes = st.tubes;
+      l.tube_gap = 0.3;
+      l.louvre_bars = st.bars;
+      l.soft_edge = st.soft_edge;
+      s.lamps.push_back(l);
+    }
+  s.extras.push_back(exitSign(1.05, 1.9, st.ceiling, 0.0));
+  s.extras.push_back(exitSign(-3.15, -1.9, st.ceiling, M_PI / 2));
+  return s;
+}
+
+struct Counts
+{
+  int full = 0, found = 0, signs = 0, signs_detected = 0;
+  double err_sum = 0.0, err_max = 0.0;
+};
+
+Counts count(const Style& st, const LampDetectorParams& params)
+{
+  const CameraModel cam = referenceWideLens(176, 144);
+  CeilingRenderer renderer(cam);
+  const CeilingScene sc = scene(st);
+  LampPipeline pipeline;
+  pipeline.setDetectorParams(params);
+  pipeline.setMapLampSizes({ { st.length, st.width } }, st.ceiling);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(-4.0, 4.0), uy(-1.0, 1.0), uyaw(-M_PI, M_PI);
+  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
+  Counts n;
+  for (int k = 0; k < 40; ++k)
+  {
+    const Eigen::Isometry3d pose = upwardCameraPose(ux(rng), uy(rng), uyaw(rng), kCameraZ);
+    std::mt19937 noise(200 + k);
+    renderer.render(sc, pose, RenderOptions(), noise, px.data(), static_cast<size_t>(cam.width));
+    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
+    const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
+    auto nearest = [&](double u, double v, double gate) -> const LampDetection* {
+      const LampDetection* best = nullptr;
+      for (const LampDetection& l : d)
+        if (std::hypot(l.u - u, l.v - v) < gate)
+        {
+          gate = std::hypot(l.u - u, l.v - v);
+          best = &l;
+        }
+      return best;
+    };
+    for (const CeilingLamp& l : sc.lamps)
+    {
+      const LampTruth t = projectLamp(cam, pose, l);
+      if (!t.fully_visible)
+        continue;
+      ++n.full;
+      const LampDetection* m = nearest(t.u, t.v, 3.0);
+      if (!m || m->partial)
+        continue;
+      ++n.found;
+      const double e = std::hypot(m->u - t.u, m->v - t.v);
+      n.err_sum += e;
+      n.err_max = std::max(n.err_max, e);
+    }
+    for (const CeilingLamp& e : sc.extras)
+    {
+      const LampTruth t = projectLamp(cam, pose, e);
+      if (!t.in_view)
+        continue;
+      ++n.signs;
+      n.signs_detected += nearest(t.u, t.v, 0.5 * t.length_px + 5.0) != nullptr;
+    }
+  }
+  return n;
+}
+
+std::vector<Style> styles()
+{
+  return { { "thin diffuser 0.66x0.13 m, 3.2 m", 0.66, 0.13, 3.2, 1, 0, 0.03 },
+           { "two louvred tubes 0.99x0.19 m, 3.0 m", 0.99, 0.19, 3.04, 2, 8, 0.0 },
+           { "two diffuser tubes 1.47x0.42 m, 3.0 m", 1.47, 0.42, 3.0, 2, 0, 0.028 } };
+}
+}  // namespace
+
+TEST(DetectorRecall, ThinLampsAndTwoTubesAreFound)
+{
+  LampDetectorParams before;
+  before.edge_slack = 0.0;
+  before.pair_tubes = false;
+  for (const Style& st : styles())
+  {
+    const Counts b = count(st, before);
+    const Counts n = count(st, LampDetectorParams());
+    std::printf("[score] %-40s full lamps %3d found %3d (without edge_slack and pair_tubes %3d), error mean %.3f max %.3f px; exit signs %d detected %d\n",
+                st.name.c_str(), n.full, n.found, b.found, n.found ? n.err_sum / n.found : 0.0, n.err_max, n.signs,
+                n.signs_detected);
+    ASSERT_GE(n.full, 20) << st.name;
+    EXPECT_GE(n.found, 0.9 * n.full) << st.name;
+    EXPECT_LT(n.err_sum / std::max(1, n.found), 0.3) << st.name;
+    EXPECT_LT(n.err_max, 1.0) << st.name;
+    EXPECT_EQ(n.signs_detected, 0) << st.name;
+  }
+}
