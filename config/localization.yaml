@@ -82,6 +82,10 @@ shape_tolerance: 0.35              # (1) a full lamp's length and width (px) mus
 shape_tolerance_px: 2.5            # (px) ... plus this (small images): skylights and exit signs are rejected
 min_axis_ratio: 1.3                # (1) map lamps with length/width below this give no orientation measurement
 track_timeout: 2.0                 # (s) a tracker track's label is forgotten after this long unseen
+# An id claims "this detection's centre is that lamp's centre": a partial lamp carries one only
+# when the detector completed it and its centre lies this far inside the image (the centre of a
+# piece, or a completion extrapolated at the border, can be half a lamp off).
+id_border_margin: 0.1              # (1) a partial lamp names its map lamp only when completed with its centre this far (fraction of the image width) inside the image
 use_partial_unrecovered: false     # (bool) let partial lamps the detector did not complete correct the pose (paper: no)
 min_reliability: 0.2               # (1) lamps less reliable than this (and > 0) are labelled but not used
 iterations: 3                      # (count) iterated-EKF iterations (1 = plain EKF)

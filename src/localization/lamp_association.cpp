@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -200,10 +201,39 @@ void LampAssociator::associate(const LampImage& image, const std::vector<LampObs
       continue;
     searchMap(image, i, obs[i], x, P, radius, g3, g2, &lab, &(*chosen)[i]);
   }
-  resolveConflicts(image, x, labels, chosen);
+  resolveConflicts(image, obs, x, labels, chosen);
 }
 
-void LampAssociator::resolveConflicts(const LampImage& image, const Pose2d& x, std::vector<LampLabel>* labels,
+bool LampAssociator::namesLamp(const LampImage& image, const LampObservation& o, std::size_t i, const Pose2d& x,
+                               int index) const
+{
+  // An id says "this detection's centre is lamp X's centre". An unreliable detection overlapping
+  // another detection of the image (a lamp split in two, or merged with a glare) names nothing:
+  // which of the two is the lamp's centre is unknown. A partial detection names its lamp only when it was
+  // completed from the lamp's known rectangle (its u, v is then the lamp's centre: an uncompleted
+  // piece's centre is the piece's, up to half a lamp away) and both that centre and the predicted
+  // one lie well inside the image: a completion near the border is extrapolated from a small
+  // piece, and the prediction cannot tell on which side of the border the centre falls. A partial
+  // of a lamp whose centre lies off the image (a big lamp leaving it) is used as measured but
+  // names no lamp.
+  const LampDetection& d = image.lamps[i];
+  if (!o.reliable)
+    for (std::size_t k = 0; k < image.lamps.size(); ++k)
+    {
+      const LampDetection& e = image.lamps[k];
+      if (k != i && std::hypot(e.u - d.u, e.v - d.v) < std::max({ d.length, e.length, 1.0 }))
+        return false;
+    }
+  if (!d.partial)
+    return true;
+  const double m = params_.id_border_margin * image.camera.intrinsics.width;
+  const double w = image.camera.intrinsics.width, h = image.camera.intrinsics.height;
+  const bool inside = d.u >= m - 0.5 && d.u <= w - 0.5 - m && d.v >= m - 0.5 && d.v <= h - 0.5 - m;
+  return d.recovered && inside && centreInImage(image.camera, x, index, m);
+}
+
+void LampAssociator::resolveConflicts(const LampImage& image, const std::vector<LampObservation>& obs,
+                                      const Pose2d& x, std::vector<LampLabel>* labels,
                                       std::vector<AssociationCandidate>* chosen)
 {
   const std::size_t n = labels->size();
@@ -224,9 +254,7 @@ void LampAssociator::resolveConflicts(const LampImage& image, const Pose2d& x, s
     LampLabel& lab = (*labels)[i];
     if (lab.map_index >= 0)
     {
-      // An id says "this is lamp X's centre": a partial detection of a lamp whose centre lies
-      // off the image (a big lamp leaving it) is used as measured but carries no id.
-      if (!(image.lamps[i].partial && !centreInImage(image.camera, x, lab.map_index)))
+      if (namesLamp(image, obs[i], i, x, lab.map_index))
         lab.id = map_.lamps[lab.map_index].id;
       if (image.lamps[i].track_id != 0)
         tracks_[image.lamps[i].track_id] = TrackLabel{ lab.map_index, image.stamp };
@@ -243,7 +271,7 @@ void LampAssociator::expireTracks(double stamp)
     it = stamp - it->second.last_seen > params_.track_timeout ? tracks_.erase(it) : std::next(it);
 }
 
-bool LampAssociator::centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const
+bool LampAssociator::centreInImage(const CameraGeometry& cam, const Pose2d& x, int index, double margin) const
 {
   const MapLamp& l = map_.lamps[index];
   const double c = std::cos(x.yaw), s = std::sin(x.yaw);
@@ -254,7 +282,7 @@ bool LampAssociator::centreInImage(const CameraGeometry& cam, const Pose2d& x, i
   // Raw pixels: the image's own border (barrel distortion pulls rectified points inward).
   const Point2d raw = cam.intrinsics.rectifiedToRaw(*px);
   const double w = cam.intrinsics.width, h = cam.intrinsics.height;
-  return raw.x >= -0.5 && raw.x < w - 0.5 && raw.y >= -0.5 && raw.y < h - 0.5;
+  return raw.x >= margin - 0.5 && raw.x < w - 0.5 - margin && raw.y >= margin - 0.5 && raw.y < h - 0.5 - margin;
 }
 
 }  // namespace ceiling_lamp_nav

@@ -394,8 +394,9 @@ std::vector<LampObservation> LampLocalizer::observe(const LampImage& image, bool
     obs[i].z = *z;
     obs[i].z.covariance *= r_scale_;
     obs[i].full = !d.partial;
+    obs[i].reliable = !(d.reliability > 0.0 && d.reliability < params_.min_reliability);
     obs[i].usable = !old && (!d.partial || d.recovered || params_.use_partial_unrecovered) &&
-                    !(d.reliability > 0.0 && d.reliability < params_.min_reliability);
+                    obs[i].reliable;
   }
   return obs;
 }

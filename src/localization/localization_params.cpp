@@ -140,6 +140,8 @@ void addAssociation(ParamTable<C>& t)
            [](C& c) -> double& { return c.filter.association.min_axis_ratio; })
       .add(paramSpec("track_timeout", "s", "a tracker track's label is forgotten after this long unseen", kPositive),
            [](C& c) -> double& { return c.filter.association.track_timeout; })
+      .add(paramSpec("id_border_margin", "1", "a partial lamp names its map lamp only when completed with its centre this far (fraction of the image width) inside the image", kNonNegative),
+           [](C& c) -> double& { return c.filter.association.id_border_margin; })
       .add(paramSpec("use_partial_unrecovered", "bool", "let partial lamps the detector did not complete correct the pose (paper: no)"),
            [](C& c) -> bool& { return c.filter.use_partial_unrecovered; })
       .add(paramSpec("min_reliability", "1", "lamps less reliable than this (and > 0) are labelled but not used", kNonNegative),

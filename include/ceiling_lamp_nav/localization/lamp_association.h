@@ -62,6 +62,7 @@ struct LampObservation
   LampInBase z;
   bool usable = true;  //!< may correct the state
   bool full = true;    //!< whole lamp seen (not partial)
+  bool reliable = true;  //!< the detector's reliability is not below LocalizerParams::min_reliability
 };
 
 //! @brief A map lamp an observation may be: its innovation and squared Mahalanobis distance.
@@ -83,6 +84,7 @@ struct AssociationParams
   double shape_tolerance_px = 2.5;            //!< (px) absolute allowance added to it
   double min_axis_ratio = 1.3;                //!< lamps with length/width below this give no axis measurement
   double track_timeout = 2.0;                 //!< (s) a track label is forgotten after this long unseen
+  double id_border_margin = 0.1;              //!< a partial lamp is named only with its centre this far (fraction of the width) inside the image
 };
 
 //! @brief Innovation nu = z - h(x) of observing map lamp `lamp` from pose x, and its Jacobian H
@@ -111,8 +113,9 @@ public:
 
   //! @brief Whether map lamp `index` gives an axis measurement (elongated enough).
   bool lampUsesAxis(int index) const;
-  //! @brief Whether map lamp `index`'s centre, seen from pose x, falls inside the raw image.
-  bool centreInImage(const CameraGeometry& cam, const Pose2d& x, int index) const;
+  //! @brief Whether map lamp `index`'s centre, seen from pose x, falls inside the raw image, at
+  //! least `margin` px from its border.
+  bool centreInImage(const CameraGeometry& cam, const Pose2d& x, int index, double margin = 0.0) const;
 
 private:
   struct TrackLabel
@@ -132,8 +135,10 @@ private:
                  const Eigen::Matrix3d& P, double radius, double g3, double g2, LampLabel* lab,
                  AssociationCandidate* chosen) const;
   //! @brief Two lamps of one image cannot be the same map lamp; then ids and track labels.
-  void resolveConflicts(const LampImage& image, const Pose2d& x, std::vector<LampLabel>* labels,
-                        std::vector<AssociationCandidate>* chosen);
+  void resolveConflicts(const LampImage& image, const std::vector<LampObservation>& obs, const Pose2d& x,
+                        std::vector<LampLabel>* labels, std::vector<AssociationCandidate>* chosen);
+  //! @brief Whether detection i may carry map lamp `index`'s id: its centre is that lamp's centre.
+  bool namesLamp(const LampImage& image, const LampObservation& o, std::size_t i, const Pose2d& x, int index) const;
 
   const MapQueries& queries_;
   const TopologicalMap& map_;
