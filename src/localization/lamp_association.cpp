@@ -209,8 +209,8 @@ bool LampAssociator::namesLamp(const LampImage& image, const LampObservation& o,
 {
   // An id says "this detection's centre is lamp X's centre". An unreliable detection overlapping
   // another detection of the image (a lamp split in two, or merged with a glare) names nothing:
-  // which of the two is the lamp's centre is unknown. A partial detection names its lamp only when it was
-  // completed from the lamp's known rectangle (its u, v is then the lamp's centre: an uncompleted
+  // which of the two is the lamp's centre is unknown. A partial detection names its lamp only when
+  // it was completed from the lamp's known rectangle (its u, v is then the lamp's centre: an uncompleted
   // piece's centre is the piece's, up to half a lamp away) and both that centre and the predicted
   // one lie well inside the image: a completion near the border is extrapolated from a small
   // piece, and the prediction cannot tell on which side of the border the centre falls. A partial

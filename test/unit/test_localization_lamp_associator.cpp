@@ -157,3 +157,36 @@ TEST(LampAssociator, WhileLostTheGateIsWider)
   s.associator.associate(image, obs, off, covariance(0.01, 0.05), true, &labels, &chosen);
   EXPECT_EQ(labels[0].outcome, LabelOutcome::Matched) << "the wider gate (99.9 %) takes it while lost";
 }
+
+TEST(LampAssociator, OnlyADetectionWhoseCentreIsTheLampsNamesIt)
+{
+  Scene s;
+  const Pose2d truth{ 3.6, 0.0, 0.0 };  // under L2
+  auto [image, obs] = s.observe(truth);
+  ASSERT_FALSE(obs.empty());
+  std::size_t centre = 0;  // the detection nearest the image centre
+  const double cu = 0.5 * s.camera.intrinsics.width, cv = 0.5 * s.camera.intrinsics.height;
+  for (std::size_t i = 0; i < image.lamps.size(); ++i)
+    if (std::hypot(image.lamps[i].u - cu, image.lamps[i].v - cv) <
+        std::hypot(image.lamps[centre].u - cu, image.lamps[centre].v - cv))
+      centre = i;
+  std::vector<LampLabel> labels;
+  std::vector<AssociationCandidate> chosen;
+  // A piece the detector did not complete: associated (its map lamp known), but it names nothing,
+  // its centre being the piece's.
+  image.lamps[centre].partial = true;
+  obs[centre].full = false;
+  s.associator.associate(image, obs, Pose2d{ 3.62, 0.01, 0.005 }, covariance(0.05, 0.02), false, &labels, &chosen);
+  EXPECT_GE(labels[centre].map_index, 0);
+  EXPECT_TRUE(labels[centre].id.empty());
+  // Completed from the known rectangle, its centre well inside the image: it names its lamp.
+  image.lamps[centre].recovered = true;
+  s.associator.clearTracks();
+  s.associator.associate(image, obs, Pose2d{ 3.62, 0.01, 0.005 }, covariance(0.05, 0.02), false, &labels, &chosen);
+  EXPECT_FALSE(labels[centre].id.empty());
+  // Completed, but within the border margin: the completion is an extrapolation there.
+  image.lamps[centre].u = 0.02 * s.camera.intrinsics.width;
+  s.associator.clearTracks();
+  s.associator.associate(image, obs, Pose2d{ 3.62, 0.01, 0.005 }, covariance(0.05, 0.02), false, &labels, &chosen);
+  EXPECT_TRUE(labels[centre].id.empty());
+}

@@ -84,7 +84,9 @@ struct AssociationParams
   double shape_tolerance_px = 2.5;            //!< (px) absolute allowance added to it
   double min_axis_ratio = 1.3;                //!< lamps with length/width below this give no axis measurement
   double track_timeout = 2.0;                 //!< (s) a track label is forgotten after this long unseen
-  double id_border_margin = 0.1;              //!< a partial lamp is named only with its centre this far (fraction of the width) inside the image
+  //! A partial lamp names its map lamp only when completed with its centre (measured and predicted)
+  //! at least this far (fraction of the image width) inside the image.
+  double id_border_margin = 0.1;
 };
 
 //! @brief Innovation nu = z - h(x) of observing map lamp `lamp` from pose x, and its Jacobian H
