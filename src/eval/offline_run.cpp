@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <iomanip>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -201,6 +202,22 @@ private:
     result_.data.truth_lamps.push_back(std::move(truth));
   }
 
+  //! One line per change of the published state, as scoreStates() counts them (the first
+  //! estimate has no previous state).
+  void logStateChange(double stamp, const LocalizationResult& r)
+  {
+    const std::string state = toString(r.state);
+    if (result_.data.states.empty() || state == result_.data.states.back().state)
+      return;
+    const std::string& previous = result_.data.states.back().state;
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(2) << "t=" << stamp - rosStamp(scenario_.start_time) << " s: " << previous
+         << " -> " << state;
+    if (!r.reason.empty())
+      line << ": " << r.reason;
+    result_.state_changes.push_back(line.str());
+  }
+
   void deliverBefore(double t)
   {
     while (!in_flight_.empty() && in_flight_.front().arrival < t)
@@ -240,6 +257,7 @@ private:
     }
     result_.data.lamps.push_back(std::move(labelled));
     counts.lost_frames += r.state == LocalizationState::Lost ? 1 : 0;
+    logStateChange(image.stamp, r);
     result_.data.states.push_back(StampedState{ image.stamp, toString(r.state) });
   }
 

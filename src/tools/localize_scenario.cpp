@@ -41,6 +41,7 @@ const char* kUsage =
     "  --at-capture               hand each image to localization at its capture time, not its\n"
     "                             publication time (odometry extrapolated: lagging odom messages)\n"
     "  --report                   also print the full score report of every run ('[score] ' lines)\n"
+    "                             and every localization state change with its reason ('[state] ')\n"
     "  --json F                   write the score of the (last) run as JSON to F (run_score.h toJson)\n"
     "  --help                     this text\n"
     "Per run one line: position RMSE and max error (mm), yaw max (deg), right / wrong labels, average\n"
@@ -342,7 +343,11 @@ int main(int argc, char** argv)
     const RunScore score = scoreRun(run.data);
     printRun(scenario.name, static_cast<long long>(options.seed), run, score);
     if (a.report)
+    {
       std::cout << formatReport(score);
+      for (const std::string& change : run.state_changes)
+        std::cout << "[state] " << change << "\n";
+    }
     if (!a.json_path.empty() && !writeJson(a.json_path, score))
       return 1;
     aggregate.add(score);

@@ -115,6 +115,40 @@ TEST(OfflineRun, ShortDriveLocalizesEveryFrameToTheCentimetre)
   EXPECT_TRUE(std::isfinite(score.trajectory.nees.average));
 }
 
+// With degraded_sigma (0.5 mm) between the filter's sigma under a lamp (~0.3 mm) and its start
+// sigma, the state starts DEGRADED, goes OK under the lamps and DEGRADED again as the sigma grows: each change is logged once, in order, with the reason
+// of the state entered (none for OK), as scoreStates() counts them.
+TEST(OfflineRun, StateChangesAreLoggedWithTheirReasons)
+{
+  const Scenario sc = loadScenarioFromString(shortScenario(4.6), "offline_short.yaml", kSource + "/test");
+  OfflineRunOptions options = shippedOptions(sc);
+  options.localization.filter.health.degraded_sigma = 0.0005;
+  options.localization.filter.health.recover_sigma = 0.0004;
+  options.localization.filter.health.min_dwell = 0.0;
+  const OfflineRunResult run = runOffline(options);
+  const StateScore states = scoreStates(run.data.states);
+  std::string log;
+  for (const std::string& change : run.state_changes)
+    log += change + "\n";
+  double lo = 1e9, hi = 0.0;
+  for (const StampedPose2d& e : run.data.estimate)
+  {
+    const double sg = std::sqrt(std::max(e.covariance(0, 0), e.covariance(1, 1)));
+    lo = std::min(lo, sg);
+    hi = std::max(hi, sg);
+  }
+  ASSERT_GE(states.changes, 2u) << "expected DEGRADED and OK again (sigma " << lo << " .. " << hi << "):\n" << log;
+  ASSERT_EQ(run.state_changes.size(), states.changes) << log;
+  bool degraded_with_reason = false, ok_without_reason = false;
+  for (const std::string& change : run.state_changes)
+  {
+    degraded_with_reason |= change.find("OK -> DEGRADED: position uncertainty") != std::string::npos;
+    ok_without_reason |= change.size() >= 14 && change.compare(change.size() - 14, 14, "DEGRADED -> OK") == 0;
+  }
+  EXPECT_TRUE(degraded_with_reason) << log;
+  EXPECT_TRUE(ok_without_reason) << log;
+}
+
 TEST(OfflineRun, SeedOverrideChangesTheRunAndSameSeedRepeatsIt)
 {
   const Scenario sc = loadScenarioFromString(shortScenario(2.2), "offline_short.yaml", kSource + "/test");

@@ -81,6 +81,10 @@ struct OfflineRunResult
   //! vision output without ids (what vision/lamps carries), for the detection score
   std::vector<ImageLamps> vision_lamps;
   OfflineRunCounts counts;
+  //! @brief Every change of the localization state between consecutive estimates (what
+  //! scoreStates() counts), in order: "t=S s: FROM -> TO: reason" (t from the scenario's start;
+  //! the reason of the new state, none for OK), as localization/status would show it.
+  std::vector<std::string> state_changes;
 };
 
 //! @brief Runs the scenario. @throws std::invalid_argument (no scenario, invalid parameters,
