@@ -103,7 +103,8 @@ target_link_libraries(cln_yaml INTERFACE yaml-cpp)
 
 cln_library(geometry SOURCES src/geometry/angles.cpp src/geometry/pose2d.cpp)
 # config: the package's text formats: the YAML reading layer, the parameter tables, JSON strings
-cln_library(config SOURCES src/config/json.cpp src/config/param_table.cpp src/config/yaml_reader.cpp LINK cln_yaml)
+cln_library(config SOURCES src/config/json.cpp src/config/param_table.cpp src/config/text_format.cpp src/config/yaml_reader.cpp
+  LINK cln_yaml)
 cln_library(capture
   SOURCES src/capture/capture_session.cpp src/capture/exposure_controller.cpp src/capture/pixel_format.cpp
           src/capture/v4l2_camera.cpp

@@ -2,11 +2,12 @@
 // mount, odometry errors and a path, drawn from a seed and written as map and scenario YAML.
 #include "ceiling_lamp_nav/sim/random_world.h"
 
+#include "ceiling_lamp_nav/config/text_format.h"
+#include "ceiling_lamp_nav/geometry/angles.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,22 +20,6 @@ namespace ceiling_lamp_nav
 
 namespace
 {
-
-std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* format, ...)
-{
-  char buf[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof(buf), format, args);
-  va_end(args);
-  return buf;
-}
-
-double wrapAngle(double a)
-{
-  return std::atan2(std::sin(a), std::cos(a));
-}
 
 //! Draws from the world's engine with explicit scaling (the std distributions' algorithms are
 //! not specified, so a seed would not give the same world with every standard library).
@@ -194,7 +179,7 @@ private:
     {
       GenLamp l;
       l.branch = branch;
-      l.id = fmt("%s%02d", branch ? "B" : "L", static_cast<int>(branch ? ++branch_count_ : ++main_count_));
+      l.id = formatString("%s%02d", branch ? "B" : "L", static_cast<int>(branch ? ++branch_count_ : ++main_count_));
       l.x = px - o * std::sin(h);
       l.y = py + o * std::cos(h);
       l.yaw = wrapAngle(across_ ? h + M_PI / 2 : h);
@@ -310,20 +295,20 @@ private:
     ceiling_ = d_.uniform(2.4, 3.5);
     std::ostringstream m;
     m << "# A randomized world's map (random_world --seed " << world_.seed << ").\nframe_id: map\n";
-    m << fmt("ceiling_height: %.3f\nlamp_size: {length: %.3f, width: %.3f}\nlamps:\n", ceiling_, L.length_, L.width_);
+    m << formatString("ceiling_height: %.3f\nlamp_size: {length: %.3f, width: %.3f}\nlamps:\n", ceiling_, L.length_, L.width_);
     for (const GenLamp& l : L.lamps)
     {
-      m << fmt("  - {id: %s, x: %.4f, y: %.4f, yaw: %.7f", l.id.c_str(), l.x, l.y, l.yaw);
+      m << formatString("  - {id: %s, x: %.4f, y: %.4f, yaw: %.7f", l.id.c_str(), l.x, l.y, l.yaw);
       if (l.branch)
-        m << fmt(", length: %.3f, width: %.3f", l.length, l.width);
+        m << formatString(", length: %.3f, width: %.3f", l.length, l.width);
       m << "}\n";
     }
     m << "nodes:\n";
     for (const GenNode& n : L.nodes)
     {
-      m << fmt("  - {id: %s, type: %s, x: %.4f, y: %.4f", n.id.c_str(), n.type.c_str(), n.x, n.y);
+      m << formatString("  - {id: %s, type: %s, x: %.4f, y: %.4f", n.id.c_str(), n.type.c_str(), n.x, n.y);
       if (n.has_yaw)
-        m << fmt(", yaw: %.7f", n.yaw);
+        m << formatString(", yaw: %.7f", n.yaw);
       m << "}\n";
     }
     m << "edges:\n";
@@ -336,9 +321,9 @@ private:
     }
     world_.map_yaml = m.str();
     fact("layout", L.kindName() + (L.twin_ ? ", twin rows" : ", single row") + (L.across_ ? ", lamps across" : ", lamps along"));
-    fact("lamps", fmt("%zu, spacing %.2f m (branch %.2f m), size %.2fx%.2f m (branch %.2fx%.2f m)", L.lamps.size(),
+    fact("lamps", formatString("%zu, spacing %.2f m (branch %.2f m), size %.2fx%.2f m (branch %.2fx%.2f m)", L.lamps.size(),
                       L.spacing_, L.branch_spacing_, L.length_, L.width_, L.branch_length_, L.branch_width_));
-    fact("ceiling_height", fmt("%.2f m", ceiling_));
+    fact("ceiling_height", formatString("%.2f m", ceiling_));
   }
 
   void writeCamera()
@@ -352,18 +337,18 @@ private:
     const Lens l = drawLens(d_, wh.first, wh.second);
     std::ostringstream& s = sc_;
     s << "camera:\n";
-    s << fmt("  modes: {main: {width: %d, height: %d, fps: %.1f}}\n", wh.first, wh.second, fps);
+    s << formatString("  modes: {main: {width: %d, height: %d, fps: %.1f}}\n", wh.first, wh.second, fps);
     s << "  encoding: " << (d_.chance(0.5) ? "mono8" : "yuv422") << "\n";
-    s << fmt("  intrinsics: {width: %d, height: %d, fx: %.3f, fy: %.3f, cx: %.3f, cy: %.3f, k1: %.5f, k2: %.5f, "
+    s << formatString("  intrinsics: {width: %d, height: %d, fx: %.3f, fy: %.3f, cx: %.3f, cy: %.3f, k1: %.5f, k2: %.5f, "
              "k3: %.5f, p1: %.5f, p2: %.5f}\n",
              wh.first, wh.second, l.fx, l.fy, l.cx, l.cy, l.k1, l.k2, l.k3, l.p1, l.p2);
     const double delay = d_.uniform(0.0, 0.18), jitter = d_.uniform(0.0, 0.02);
     const double drop = d_.chance(0.7) ? d_.uniform(0.0, 0.05) : 0.0;
-    s << fmt("  delay: {min: %.4f, max: %.4f}\n  drop_probability: %.4f\n", delay, delay + jitter, drop);
-    fact("resolution", fmt("%dx%d at %.1f fps, %.2f m/s", wh.first, wh.second, fps, world_.speed));
-    fact("lens", fmt("hfov %.1f deg, fx %.1f px, k1 %.3f k2 %.3f k3 %.3f p1 %.4f p2 %.4f, principal point (%.1f, %.1f)",
+    s << formatString("  delay: {min: %.4f, max: %.4f}\n  drop_probability: %.4f\n", delay, delay + jitter, drop);
+    fact("resolution", formatString("%dx%d at %.1f fps, %.2f m/s", wh.first, wh.second, fps, world_.speed));
+    fact("lens", formatString("hfov %.1f deg, fx %.1f px, k1 %.3f k2 %.3f k3 %.3f p1 %.4f p2 %.4f, principal point (%.1f, %.1f)",
                      l.hfov_deg, l.fx, l.k1, l.k2, l.k3, l.p1, l.p2, l.cx, l.cy));
-    fact("latency", fmt("%.0f-%.0f ms, dropped frames %.1f %%", 1e3 * delay, 1e3 * (delay + jitter), 100.0 * drop));
+    fact("latency", formatString("%.0f-%.0f ms, dropped frames %.1f %%", 1e3 * delay, 1e3 * (delay + jitter), 100.0 * drop));
     writeSensorAndMount(wh.first);
   }
 
@@ -372,19 +357,19 @@ private:
     std::ostringstream& s = sc_;
     const bool automatic = d_.chance(0.6);
     const double time = d_.uniform(0.005, 0.015), target = d_.uniform(35.0, 65.0);
-    s << fmt("  exposure: {auto: %s, time: %.4f, target_background: %.1f}\n", automatic ? "true" : "false", time, target);
+    s << formatString("  exposure: {auto: %s, time: %.4f, target_background: %.1f}\n", automatic ? "true" : "false", time, target);
     const double noise = d_.uniform(1.0, 5.0), vignetting = d_.uniform(0.1, 0.6);
     const double halo_strength = d_.uniform(0.08, 0.3), halo_radius = d_.uniform(0.04, 0.25);
-    s << fmt("  noise_sigma: %.2f\n  vignetting: %.3f\n  halo_strength: %.3f\n  halo_radius: %.3f\n  supersample: %d\n",
+    s << formatString("  noise_sigma: %.2f\n  vignetting: %.3f\n  halo_strength: %.3f\n  halo_radius: %.3f\n  supersample: %d\n",
              noise, vignetting, halo_strength, halo_radius, width > 400 ? 2 : 3);
     const double mx = d_.uniform(-0.15, 0.20), my = d_.uniform(-0.10, 0.10), mz = d_.uniform(0.25, 0.60);
     const double yaw = d_.uniform(-180.0, 180.0), roll = d_.uniform(-0.3, 0.3), pitch = d_.uniform(-0.3, 0.3);
-    s << fmt("  mount: {x: %.4f, y: %.4f, z: %.4f, roll_deg: %.3f, pitch_deg: %.3f, yaw_deg: %.2f}\n", mx, my, mz, roll,
+    s << formatString("  mount: {x: %.4f, y: %.4f, z: %.4f, roll_deg: %.3f, pitch_deg: %.3f, yaw_deg: %.2f}\n", mx, my, mz, roll,
              pitch, yaw);
-    fact("exposure", automatic ? fmt("automatic, background %.0f", target) : fmt("fixed %.1f ms", 1e3 * time));
-    fact("sensor", fmt("noise %.1f grey, vignetting %.2f, halo %.2f over %.2f m", noise, vignetting, halo_strength,
+    fact("exposure", automatic ? formatString("automatic, background %.0f", target) : formatString("fixed %.1f ms", 1e3 * time));
+    fact("sensor", formatString("noise %.1f grey, vignetting %.2f, halo %.2f over %.2f m", noise, vignetting, halo_strength,
                        halo_radius));
-    fact("mount", fmt("x %.3f y %.3f z %.3f m, yaw %.1f deg, roll %.2f pitch %.2f deg", mx, my, mz, yaw, roll, pitch));
+    fact("mount", formatString("x %.3f y %.3f z %.3f m, yaw %.1f deg, roll %.2f pitch %.2f deg", mx, my, mz, yaw, roll, pitch));
   }
 
   //! Ceiling and default lamp style; per-lamp brightness; branch style; dark lamps; extras.
@@ -394,7 +379,7 @@ private:
     const int tubes = d_.chance(0.35) ? 2 : 1;
     const double soft = bars == 0 && d_.chance(0.6) ? d_.uniform(0.01, 0.04) : 0.0;
     const double gap = d_.uniform(0.2, 0.4), radiance = d_.uniform(0.9, 1.4);
-    sc_ << fmt("ceiling: {tile_size: %.2f, albedo: %.3f, seam_darkening: %.2f, louvre_bars: %d, radiance: %.3f, "
+    sc_ << formatString("ceiling: {tile_size: %.2f, albedo: %.3f, seam_darkening: %.2f, louvre_bars: %d, radiance: %.3f, "
                "tubes: %d, tube_gap: %.3f, soft_edge: %.3f}\n",
                d_.pick(std::vector<double>{ 0.0, 0.6, 0.6, 0.625 }), d_.uniform(0.15, 0.35), d_.uniform(0.1, 0.4), bars,
                radiance, tubes, gap, soft);
@@ -403,14 +388,14 @@ private:
     sc_ << "lamp_styles:\n";
     for (const GenLamp& l : layout_.lamps)
     {
-      sc_ << fmt("  - {lamp: %s, radiance: %.3f", l.id.c_str(), radiance * d_.uniform(0.8, 1.2));
+      sc_ << formatString("  - {lamp: %s, radiance: %.3f", l.id.c_str(), radiance * d_.uniform(0.8, 1.2));
       if (l.branch)
-        sc_ << fmt(", louvre_bars: %d, tubes: %d", branch_bars, branch_tubes);
+        sc_ << formatString(", louvre_bars: %d, tubes: %d", branch_bars, branch_tubes);
       sc_ << "}\n";
     }
-    fact("lamp_style", fmt("%d tube(s)%s, %d louvre bars%s; branch: %d tube(s), %d bars; brightness x%.2f +-20 %%", tubes,
-                           tubes == 2 ? fmt(" gap %.2f", gap).c_str() : "", bars,
-                           soft > 0 ? fmt(", diffuser edge %.0f mm", 1e3 * soft).c_str() : "", branch_tubes,
+    fact("lamp_style", formatString("%d tube(s)%s, %d louvre bars%s; branch: %d tube(s), %d bars; brightness x%.2f +-20 %%", tubes,
+                           tubes == 2 ? formatString(" gap %.2f", gap).c_str() : "", bars,
+                           soft > 0 ? formatString(", diffuser edge %.0f mm", 1e3 * soft).c_str() : "", branch_tubes,
                            branch_bars, radiance));
     writeDarkAndExtras();
   }
@@ -440,11 +425,11 @@ private:
     {
       const double along = d_.uniform(0.5, L.main_length), side = (d_.chance(0.5) ? 1 : -1) * d_.uniform(clear, clear + 0.5);
       const bool sign = d_.chance(0.5);
-      sc_ << fmt("  - {label: %s, x: %.3f, y: %.3f, z: %.3f, yaw: %.3f, length: %.2f, width: %.2f, radiance: %.2f}\n",
+      sc_ << formatString("  - {label: %s, x: %.3f, y: %.3f, z: %.3f, yaw: %.3f, length: %.2f, width: %.2f, radiance: %.2f}\n",
                  sign ? "exit_sign" : "skylight", along, side, sign ? ceiling_ - 0.05 : ceiling_, d_.uniform(-1.6, 1.6),
                  sign ? 0.36 : 0.6, sign ? 0.15 : 0.6, sign ? 0.9 : 1.5);
     }
-    fact("extras", fmt("%d bright non-lamps", extras));
+    fact("extras", formatString("%d bright non-lamps", extras));
   }
 
   void writeOdometry()
@@ -453,12 +438,12 @@ private:
     const double base = d_.uniform(-0.02, 0.02);
     world_.slip_sigma = d_.logUniform(0.0005, 0.003);
     const int ticks = d_.pick(std::vector<int>{ 512, 1024, 2048, 4096 });
-    sc_ << fmt("odometry_errors: {radius_error_left: %.5f, radius_error_right: %.5f, wheel_base_error: %.5f, "
+    sc_ << formatString("odometry_errors: {radius_error_left: %.5f, radius_error_right: %.5f, wheel_base_error: %.5f, "
                "slip_sigma: %.6f, ticks_per_rev: %d}\n",
                mean - 0.5 * diff, mean + 0.5 * diff, base, world_.slip_sigma, ticks);
-    fact("odometry", fmt("wheel radius errors left %+.2f %% right %+.2f %%, wheel base %+.2f %%, %d ticks/rev",
+    fact("odometry", formatString("wheel radius errors left %+.2f %% right %+.2f %%, wheel base %+.2f %%, %d ticks/rev",
                          100.0 * (mean - 0.5 * diff), 100.0 * (mean + 0.5 * diff), 100.0 * base, ticks));
-    fact("slip", fmt("%.2f mm/sqrt(m)", 1e3 * world_.slip_sigma));
+    fact("slip", formatString("%.2f mm/sqrt(m)", 1e3 * world_.slip_sigma));
   }
 
   void writePath()
@@ -466,7 +451,7 @@ private:
     LayoutBuilder& L = layout_;
     const double v = world_.speed;
     const double rate = L.fast_ ? 60.0 : 30.0;
-    sc_ << fmt("speed: %.2f\nturn_rate_deg: %.1f\npath:\n", v, rate);
+    sc_ << formatString("speed: %.2f\nturn_rate_deg: %.1f\npath:\n", v, rate);
     std::string turns = "none";
     const int stations = static_cast<int>(L.main_station_ids.size());
     if (stations >= 3 && d_.chance(0.5))
@@ -474,16 +459,16 @@ private:
       const int k = d_.integer(1, stations - 2);
       const double x = L.lamps[0].x + k * L.spacing_;  // the station's centre on the corridor axis
       const double turn = (d_.chance(0.5) ? 1 : -1) * d_.uniform(90.0, 270.0);
-      sc_ << fmt("  - {x: %.4f, y: 0.0, label: \"under the lamps of station %d\"}\n", x, k + 1);
-      sc_ << fmt("  - {turn_deg: %.1f, label: \"turn in place under a lamp\"}\n  - {turn_to_deg: 0.0}\n", turn);
-      turns = fmt("%.0f deg in place at x %.2f m", turn, x);
+      sc_ << formatString("  - {x: %.4f, y: 0.0, label: \"under the lamps of station %d\"}\n", x, k + 1);
+      sc_ << formatString("  - {turn_deg: %.1f, label: \"turn in place under a lamp\"}\n  - {turn_to_deg: 0.0}\n", turn);
+      turns = formatString("%.0f deg in place at x %.2f m", turn, x);
     }
     const auto& w = L.waypoints;
-    sc_ << fmt("  - {x: %.4f, y: %.4f, label: \"along the main corridor\"}\n", w[0].first, w[0].second);
+    sc_ << formatString("  - {x: %.4f, y: %.4f, label: \"along the main corridor\"}\n", w[0].first, w[0].second);
     if (w.size() > 1)
     {
-      sc_ << fmt("  - {turn_to_deg: %.1f, label: \"into the branch\"}\n", L.branch_heading * 180.0 / M_PI);
-      sc_ << fmt("  - {node: end, label: \"along the branch\"}\n");
+      sc_ << formatString("  - {turn_to_deg: %.1f, label: \"into the branch\"}\n", L.branch_heading * 180.0 / M_PI);
+      sc_ << formatString("  - {node: end, label: \"along the branch\"}\n");
     }
     fact("turn_under_lamp", turns);
   }
@@ -563,7 +548,7 @@ Scenario writeRandomWorld(const RandomWorld& world, const std::string& dir, cons
   d << "seed: " << world.seed << "\n";
   for (const auto& kv : world.facts)
     d << kv.first << ": " << kv.second << "\n";
-  d << fmt("class_id: %d\nslip_mm_per_sqrt_m: %.3f\nlamp_free_stretch_m: %.2f\n", static_cast<int>(world.world_class),
+  d << formatString("class_id: %d\nslip_mm_per_sqrt_m: %.3f\nlamp_free_stretch_m: %.2f\n", static_cast<int>(world.world_class),
            1e3 * world.slip_sigma, stretch);
   writeFile(dir + "/world.txt", d.str());
   return sc;

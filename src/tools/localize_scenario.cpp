@@ -1,6 +1,7 @@
 // localize_scenario: runs a simulation scenario through vision and localization in-process (no
 // ROS master, no bag; eval/offline_run.h) and scores it, for one seed or many (Monte-Carlo NEES).
 // Exit status: 0 done, 1 a run failed (simulator / detector error), 2 bad arguments or configs.
+#include "ceiling_lamp_nav/config/text_format.h"
 #include "ceiling_lamp_nav/eval/offline_run.h"
 #include "ceiling_lamp_nav/localization/chi_square.h"
 #include "ceiling_lamp_nav/eval/run_score.h"
@@ -8,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -106,17 +106,6 @@ std::string findPackageDir(const std::string& scenario)
     p = p.parent_path();
   }
   return "";
-}
-
-std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char* format, ...)
-{
-  char buf[1024];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof(buf), format, args);
-  va_end(args);
-  return buf;
 }
 
 struct Arguments
@@ -249,7 +238,7 @@ void printRun(const std::string& name, long long seed, const OfflineRunResult& r
   const TrajectoryScore& t = score.trajectory;
   const NeesStats& nees = t.nees;
   const OfflineRunCounts& c = run.counts;
-  std::cout << fmt("[run] %s seed %lld: %zu frames (%zu forced, %zu lost), %zu lamps detected, %zu labelled; "
+  std::cout << formatString("[run] %s seed %lld: %zu frames (%zu forced, %zu lost), %zu lamps detected, %zu labelled; "
                    "RMSE %.2f mm, max %.2f mm, yaw max %.3f deg; labels right %zu wrong %zu; "
                    "NEES %.3f [%.3f, %.3f] over %zu%s, [%.3f, %.3f] over %.1f effective%s; state changes %zu "
                    "(%.2f/min); %zu dropped frames; %.1f m in %.1f s sim, %.2f s wall\n",
@@ -282,7 +271,7 @@ void printAggregate(const std::string& name, long long first_seed, long long see
   const bool all_consistent = g.nees_samples > 0 && nees_mean >= bounds.first && nees_mean <= bounds.second;
   const auto eff = averageNeesBounds(g.effective_samples, 3, 0.95);
   const bool all_consistent_eff = g.nees_samples > 0 && nees_mean >= eff.first && nees_mean <= eff.second;
-  std::cout << fmt("[aggregate] %s, %zu runs (seeds %lld..%lld): RMSE mean %.2f mm, worst max %.2f mm, worst yaw "
+  std::cout << formatString("[aggregate] %s, %zu runs (seeds %lld..%lld): RMSE mean %.2f mm, worst max %.2f mm, worst yaw "
                    "%.3f deg; labels right %zu wrong %zu; NEES mean %.3f [%.3f, %.3f] over %zu samples%s; "
                    "%zu of %zu runs consistent; [%.3f, %.3f] over %.1f effective samples%s, %zu of %zu runs "
                    "consistent for their effective sample counts\n",

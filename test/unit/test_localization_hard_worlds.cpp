@@ -82,59 +82,55 @@ Figures runHard(const std::string& name)
   return f;
 }
 
+//! The robustness bounds of a resolution class: 0 wrong labels, at most 4 state changes per
+//! minute, and RMSE / max (m) / yaw max (deg).
+void expectWithinClassBounds(const Figures& f, double rmse, double max, double yaw_max_deg)
+{
+  EXPECT_EQ(f.wrong, 0u);
+  EXPECT_LE(f.rmse, rmse);
+  EXPECT_LE(f.max, max);
+  EXPECT_LE(f.yaw_max_deg, yaw_max_deg);
+  EXPECT_LE(f.changes_per_min, 4.0);
+}
+constexpr double kRmse352 = 0.010, kMax352 = 0.050, kYaw352 = 1.0;  // 352x288-class
+constexpr double kRmse176 = 0.020, kMax176 = 0.100, kYaw176 = 2.0;  // 176x144 at 1.2 m/s
+
 }  // namespace hard
 using hard::runHard;
 using hard::Figures;
+using hard::expectWithinClassBounds;
 
 TEST(HardWorlds, LCorridorHigh)
 {
-  const Figures f = runHard("hard_l_corridor_high");
-  EXPECT_EQ(f.wrong, 0u);
-  EXPECT_LE(f.rmse, 0.010);
-  EXPECT_LE(f.max, 0.050);
-  EXPECT_LE(f.yaw_max_deg, 1.0);
-  EXPECT_LE(f.changes_per_min, 4.0);
+  expectWithinClassBounds(runHard("hard_l_corridor_high"), hard::kRmse352, hard::kMax352, hard::kYaw352);
 }
 
 TEST(HardWorlds, LCorridorFastLow)
 {
-  const Figures f = runHard("hard_l_corridor_fast_low");
-  EXPECT_EQ(f.wrong, 0u);
-  EXPECT_LE(f.rmse, 0.020);
-  EXPECT_LE(f.max, 0.100);
-  EXPECT_LE(f.yaw_max_deg, 2.0);
-  EXPECT_LE(f.changes_per_min, 4.0);
+  expectWithinClassBounds(runHard("hard_l_corridor_fast_low"), hard::kRmse176, hard::kMax176, hard::kYaw176);
 }
 
 TEST(HardWorlds, TJunction)
 {
-  const Figures f = runHard("hard_t_junction");
-  EXPECT_EQ(f.wrong, 0u);
-  EXPECT_LE(f.rmse, 0.010);
-  EXPECT_LE(f.max, 0.050);
-  EXPECT_LE(f.changes_per_min, 4.0);
+  expectWithinClassBounds(runHard("hard_t_junction"), hard::kRmse352, hard::kMax352, hard::kYaw352);
 }
 
 TEST(HardWorlds, TwinRowsNeverMislabel)
 {
   const Figures f = runHard("hard_twin_row");
-  EXPECT_EQ(f.wrong, 0u);
   EXPECT_GT(f.right, 200u);
-  EXPECT_LE(f.rmse, 0.010);
-  EXPECT_LE(f.max, 0.050);
-  EXPECT_LE(f.yaw_max_deg, 1.0);
-  EXPECT_LE(f.changes_per_min, 4.0);
+  expectWithinClassBounds(f, hard::kRmse352, hard::kMax352, hard::kYaw352);
 }
 
 }  // namespace ceiling_lamp_nav
 
 // Figures only, for before/after tables: CLN_FIGURES="l_corridor_high t_junction ..." (scenario
-// names in test/regression) prints one [hard] line per scenario; without it the test does nothing.
+// names in test/regression) prints one [hard] line per scenario; without it the test is skipped.
 TEST(HardWorlds, FiguresOfNamedScenarios)
 {
   const char* names = std::getenv("CLN_FIGURES");
   if (!names)
-    return;
+    GTEST_SKIP() << "set CLN_FIGURES to print the figures of named scenarios";
   std::istringstream in(names);
   for (std::string n; in >> n;)
     ceiling_lamp_nav::hard::runHard(n);

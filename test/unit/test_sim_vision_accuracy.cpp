@@ -8,6 +8,7 @@
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 #include "opencv_baselines.h"
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
+#include "vision_test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -81,22 +82,6 @@ struct Evaluation
   int frames = 0, full_lamps = 0, partial_lamps = 0, false_positives = 0;
 };
 
-const LampDetection* nearest(const std::vector<LampDetection>& lamps, double u, double v, double gate)
-{
-  const LampDetection* best = nullptr;
-  double bd = gate;
-  for (const LampDetection& l : lamps)
-  {
-    const double d = std::hypot(l.u - u, l.v - v);
-    if (d < bd)
-    {
-      bd = d;
-      best = &l;
-    }
-  }
-  return best;
-}
-
 using DetectFn = std::function<void(const GrayView&, std::vector<LampDetection>&)>;
 
 //! Renders each pose once and runs every pipeline on the same frame.
@@ -123,7 +108,7 @@ std::vector<Evaluation> evaluate(const CameraModel& cam, const CeilingScene& sce
         const LampTruth t = projectLamp(cam, pose, lamp);
         if (!t.in_view)
           continue;
-        const LampDetection* d = nearest(lamps, t.u, t.v, (t.fully_visible ? 0.25 : 0.6) * t.length_px);
+        const LampDetection* d = nearestDetection(lamps, t.u, t.v, (t.fully_visible ? 0.25 : 0.6) * t.length_px);
         if (t.fully_visible)
         {
           ++ev.full_lamps;

@@ -6,6 +6,7 @@
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 #include "ceiling_lamp_nav/vision/reference_lenses.h"
+#include "vision_test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -79,23 +80,13 @@ Counts count(const Style& st, const LampDetectorParams& params)
     renderer.render(sc, pose, RenderOptions(), noise, px.data(), static_cast<size_t>(cam.width));
     const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
     const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
-    auto nearest = [&](double u, double v, double gate) -> const LampDetection* {
-      const LampDetection* best = nullptr;
-      for (const LampDetection& l : d)
-        if (std::hypot(l.u - u, l.v - v) < gate)
-        {
-          gate = std::hypot(l.u - u, l.v - v);
-          best = &l;
-        }
-      return best;
-    };
     for (const CeilingLamp& l : sc.lamps)
     {
       const LampTruth t = projectLamp(cam, pose, l);
       if (!t.fully_visible)
         continue;
       ++n.full;
-      const LampDetection* m = nearest(t.u, t.v, 3.0);
+      const LampDetection* m = nearestDetection(d, t.u, t.v, 3.0);
       if (!m || m->partial)
         continue;
       ++n.found;
@@ -109,7 +100,7 @@ Counts count(const Style& st, const LampDetectorParams& params)
       if (!t.in_view)
         continue;
       ++n.signs;
-      n.signs_detected += nearest(t.u, t.v, 0.5 * t.length_px + 5.0) != nullptr;
+      n.signs_detected += nearestDetection(d, t.u, t.v, 0.5 * t.length_px + 5.0) != nullptr;
     }
   }
   return n;

@@ -10,6 +10,7 @@
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 #include "ceiling_lamp_nav/vision/reference_lenses.h"
+#include "vision_test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -89,18 +90,6 @@ Frame renderAt(CeilingRenderer& r, const CeilingScene& scene, double x, double y
   return f;
 }
 
-const LampDetection* nearest(const std::vector<LampDetection>& d, double u, double v, double gate)
-{
-  const LampDetection* best = nullptr;
-  for (const LampDetection& l : d)
-    if (std::hypot(l.u - u, l.v - v) < gate)
-    {
-      gate = std::hypot(l.u - u, l.v - v);
-      best = &l;
-    }
-  return best;
-}
-
 //! Fraction of `lamp`'s rectangle whose points project inside the raw image (and in front).
 double visibleFraction(const CameraModel& cam, const Eigen::Isometry3d& world_T_camera, const CeilingLamp& lamp)
 {
@@ -161,7 +150,7 @@ Counts countFullLamps(const Case& c, bool known_sizes, int frames, bool pixel_ar
       if (!t.fully_visible)
         continue;
       ++n.full;
-      const LampDetection* m = nearest(d, t.u, t.v, 3.0);
+      const LampDetection* m = nearestDetection(d, t.u, t.v, 3.0);
       n.found += m && !m->partial;
     }
     for (const CeilingLamp& e : scene.extras)
@@ -169,7 +158,7 @@ Counts countFullLamps(const Case& c, bool known_sizes, int frames, bool pixel_ar
       const LampTruth t = projectLamp(c.camera, f.pose, e);
       if (!t.in_view)
         continue;
-      const LampDetection* hit = nearest(d, t.u, t.v, 0.5 * t.length_px + 5.0);
+      const LampDetection* hit = nearestDetection(d, t.u, t.v, 0.5 * t.length_px + 5.0);
       const bool detected = hit != nullptr;
       const bool sign = e.length < 0.5;
       ++(sign ? n.signs : n.extras_in_view);
@@ -274,7 +263,7 @@ Recovery measureRecovery(const CameraModel& camera, bool pixel_areas)
       const Frame f = renderAt(renderer, scene, x, y, yaw, 500 + k);
       const FrameView view{ PixelFormat::Mono8, f.px.data(), camera.width, camera.height,
                             static_cast<size_t>(camera.width) };
-      const LampDetection* m = nearest(pipeline.process(view, camera, frames, kCameraZ), t.u, t.v, t.length_px);
+      const LampDetection* m = nearestDetection(pipeline.process(view, camera, frames, kCameraZ), t.u, t.v, t.length_px);
       const bool ok = m && m->recovered;
       ++r.cut;
       r.cut_recovered += ok;
