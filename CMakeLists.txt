@@ -117,7 +117,15 @@ cln_library(vision
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)
-cln_library(control SOURCES src/control/wheel_odometry.cpp LINK geometry)
+cln_library(control
+  SOURCES src/control/base_supervisor.cpp src/control/path_tracker.cpp src/control/unicycle_control.cpp
+          src/control/wheel_odometry.cpp
+  LINK geometry)
+# navigation: mission plan on the graph, hop-by-hop trajectory, obstacles, speed limit, parameters
+cln_library(navigation
+  SOURCES src/navigation/mission.cpp src/navigation/navigation_params.cpp src/navigation/obstacles.cpp
+          src/navigation/speed_limit.cpp src/navigation/trajectory.cpp
+  LINK geometry config map control)
 cln_library(localization
   SOURCES src/localization/chi_square.cpp src/localization/lamp_association.cpp
           src/localization/lamp_geometry.cpp src/localization/lamp_localizer.cpp
@@ -130,7 +138,7 @@ cln_library(sim
   LINK geometry config vision map control)
 cln_library(eval
   SOURCES src/eval/offline_run.cpp src/eval/parameter_docs.cpp src/eval/run_score.cpp src/eval/score_report.cpp
-  LINK geometry config map control localization sim vision)
+  LINK geometry config map control localization navigation sim vision)
 
 # --- ROS libraries ----------------------------------------------------------------------------
 cln_library(ros_conversions ROS

@@ -80,6 +80,15 @@ struct MapEdge
   std::size_t lampCount() const { return lamps.size(); }
 };
 
+//! @brief An area the robot must not enter (the map's optional top-level `obstacles` list):
+//! a simple polygon of at least 3 points in the map frame (m), either winding.
+struct MapObstacle
+{
+  std::string id;
+  std::vector<std::pair<double, double>> polygon;
+  UnknownKeys unknown_keys;
+};
+
 //! @brief Map file contents plus derived indices. Built by loadMap(); immutable afterwards.
 //! A map built in code should be passed through computeDerived() before use.
 struct TopologicalMap
@@ -90,6 +99,7 @@ struct TopologicalMap
   std::vector<MapLamp> lamps;
   std::vector<MapNode> nodes;
   std::vector<MapEdge> edges;
+  std::vector<MapObstacle> obstacles;  //!< optional; empty when the file has none
   std::string source;  //!< the file (or name) the map came from, used in messages
   UnknownKeys unknown_keys;
 
