@@ -27,7 +27,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CLN_CATKIN_COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport camera_info_manager
-  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs)
+  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(VISP REQUIRED COMPONENTS visp_core)
@@ -37,9 +37,11 @@ find_package(yaml-cpp REQUIRED)
 set(EIGEN3_INCLUDE_DIRS ${EIGEN3_INCLUDE_DIR})
 set(YAML_CPP_INCLUDE_DIRS ${YAML_CPP_INCLUDE_DIR})
 
-add_message_files(FILES Lamp.msg LampArray.msg GraphPosition.msg LocalizationStatus.msg)
+add_message_files(FILES Lamp.msg LampArray.msg GraphPosition.msg LocalizationStatus.msg BaseReference.msg
+  BaseControllerStatus.msg)
 add_service_files(FILES SetResolution.srv)
-generate_messages(DEPENDENCIES std_msgs)
+add_action_files(FILES Navigate.action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 generate_dynamic_reconfigure_options(cfg/Vision.cfg)
 
 set(CLN_CORE_LIBS geometry config capture vision map control localization sim eval)
@@ -146,11 +148,13 @@ cln_library(ros_conversions ROS
   LINK config capture vision map control sim)
 # The one nodelet plugin library (nodelet_plugins.xml): the *Ros classes and their nodelets.
 cln_library(nodelets ROS
-  SOURCES src/ros/capture_nodelet.cpp src/ros/capture_ros.cpp src/ros/image_sequence_nodelet.cpp
+  SOURCES src/ros/base_controller_nodelet.cpp src/ros/base_controller_ros.cpp
+          src/ros/capture_nodelet.cpp src/ros/capture_ros.cpp src/ros/image_sequence_nodelet.cpp
           src/ros/image_sequence_ros.cpp src/ros/localization_nodelet.cpp src/ros/localization_ros.cpp
+          src/ros/navigator_nodelet.cpp src/ros/navigator_ros.cpp
           src/ros/odometry_nodelet.cpp src/ros/odometry_ros.cpp src/ros/sim_nodelet.cpp src/ros/sim_ros.cpp
           src/ros/vision_nodelet.cpp src/ros/vision_ros.cpp
-  LINK ros_conversions capture vision map control localization sim)
+  LINK ros_conversions capture vision map control localization navigation sim)
 # Bags for tools and tests: the scenario recorder, the lock-step replayer, reading trajectories
 # back, and the live collector of a run's outputs.
 cln_library(bag ROS
@@ -187,6 +191,7 @@ cln_executable(score_run src/tools/score_run.cpp LINK bag eval ROS)
 cln_executable(print_params src/tools/print_params.cpp LINK eval)
 # ROS nodes of the launch files and tests
 cln_executable(demo_monitor src/nodes/demo_monitor.cpp LINK bag eval ROS)
+cln_executable(mission_runner src/nodes/mission_runner.cpp LINK bag eval map ROS)
 cln_executable(lamp_printer src/nodes/lamp_printer.cpp ROS)
 cln_executable(replay_player src/nodes/replay_player.cpp LINK bag ROS)
 

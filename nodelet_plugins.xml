@@ -17,4 +17,10 @@
   <class name="ceiling_lamp_nav/LocalizationNodelet" type="ceiling_lamp_nav::LocalizationNodelet" base_class_type="nodelet::Nodelet">
     <description>Lamp-based localization: vision/lamps + odom (or tf) + camera tf to tf map -> odom, localization/pose, graph_position, status, lamps with ids, markers, diagnostics.</description>
   </class>
+  <class name="ceiling_lamp_nav/NavigatorNodelet" type="ceiling_lamp_nav::NavigatorNodelet" base_class_type="nodelet::Nodelet">
+    <description>Navigation on the topological map: the navigate action (and navigate/goal_node, move_base_simple/goal), shortest path, hop-by-hop reference to the next lamp recomputed after every lamp correction, speed limit so every lamp is seen, low/high resolution stages, navigate/path and lamps ahead for rviz.</description>
+  </class>
+  <class name="ceiling_lamp_nav/BaseControllerNodelet" type="ceiling_lamp_nav::BaseControllerNodelet" base_class_type="nodelet::Nodelet">
+    <description>Unicycle base controller: navigate/reference to cmd_vel at a fixed rate (Kanayama trajectory tracking, Aicardi posture stabilisation), limits applied last, stops on stale inputs, LOST or emergency_stop, reported on base_controller/status and /diagnostics.</description>
+  </class>
 </library>

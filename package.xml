@@ -22,6 +22,8 @@
   <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>diagnostic_msgs</depend>
@@ -32,6 +34,7 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
+  <depend>tf2_geometry_msgs</depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
   <depend>rosgraph_msgs</depend>

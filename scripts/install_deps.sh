@@ -11,7 +11,8 @@ PACKAGES=(
   python3-roslaunch python3-rostest librostest-dev python3-rosbag python3-rosnode python3-rostopic
   python3-rosservice python3-rosparam python3-rosmsg libroscpp-dev librosbag-dev libtopic-tools-dev
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev
-  libtf2-dev libtf2-ros-dev python3-tf2-ros tf2-tools
+  libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros tf2-tools
+  libactionlib-dev libactionlib-msgs-dev ros-actionlib-msgs python3-actionlib python3-actionlib-msgs
   libimage-transport-dev libcamera-info-manager-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   ros-std-msgs ros-sensor-msgs ros-geometry-msgs ros-nav-msgs ros-visualization-msgs

@@ -164,3 +164,16 @@ cln_unit_test(test_navigation_speed_limit LINK navigation)
 cln_unit_test(test_control_unicycle LINK control)
 cln_unit_test(test_control_supervisor LINK control)
 cln_unit_test(test_navigation_params LINK navigation)
+
+# --- closed loop: robot.launch capture:=false driving the simulator (test/closed_loop/) ------------
+add_rostest_gtest(closed_loop_faculty_slow test/closed_loop/closed_loop_faculty_slow.test
+                  test/closed_loop/closed_loop_mission.cpp)
+target_compile_options(closed_loop_faculty_slow PRIVATE ${CLN_WARNINGS})
+target_include_directories(closed_loop_faculty_slow SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${CLN_GENERATED_INCLUDE})
+target_link_libraries(closed_loop_faculty_slow ${PROJECT_NAME}_bag ${PROJECT_NAME}_eval ${PROJECT_NAME}_map ${catkin_LIBRARIES})
+set_target_properties(closed_loop_faculty_slow PROPERTIES OUTPUT_NAME closed_loop_mission)
+add_dependencies(closed_loop_faculty_slow ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_nodelets)
+foreach(case faculty_fast t_left t_right goal_here unknown_goal unreachable preempt cancel emergency_stop
+             stale_localization)
+  add_rostest(test/closed_loop/closed_loop_${case}.test DEPENDENCIES closed_loop_faculty_slow)
+endforeach()
