@@ -1,8 +1,10 @@
 #pragma once
 //! @file speed_limit.h
 //! @brief The speed limit that guarantees every lamp on the way is seen fully in at least N
-//! processed images (paper section IV; formula and derivation in doc/navigation.md#speed-limit).
+//! processed images (paper section IV; formula and derivation in doc/control.md#speed-limit).
 //! ROS-free. Units: m, s, rad, pixels.
+
+#include <vector>
 
 namespace ceiling_lamp_nav
 {
@@ -35,7 +37,9 @@ struct LampPass
 
 //! @brief The interval of robot positions along a straight pass (s, m; 0 where the robot
 //! origin is abreast of the lamp centre, + ahead) in which the whole lamp (its four corners) is
-//! inside the image, `margin_px` from the border. Exact for the pinhole model: the intersection
+//! inside the image, `margin_px` from the border (pixel centres 0 .. width - 1, 0 .. height - 1),
+//! the robot driving heading 0, so the lamp centre is at (-s, lateral) in the robot frame.
+//! Exact for the pinhole model: the intersection
 //! of the 16 half-line constraints (4 corners x 4 borders).
 struct VisibilityWindow
 {
@@ -62,7 +66,13 @@ double lampSpeedLimit(const CameraView& cam, const LampPass& lamp, const Process
 //! @brief Number of images, taken at t0 + k / r (k = 0, 1, ...), in which the lamp is fully in
 //! view while the robot drives the pass at constant `speed` from s = s_start: the brute-force
 //! count (projects the four corners of every image) that the formula is tested against.
+//! Image times before t0 (t < 0) are not taken; the pass ends at s = s_stop.
 int countFramesFullyInView(const CameraView& cam, const LampPass& lamp, double speed, double frame_rate,
                            double t0, double s_start, double s_stop);
+
+//! @brief The times (s, from the start of the pass) of the images that countFramesFullyInView
+//! counts, in order.
+std::vector<double> imageTimesFullyInView(const CameraView& cam, const LampPass& lamp, double speed,
+                                          double frame_rate, double t0, double s_start, double s_stop);
 
 }  // namespace ceiling_lamp_nav
