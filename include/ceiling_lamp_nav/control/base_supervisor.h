@@ -62,8 +62,9 @@ struct SupervisorDecision
   std::string message;        //!< human-readable, naming the ages and timeouts involved
 };
 
-//! @brief Priority: emergency stop, stale odometry, stale localization, LOST, stale reference,
-//! idle; otherwise drive (slowed while DEGRADED).
+//! @brief Priority: emergency stop, stale odometry, stale localization (or its state Unknown),
+//! LOST, stale reference (only while a goal is active: without one no reference comes), idle;
+//! otherwise drive (slowed while DEGRADED). An age is stale when now - stamp > timeout.
 SupervisorDecision supervise(const SupervisorInputs& in, const SupervisorParams& params);
 
 }  // namespace ceiling_lamp_nav

@@ -61,6 +61,9 @@ struct VelocityLimits
 
 //! @brief Rate and acceleration limiting of successive commands: the output never exceeds the
 //! limits and changes by at most max_accel * dt (max_decel when slowing down) per call.
+//! Reversing first stops at 0 (one call), then speeds up the other way. When the limits are
+//! lowered below the last command (DEGRADED), the output comes down to them at max_decel
+//! (max_w_accel), not at once. A non-finite request is a request to stop.
 class CommandLimiter
 {
 public:
@@ -99,7 +102,14 @@ struct PathReference
 //! @brief Follows a polyline of reference points: projects the robot onto it (never going
 //! back along it), looks ahead by `lookahead` (m), and shapes the reference speed by the points'
 //! speeds, the curvature (w <= max_w) and the stop at the end (v <= sqrt(2 max_decel remaining)).
-//! Points closer than 1 mm with different yaws are a turn on the spot.
+//! Points closer than 1 mm with different yaws are a turn on the spot: the reference stops
+//! there (like at the end), and once the robot's projection is within the turn's position
+//! tolerance of it the reference is `turn_in_place` with pose.yaw the new heading, until the
+//! robot's heading is within the turn's yaw tolerance; then the path goes on after the turn.
+//! The reference yaw and the curvature come from the points' yaws (curvature = yaw change per
+//! metre of a segment); a sharp curve or a slow point ahead is braked for at max_decel.
+//! On a straight stretch the tracking law commands v_ref + kx * lookahead (the reference pose
+//! stays `lookahead` ahead), so the points' speeds should leave that margin.
 class PathTracker
 {
 public:
@@ -108,11 +118,28 @@ public:
   PathReference reference(const Pose2d& robot, const VelocityLimits& limits, double lookahead = 0.05);
   double progress() const { return progress_; }  //!< arc length of the robot's projection (m)
   double length() const;                          //!< total arc length (m)
+  //! @brief When a turn on the spot starts (projection within `position` m of it) and ends
+  //! (heading within `yaw` rad of the new one). Defaults 0.01 m, 0.01 rad.
+  void setTurnTolerances(double position, double yaw)
+  {
+    turn_position_tolerance_ = position;
+    turn_yaw_tolerance_ = yaw;
+  }
 
 private:
+  void project(const Pose2d& robot, PathReference& ref);
+  bool turnPending(const Pose2d& robot, PathReference& ref);
+  Pose2d poseAt(double s, std::size_t* segment) const;
+  double shapedSpeed(double s, std::size_t segment, const VelocityLimits& limits) const;
+  std::size_t findTurn(std::size_t from) const;
+
   std::vector<PathPoint> points_;
   std::vector<double> arc_;  // cumulative arc length at each point
   double progress_ = 0.0;
+  std::size_t leg_begin_ = 0;  // the current leg: segments leg_begin_ .. leg_end_ - 1 ...
+  std::size_t leg_end_ = 0;    // ... ending at point leg_end_ (a turn on the spot or the end)
+  double turn_position_tolerance_ = 0.01, turn_yaw_tolerance_ = 0.01;
+  double search_window_ = 1.0;  // (m) the projection looks this far ahead of the last one
 };
 
 }  // namespace ceiling_lamp_nav
