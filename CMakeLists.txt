@@ -44,7 +44,7 @@ add_action_files(FILES Navigate.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 generate_dynamic_reconfigure_options(cfg/Vision.cfg)
 
-set(CLN_CORE_LIBS geometry config capture vision map control localization sim eval)
+set(CLN_CORE_LIBS geometry config capture vision map control navigation localization sim eval)
 set(CLN_ROS_LIBS ros_conversions nodelets bag)
 set(CLN_EXPORTED_LIBS)
 foreach(l ${CLN_CORE_LIBS} ${CLN_ROS_LIBS})
