@@ -4,7 +4,7 @@ project(ceiling_lamp_nav)
 # ---------------------------------------------------------------------------------------------
 # Build layout (README, "Architecture"). Every target is listed here with what it links:
 #   core libraries (no ROS), one per area: src/<area>/ + include/ceiling_lamp_nav/<area>/
-#     geometry config capture vision map control localization sim eval
+#     geometry config capture vision map control navigation localization sim eval
 #   ROS libraries: ros_conversions (message conversions, map markers), nodelets (the *Ros
 #     classes and nodelets: the plugin library), bag (recorder, replayer, trajectories, collector)
 #   src/tools/ master-free command-line tools, src/nodes/ ROS nodes of launch files and tests,
@@ -42,7 +42,7 @@ add_service_files(FILES SetResolution.srv)
 generate_messages(DEPENDENCIES std_msgs)
 generate_dynamic_reconfigure_options(cfg/Vision.cfg)
 
-set(CLN_CORE_LIBS geometry config capture vision map control localization sim eval)
+set(CLN_CORE_LIBS geometry config capture vision map control navigation localization sim eval)
 set(CLN_ROS_LIBS ros_conversions nodelets bag)
 set(CLN_EXPORTED_LIBS)
 foreach(l ${CLN_CORE_LIBS} ${CLN_ROS_LIBS})

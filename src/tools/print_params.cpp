@@ -1,5 +1,5 @@
-// print_params [--package-dir DIR]: writes doc/parameters.md (every parameter of the localization
-// and vision nodelets, from their parameter tables, with the values of DIR/config/*.yaml) on
+// print_params [--package-dir DIR]: writes doc/parameters.md (every parameter of the localization,
+// vision and navigation nodelets, from their parameter tables, with the values of DIR/config/*.yaml) on
 // standard output. No ROS needed. Exit status: 0 done, 1 a shipped config is invalid, 2 usage.
 #include "ceiling_lamp_nav/eval/parameter_docs.h"
 
@@ -19,8 +19,9 @@ int main(int argc, char** argv)
     else if (a == "-h" || a == "--help")
     {
       std::cout << "usage: print_params [--package-dir DIR] > doc/parameters.md\n"
-                   "Prints the parameter documentation of the localization and vision nodelets (Markdown),\n"
-                   "with the values DIR/config/localization.yaml and DIR/config/vision.yaml set (DIR: .).\n";
+                   "Prints the parameter documentation of the localization, vision and navigation nodelets\n"
+                   "(navigator and base controller) as Markdown, with the values DIR/config/localization.yaml,\n"
+                   "DIR/config/vision.yaml and DIR/config/navigation.yaml set (DIR: .).\n";
       return 0;
     }
     else
