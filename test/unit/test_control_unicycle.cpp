@@ -405,3 +405,37 @@ TEST(PathTracker, SpeedShapingAndMonotoneProjection)
   EXPECT_NEAR(back.remaining, 0.0, 1e-9);
   EXPECT_EQ(back.v, 0.0);
 }
+
+// At the corner of the L: a turn in place towards the new heading until the robot faces it,
+// then the reference goes on along the second leg.
+TEST(PathTracker, TurnInPlaceNamesTheNewHeading)
+{
+  const VelocityLimits l;
+  PathTracker tracker;
+  tracker.setPath(lPath());
+  PathReference ref = tracker.reference(Pose2d{ 1.0, 0.0, 0.0 }, l);
+  EXPECT_FALSE(ref.turn_in_place);
+  EXPECT_NEAR(ref.pose.x, 1.05, 1e-9);
+  EXPECT_NEAR(ref.v, 0.4, 1e-9);
+  EXPECT_NEAR(ref.remaining, 3.5 - 1.05, 1e-9);
+  ref = tracker.reference(Pose2d{ 1.97, 0.0, 0.0 }, l);
+  EXPECT_FALSE(ref.turn_in_place);
+  EXPECT_NEAR(ref.pose.x, 2.0, 1e-9) << "the reference stops at the corner";
+  EXPECT_EQ(ref.v, 0.0);
+  ref = tracker.reference(Pose2d{ 1.995, 0.001, 0.0 }, l);
+  EXPECT_TRUE(ref.turn_in_place);
+  EXPECT_NEAR(ref.pose.yaw, 0.5 * kPi, 1e-12);
+  EXPECT_NEAR(ref.pose.x, 2.0, 1e-12);
+  EXPECT_NEAR(ref.pose.y, 0.0, 1e-12);
+  EXPECT_EQ(ref.v, 0.0);
+  EXPECT_EQ(ref.w, 0.0);
+  ref = tracker.reference(Pose2d{ 1.995, 0.001, 0.8 }, l);  // half way round
+  EXPECT_TRUE(ref.turn_in_place);
+  ref = tracker.reference(Pose2d{ 1.999, 0.001, 0.5 * kPi - 0.005 }, l);  // facing north
+  EXPECT_FALSE(ref.turn_in_place);
+  EXPECT_NEAR(ref.pose.x, 2.0, 1e-9);
+  EXPECT_NEAR(ref.pose.y, 0.051, 1e-3);
+  EXPECT_NEAR(ref.pose.yaw, 0.5 * kPi, 1e-12);
+  EXPECT_GT(ref.v, 0.0);
+  EXPECT_GE(tracker.progress(), 2.0);
+}
