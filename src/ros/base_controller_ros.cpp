@@ -183,7 +183,8 @@ UnicycleCommand BaseControllerRos::lawCommand(const Pose2d& robot, BaseControlle
   status.state = BaseControllerStatus::TRACKING;
   if (tracker_.empty())
     return UnicycleCommand();
-  const PathReference ref = tracker_.reference(robot, limiter_.limits());
+  // no lookahead: Kanayama's v_r + kx e_x would exceed the point speeds (the lamp speed limit)
+  const PathReference ref = tracker_.reference(robot, limiter_.limits(), 0.0);
   status.distance_to_go = ref.remaining;
   if (ref.turn_in_place)
   {
