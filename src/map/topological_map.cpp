@@ -10,6 +10,7 @@
 #include "ceiling_lamp_nav/config/yaml_reader.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 
@@ -82,6 +83,58 @@ bool idInList(const YAML::Node& list, const std::string& id)
   return false;
 }
 
+double cross(const std::pair<double, double>& o, const std::pair<double, double>& a, const std::pair<double, double>& b)
+{
+  return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first);
+}
+
+//! Whether segments ab and cd share a point (touching counts).
+bool segmentsMeet(const std::pair<double, double>& a, const std::pair<double, double>& b,
+                  const std::pair<double, double>& c, const std::pair<double, double>& d)
+{
+  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return true;
+  auto on = [](const std::pair<double, double>& p, const std::pair<double, double>& q,
+               const std::pair<double, double>& r, double c) {
+    return c == 0.0 && std::min(p.first, q.first) <= r.first && r.first <= std::max(p.first, q.first) &&
+           std::min(p.second, q.second) <= r.second && r.second <= std::max(p.second, q.second);
+  };
+  return on(c, d, a, d1) || on(c, d, b, d2) || on(a, b, c, d3) || on(a, b, d, d4);
+}
+
+//! "" for a simple polygon with area; else what is wrong (O(n^2): obstacle polygons are small).
+std::string polygonProblem(const std::vector<std::pair<double, double>>& p)
+{
+  const std::size_t n = p.size();
+  bool one_line = p[0] != p[1];  // (coinciding points are reported below)
+  for (std::size_t i = 2; i < n; ++i)
+    one_line = one_line && cross(p[0], p[1], p[i]) == 0.0;
+  if (one_line)
+    return "all points lie on one line (no area)";
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const auto& prev = p[(i + n - 1) % n];
+    const auto& next = p[(i + 1) % n];
+    if (p[i] == next)
+      return "points " + std::to_string(i) + " and " + std::to_string((i + 1) % n) + " coincide";
+    const double back = (prev.first - p[i].first) * (next.first - p[i].first) +
+                        (prev.second - p[i].second) * (next.second - p[i].second);
+    if (cross(p[i], prev, next) == 0.0 && back > 0.0)
+      return "the outline folds back on itself at point " + std::to_string(i);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 2; j < n; ++j)
+    {
+      if (i == 0 && j == n - 1)
+        continue;  // neighbours through the closing side
+      if (segmentsMeet(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]))
+        return "self-intersecting: side " + std::to_string(i) + "-" + std::to_string((i + 1) % n) + " meets side " +
+               std::to_string(j) + "-" + std::to_string((j + 1) % n);
+    }
+  return "";
+}
+
 //! One pass over a map document, collecting every problem.
 class MapReader
 {
@@ -97,7 +150,7 @@ public:
                root_.node().Mark());
       return std::nullopt;
     }
-    root_.checkKeys({ "frame_id", "ceiling_height", "lamp_size", "lamps", "nodes", "edges" },
+    root_.checkKeys({ "frame_id", "ceiling_height", "lamp_size", "lamps", "nodes", "edges", "obstacles" },
                     UnknownKeyPolicy::WarnIfClose, &map_.unknown_keys);
     readTopLevel();
     lamps_ = root_.child("lamps");
@@ -114,6 +167,7 @@ public:
     if (edges_ok && edges.IsSequence())
       for (std::size_t i = 0; i < edges.size(); ++i)
         readEdge(i, edges[i]);
+    readObstacles();
     if (!p_.ok())
       return std::nullopt;
     return map_;
@@ -325,6 +379,77 @@ private:
     ok &= readEdgeLamps(item, edge);
     if (ok)
       map_.edges.push_back(std::move(edge));
+  }
+
+  //! The optional top-level `obstacles` list (absent or null: none).
+  void readObstacles()
+  {
+    const YAML::Node list = root_.child("obstacles");
+    if (!list.IsDefined() || list.IsNull())
+      return;
+    if (!list.IsSequence())
+    {
+      root_.error("obstacles", "expected a list of {id, polygon: [[x, y], ...]}, got " + describeYaml(list));
+      return;
+    }
+    std::map<std::string, std::string> first;
+    for (std::size_t i = 0; i < list.size(); ++i)
+      readObstacle(i, list[i], first);
+  }
+
+  void readObstacle(std::size_t i, const YAML::Node& node, std::map<std::string, std::string>& first)
+  {
+    const YamlMap item(node, yamlListEntryName("obstacles", i, node, "id"), p_);
+    if (!node.IsMap())
+    {
+      p_.error(item.entry(), "", "expected a mapping {id, polygon: [[x, y], ...]}, got " + describeYaml(node),
+               node.Mark());
+      return;
+    }
+    MapObstacle ob;
+    item.checkKeys({ "id", "polygon" }, UnknownKeyPolicy::WarnIfClose, &ob.unknown_keys);
+    bool ok = item.string("id", ob.id, true) && uniqueId(item, ob.id, first);
+    ok &= readPolygon(item, ob.polygon);
+    if (ok)
+      map_.obstacles.push_back(std::move(ob));
+  }
+
+  //! At least 3 points, each a pair of finite numbers, forming a simple polygon of some area.
+  bool readPolygon(const YamlMap& item, std::vector<std::pair<double, double>>& polygon)
+  {
+    const YAML::Node pl = item.child("polygon");
+    if (!pl.IsDefined())
+    {
+      item.error("polygon", "missing required key");
+      return false;
+    }
+    if (!pl.IsSequence() || pl.size() < 3)
+    {
+      item.error("polygon", "expected a list of at least 3 points [x, y], got " + describeYaml(pl), item.keyMark("polygon"));
+      return false;
+    }
+    bool ok = true;
+    for (std::size_t k = 0; k < pl.size(); ++k)
+    {
+      const YAML::Node pt = pl[k];
+      double x = 0.0, y = 0.0;
+      const bool pair = pt.IsSequence() && pt.size() == 2;
+      if (!pair || parseYamlNumber(pt[0], &x) != true || parseYamlNumber(pt[1], &y) != true)
+      {
+        const YAML::Mark mark = pt.Mark().is_null() ? item.keyMark("polygon") : pt.Mark();
+        item.error("polygon[" + std::to_string(k) + "]", "expected a point [x, y] of finite numbers, got " +
+                   describeYaml(pt), mark);
+        ok = false;
+        continue;
+      }
+      polygon.emplace_back(x, y);
+    }
+    if (!ok)
+      return false;
+    const std::string shape = polygonProblem(polygon);
+    if (!shape.empty())
+      item.error("polygon", shape, item.keyMark("polygon"));
+    return shape.empty();
   }
 
   YamlMap root_;

@@ -221,6 +221,29 @@ TEST(CheckMap, BinaryThroughTheShell)
   EXPECT_NE(slurp(errf).find("usage: check_map"), std::string::npos);
 }
 
+TEST(CheckMap, Obstacles)
+{
+  const std::string ok = std::string(CLN_TEST_DATA_DIR) + "/maps/obstacle_corridor.yaml";
+  const ToolRun good = run({ ok });
+  EXPECT_EQ(good.status, 0) << good.err;
+  EXPECT_EQ(good.out, ok + ": 5 lamps, 4 nodes, 3 edges\n");
+  TempFiles t;
+  const std::string bad = t.write("obstacles.yaml", "ceiling_height: 2.9\nlamps: []\nnodes:\n"
+                                                    "  - {id: a, type: corridor, x: 0, y: 0}\nedges: []\nobstacles:\n"
+                                                    "  - {id: box, polygon: [[0, 0], [1, 0]]}\n"
+                                                    "  - {id: box, polygon: [[0, 0], [1, 1], [1, 0], [0, 1]]}\n"
+                                                    "  - {id: c, polygon: [[0, 0], [x, 0], [1, 1]]}\n");
+  const ToolRun r = run({ bad });
+  EXPECT_EQ(r.status, 1);
+  const std::vector<std::string> expected = {
+    bad + ": obstacles[0] (box): polygon: expected a list of at least 3 points [x, y], got a list [[0, 0], [1, 0]] (line 7)",
+    bad + ": obstacles[1] (box): id: duplicate id \"box\", already used by obstacles[0] (box) (line 8)",
+    bad + ": obstacles[1] (box): polygon: self-intersecting: side 0-1 meets side 2-3 (line 8)",
+    bad + ": obstacles[2] (c): polygon[1]: expected a point [x, y] of finite numbers, got a list [x, 0] (line 9)",
+  };
+  EXPECT_EQ(lines(r.err), expected) << r.err;
+}
+
 // The invalid maps shipped in test/data/maps (also used by ROS-level tests).
 TEST(CheckMap, ShippedInvalidMaps)
 {

@@ -577,3 +577,78 @@ TEST(MapLoader, DamagedFilesNeverCrash)
   EXPECT_GT(invalid, 0);
   EXPECT_GT(valid + invalid, 399);
 }
+
+// ---- obstacles -------------------------------------------------------------------------------------
+
+namespace
+{
+
+std::string withObstacles(const std::string& obstacles)
+{
+  return "ceiling_height: 2.9\nlamp_size: {length: 1.2, width: 0.3}\nlamps: []\nnodes:\n"
+         "  - {id: a, type: corridor, x: 0, y: 0}\nedges: []\nobstacles:\n" +
+         obstacles;
+}
+
+}  // namespace
+
+TEST(MapLoader, ObstaclesLoad)
+{
+  const MapLoadResult r = loadMapFromString(withObstacles("  - {id: box, polygon: [[1, -0.2], [1.5, -0.2], [1.5, 0.3], "
+                                                          "[1, 0.3]], colour: grey}\n"
+                                                          "  - {id: pillar, polygon: [[4, 1], [4.4, 1], [4.2, 1.4]]}\n"),
+                                            "m.yaml");
+  ASSERT_TRUE(r.ok()) << joined(r.errors);
+  ASSERT_EQ(r.map->obstacles.size(), 2u);
+  EXPECT_EQ(r.map->obstacles[0].id, "box");
+  ASSERT_EQ(r.map->obstacles[0].polygon.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.map->obstacles[0].polygon[2].first, 1.5);
+  EXPECT_DOUBLE_EQ(r.map->obstacles[0].polygon[2].second, 0.3);
+  ASSERT_EQ(r.map->obstacles[0].unknown_keys.size(), 1u);
+  EXPECT_EQ(r.map->obstacles[0].unknown_keys[0].first, "colour");
+  EXPECT_EQ(r.map->obstacles[1].polygon.size(), 3u);
+  for (const std::string& w : r.warnings)
+    EXPECT_EQ(w.find("obstacles"), std::string::npos) << w;
+  // Absent or empty: no obstacles.
+  const MapLoadResult none = loadMapFromString(withObstacles(""), "m.yaml");
+  ASSERT_TRUE(none.ok()) << joined(none.errors);
+  EXPECT_TRUE(none.map->obstacles.empty());
+  const MapLoadResult faculty = loadMap(std::string(CLN_SOURCE_DIR) + "/maps/faculty.yaml");
+  ASSERT_TRUE(faculty.ok());
+  EXPECT_TRUE(faculty.map->obstacles.empty());
+}
+
+TEST(MapLoader, ObstacleErrorsAllInOnePassExactFormat)
+{
+  const std::string text = withObstacles(
+      "  - {polygon: [[0, 0], [1, 0], [1, 1]]}\n"                    // line 8
+      "  - {id: short, polygon: [[0, 0], [1, 0]]}\n"                  // 9
+      "  - {id: bad_point, polygon: [[0, 0], [1, .nan], [1, 1], 7]}\n"  // 10
+      "  - {id: bowtie, polygon: [[0, 0], [1, 1], [1, 0], [0, 1]]}\n"   // 11
+      "  - {id: short, polygon: [[5, 5], [6, 5], [6, 6]]}\n"           // 12
+      "  - {id: nopoly}\n"                                            // 13
+      "  - {id: flat, polygon: [[0, 0], [1, 1], [2, 2]]}\n"            // 14
+      "  - {id: twice, polygon: [[0, 0], [1, 0], [1, 0], [0, 1]]}\n"   // 15
+      "  - [1, 2]\n");                                                // 16
+  const MapLoadResult r = loadMapFromString(text, "m.yaml");
+  EXPECT_FALSE(r.ok());
+  const std::vector<std::string> expected = {
+    "m.yaml: obstacles[0]: id: missing required key (line 8)",
+    "m.yaml: obstacles[1] (short): polygon: expected a list of at least 3 points [x, y], got a list [[0, 0], [1, 0]] (line 9)",
+    "m.yaml: obstacles[2] (bad_point): polygon[1]: expected a point [x, y] of finite numbers, got a list [1, .nan] (line 10)",
+    "m.yaml: obstacles[2] (bad_point): polygon[3]: expected a point [x, y] of finite numbers, got \"7\" (line 10)",
+    "m.yaml: obstacles[3] (bowtie): polygon: self-intersecting: side 0-1 meets side 2-3 (line 11)",
+    "m.yaml: obstacles[4] (short): id: duplicate id \"short\", already used by obstacles[1] (short) (line 12)",
+    "m.yaml: obstacles[5] (nopoly): polygon: missing required key (line 13)",
+    "m.yaml: obstacles[6] (flat): polygon: all points lie on one line (no area) (line 14)",
+    "m.yaml: obstacles[7] (twice): polygon: points 1 and 2 coincide (line 15)",
+    "m.yaml: obstacles[8]: expected a mapping {id, polygon: [[x, y], ...]}, got a list [1, 2] (line 16)",
+  };
+  for (const std::string& e : expected)
+    EXPECT_TRUE(contains(r.errors, e)) << e << "\n--- got:\n" << joined(r.errors);
+  EXPECT_EQ(r.errors.size(), expected.size()) << joined(r.errors);
+  const MapLoadResult not_list = loadMapFromString(withObstacles("  box: 1\n"), "m.yaml");
+  ASSERT_EQ(not_list.errors.size(), 1u) << joined(not_list.errors);
+  EXPECT_EQ(not_list.errors[0].rfind("m.yaml: obstacles: expected a list of {id, polygon: [[x, y], ...]}, got", 0), 0u)
+      << not_list.errors[0];
+}
