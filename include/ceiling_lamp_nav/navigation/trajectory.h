@@ -58,21 +58,29 @@ struct MissionProgress
 
 //! @brief Computes the reference from the robot's estimated pose to the pass point of the next
 //! lamp not yet passed and on along the mission to the pass point after it (or the goal), so the
-//! controller never runs out of path before the next lamp correction recomputes it. Lamps that
-//! are dark or off the edge line are passed at the edge line. The speed of each point is the
+//! controller never runs out of path before the next lamp correction recomputes it. The pass
+//! point puts the camera centre (CameraView::cam_fwd, cam_left) abreast of the lamp at
+//! lamp_lateral_offset from it, the robot's shift from the edge line clamped to
+//! max_lateral_shift; a lamp that would not be fully in view there is passed at the feasible
+//! offset nearest the edge line, or at the edge line when none is. The speed of each point is the
 //! minimum of the behaviour's speed and lampSpeedLimit for every lamp whose visibility window
-//! covers it (CameraView / ProcessingRate as measured now); the last point's speed is 0.
+//! covers it (CameraView / ProcessingRate as measured now); the last point's speed is 0. Every
+//! piece goes through avoidObstacles (detours at most max_lateral_shift from the mission's
+//! path); when the way cannot be found the points stop short and `warning` says why.
 Trajectory planHop(const MapQueries& q, const Mission& mission, const MissionProgress& progress,
                    const Pose2d& robot, const CameraView& camera, const ProcessingRate& rate,
                    const HopParams& params);
 
 //! @brief Updates `progress` from the robot's pose: a lamp counts as passed once the robot is
-//! abreast of it or beyond (along its step's edge), a step ends when its end node is reached or
-//! passed. Returns true when something changed.
+//! abreast of it or beyond (along its step's edge), an edge step ends when its end node is
+//! reached (within 0.1 m) or passed, a turn step when the heading is within 0.2 rad of the next
+//! edge's or the robot is 0.3 m along it; Stop never ends. Returns true when something changed.
 bool advanceProgress(const MapQueries& q, const Mission& mission, const Pose2d& robot, MissionProgress& progress);
 
 //! @brief Obstacle-free shortest polyline from a to b around the map's obstacle polygons, each
-//! grown by `clearance` (visibility graph over the grown polygons' vertices). Returns {a, b} when
+//! grown by `clearance` (visibility graph over the grown polygons' vertices; convex corners
+//! circumscribe the clearance disc, so the grown polygon contains the whole clearance region;
+//! doc/navigation.md#obstacle-avoidance). Touching a grown outline is allowed. Returns {a, b} when
 //! the straight segment is free; empty when b (or a) lies inside a grown obstacle or no way exists.
 std::vector<std::pair<double, double>> avoidObstacles(const std::vector<MapObstacle>& obstacles, double clearance,
                                                       double ax, double ay, double bx, double by);
