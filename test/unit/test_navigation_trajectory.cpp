@@ -281,6 +281,51 @@ TEST(Trajectory, TurnsOnTheSpotOrOnAnArc)
   }
 }
 
+// On an edge facing the wrong way: the hop turns on the spot first, then passes L02 and L01
+// going backwards along the edge (travel heading pi: the camera 0.2 m ahead is at smaller x, the
+// camera 0.1 m to the left is at smaller y).
+TEST(Trajectory, StartOnAnEdgeFacingAwayTurnsFirst)
+{
+  const MapQueries& q = faculty();
+  const Mission m = missionTo(q, Pose2d{ 5.0, 0.0, 0.0 }, "home");
+  CameraView cam;
+  cam.cam_fwd = 0.2;
+  cam.cam_left = 0.1;
+  const Trajectory t = planHop(q, m, MissionProgress{}, m.start, cam, ProcessingRate{}, HopParams{});
+  ASSERT_GE(t.points.size(), 3u);
+  EXPECT_DOUBLE_EQ(t.points[0].yaw, 0.0);
+  EXPECT_DOUBLE_EQ(t.points[1].x, 5.0);
+  EXPECT_GT(std::abs(t.points[1].yaw), 2.5);
+  EXPECT_EQ(t.next_lamp, q.map().lampIndex("L02"));
+  EXPECT_TRUE(hasPointNear(t, 3.6 + 0.2, 0.1));  // robot 0.1 m right of travel: camera over the lamp
+  EXPECT_TRUE(hasPointNear(t, 1.2 + 0.2, 0.1));
+  EXPECT_FALSE(t.ends_at_goal);
+}
+
+// The camera turned by 90 degrees on the robot: the image's long side along the travel. The
+// corridor lamps (1.2 m across the corridor) then lie along the short side; still passed under
+// the camera, and in view over a longer stretch of the travel.
+TEST(Trajectory, RotatedCameraMountStillPassesUnderTheCamera)
+{
+  const MapQueries& q = faculty();
+  const Mission m = missionTo(q, Pose2d{ 0.0, 0.0, 0.0 }, "lab_door");
+  CameraView rotated;
+  rotated.ux_fwd = 1.0;
+  rotated.ux_left = 0.0;
+  rotated.vy_fwd = 0.0;
+  rotated.vy_left = 1.0;
+  rotated.cam_fwd = -0.1;
+  const Trajectory t = planHop(q, m, MissionProgress{}, m.start, rotated, ProcessingRate{}, HopParams{});
+  EXPECT_TRUE(hasPointNear(t, 1.3, 0.0));
+  LampPass pass;
+  pass.relative_yaw = M_PI / 2;
+  const VisibilityWindow along = lampVisibilityWindow(rotated, pass);
+  const VisibilityWindow straight = lampVisibilityWindow(CameraView{}, pass);
+  ASSERT_TRUE(along.visible);
+  ASSERT_TRUE(straight.visible);
+  EXPECT_GT(along.length(), straight.length());  // 352 px along the travel instead of 288
+}
+
 TEST(Trajectory, GoalHereIsATurnOnTheSpotToTheGoalYaw)
 {
   const MapQueries& q = faculty();
