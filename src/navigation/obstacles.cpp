@@ -193,6 +193,29 @@ std::vector<int> shortestVisible(const std::vector<std::vector<Pt>>& grown, cons
 
 }  // namespace
 
+double distanceToObstacles(const std::vector<MapObstacle>& obstacles, double x, double y)
+{
+  double best = std::numeric_limits<double>::infinity();
+  const Pt q{ x, y };
+  for (const MapObstacle& o : obstacles)
+  {
+    std::vector<Pt> p;
+    for (const auto& v : o.polygon)
+      p.push_back({ v.first, v.second });
+    if (p.size() >= 3 && inside(p, q))
+      return 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+    {
+      const Pt& a = p[i];
+      const Pt& b = p[(i + 1) % p.size()];
+      const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+      const double t = l2 > 0.0 ? std::clamp(((x - a.x) * dx + (y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
+      best = std::min(best, std::hypot(x - a.x - t * dx, y - a.y - t * dy));
+    }
+  }
+  return best;
+}
+
 std::vector<std::pair<double, double>> avoidObstacles(const std::vector<MapObstacle>& obstacles, double clearance,
                                                       double ax, double ay, double bx, double by)
 {

@@ -18,9 +18,16 @@ namespace ceiling_lamp_nav
 namespace
 {
 
-//! Heading changes larger than this between two pieces become a turn on the spot (rad); smaller
-//! ones (lateral shifts towards a pass point) are left to the tracker's curvature.
-constexpr double kSpotTurnAngle = 0.3;
+//! When a heading change between two pieces becomes a turn on the spot (rad): at a turn node
+//! any change; leaving the robot's position a change above kStartTurnAngle (on a turn step, above
+//! kTurnDone's tenth: finish the turn); elsewhere (a detour's corner, the shift towards a pass
+//! offset) only above kSharpAngle, smaller ones are left to the tracker's curvature limit.
+constexpr double kNodeTurnAngle = 1e-3;
+constexpr double kStartTurnAngle = 0.35;
+constexpr double kSharpAngle = 1.0;
+//! Waypoints (but the goal) closer than this to the robot are dropped: a piece of a few mm would
+//! give a heading that flips with every new estimate (m).
+constexpr double kNearRobot = 0.1;
 //! Points within this distance of a turn node drive at cruise * turn_speed_factor (m).
 constexpr double kTurnSlowRadius = 0.5;
 //! An edge step ends this close to (or past) its end node (m, along the edge).
@@ -192,7 +199,10 @@ bool edgeWaypoints(HopContext& c, int k, double from)
     bool pass;
   };
   std::vector<Cand> cands;
-  for (std::size_t i = 0; i < step.lamps.size() && c.passes_left > 0; ++i)
+  // On the last stretch the hop runs on to the goal, past every lamp left.
+  const bool final_stretch = k + 1 < static_cast<int>(c.m.steps.size()) && c.m.steps[k + 1].behaviour == Behaviour::Stop;
+  auto more = [&] { return c.passes_left > 0 || final_stretch; };
+  for (std::size_t i = 0; i < step.lamps.size() && more(); ++i)
   {
     const int index = first + static_cast<int>(i);
     const auto it = std::find_if(on_edge.begin(), on_edge.end(), [&](const LampOnEdge& l) { return l.lamp == step.lamps[i]; });
@@ -208,10 +218,11 @@ bool edgeWaypoints(HopContext& c, int k, double from)
     if (p.window.visible && p.progress + p.window.s_begin < pass_s - kSamePoint)
       cands.push_back({ p.progress + p.window.s_begin, p.robot_lateral, false });
     cands.push_back({ pass_s, p.robot_lateral, true });
-    if (--c.passes_left > 0 && p.window.visible)
+    --c.passes_left;
+    if (more() && p.window.visible)
       cands.push_back({ p.progress + p.window.s_end, p.robot_lateral, false });
   }
-  if (c.passes_left > 0)
+  if (more())
     cands.push_back({ line.length, 0.0, true });
   double last_s = from;
   for (std::size_t i = 0; i < cands.size(); ++i)
@@ -225,7 +236,7 @@ bool edgeWaypoints(HopContext& c, int k, double from)
     addWaypoint(c.waypoints, Waypoint{ line.px(cd.s, cd.lat), line.py(cd.s, cd.lat), k, -1, false });
     last_s = cd.s;
   }
-  return c.passes_left > 0;
+  return more();
 }
 
 //! The hop's waypoints from progress.step on, up to the pass point of the lamp after the next
@@ -302,15 +313,16 @@ std::vector<Waypoint> roundCorners(const std::vector<Waypoint>& w, const Pose2d&
 }
 
 //! Appends the straight piece to (x, y): a turn on the spot first when the heading changes by
-//! more than kSpotTurnAngle, then points every <= point_spacing.
-void appendPiece(std::vector<TrajectoryPoint>& pts, double x, double y, int step, int turn_step, double spacing)
+//! more than `spot_turn` (rad), then points every <= point_spacing.
+void appendPiece(std::vector<TrajectoryPoint>& pts, double x, double y, int step, int turn_step, double spot_turn,
+                 double spacing)
 {
   const TrajectoryPoint from = pts.back();
   const double len = std::hypot(x - from.x, y - from.y);
   if (len < kSamePoint)
     return;
   const double h = std::atan2(y - from.y, x - from.x);
-  if (std::abs(wrapAngle(h - from.yaw)) > kSpotTurnAngle)
+  if (std::abs(wrapAngle(h - from.yaw)) > spot_turn)
   {
     TrajectoryPoint turned = from;
     turned.yaw = h;
@@ -333,9 +345,14 @@ void appendPiece(std::vector<TrajectoryPoint>& pts, double x, double y, int step
 
 //! avoidObstacles, refused (empty) when the detour leaves the mission's path by more than
 //! max_lateral_shift: beyond that the corridor's walls, which the map does not hold, are near.
+//! A robot already closer to an obstacle than the clearance (a corner cut while tracking) is
+//! routed with the clearance it has (0.9 of it: the grown corners are up to 8 % wider), so it
+//! can still get away.
 std::vector<std::pair<double, double>> routeAround(const HopContext& c, double ax, double ay, double bx, double by)
 {
-  auto route = avoidObstacles(c.q.map().obstacles, c.hp.obstacle_clearance, ax, ay, bx, by);
+  const double near = distanceToObstacles(c.q.map().obstacles, ax, ay);
+  const double clearance = std::min(c.hp.obstacle_clearance, 0.9 * near);
+  auto route = avoidObstacles(c.q.map().obstacles, clearance, ax, ay, bx, by);
   for (std::size_t i = 1; i + 1 < route.size(); ++i)
     if (distanceToPath(c.q, c.m, route[i].first, route[i].second) > c.hp.max_lateral_shift + 1e-9)
       return {};
@@ -354,10 +371,18 @@ void buildPoints(const HopContext& c, const std::vector<Waypoint>& w, Trajectory
   start.step = std::max(0, c.progress.step);
   t.points.push_back(start);
   int turn_step = -1;
+  const bool turning = c.progress.step >= 0 && c.progress.step < static_cast<int>(c.m.steps.size()) &&
+                       isTurnStep(c.m.steps[c.progress.step]);
   for (std::size_t k = 0; k < w.size(); ++k)
   {
     const Waypoint& wp = w[k];
     const TrajectoryPoint& from = t.points.back();
+    const bool first = t.points.size() == 1;
+    if (first && !wp.goal && std::hypot(wp.x - from.x, wp.y - from.y) < kNearRobot)
+    {
+      turn_step = std::max(turn_step, wp.turn_step);
+      continue;
+    }
     const auto route = routeAround(c, from.x, from.y, wp.x, wp.y);
     if (route.empty() && k + 1 < w.size())
       continue;
@@ -372,7 +397,15 @@ void buildPoints(const HopContext& c, const std::vector<Waypoint>& w, Trajectory
       return;
     }
     for (std::size_t i = 1; i < route.size(); ++i)
-      appendPiece(t.points, route[i].first, route[i].second, wp.step, i == 1 ? turn_step : -1, c.hp.point_spacing);
+    {
+      double spot = kSharpAngle;
+      if (i == 1 && turn_step >= 0)
+        spot = kNodeTurnAngle;
+      else if (i == 1 && t.points.size() == 1)
+        spot = turning ? 0.1 * kTurnDone : kStartTurnAngle;
+      appendPiece(t.points, route[i].first, route[i].second, wp.step, i == 1 ? turn_step : -1, spot,
+                  c.hp.point_spacing);
+    }
     turn_step = wp.turn_step;
     if (wp.goal)
       t.ends_at_goal = true;

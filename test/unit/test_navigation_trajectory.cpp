@@ -5,12 +5,14 @@
 
 #include "ceiling_lamp_nav/navigation/trajectory.h"
 
+#include "ceiling_lamp_nav/control/unicycle_control.h"
 #include "ceiling_lamp_nav/geometry/angles.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -299,7 +301,7 @@ TEST(Trajectory, StartOnAnEdgeFacingAwayTurnsFirst)
   EXPECT_EQ(t.next_lamp, q.map().lampIndex("L02"));
   EXPECT_TRUE(hasPointNear(t, 3.6 + 0.2, 0.1));  // robot 0.1 m right of travel: camera over the lamp
   EXPECT_TRUE(hasPointNear(t, 1.2 + 0.2, 0.1));
-  EXPECT_FALSE(t.ends_at_goal);
+  EXPECT_TRUE(t.ends_at_goal);  // the last stretch: on to the goal
 }
 
 // The camera turned by 90 degrees on the robot: the image's long side along the travel. The
@@ -449,4 +451,84 @@ TEST(Trajectory, AdvanceProgressCountsLampsAndSteps)
   EXPECT_TRUE(advanceProgress(q, m, Pose2d{ 12.0, -5.0, -M_PI / 2 }, jump));
   EXPECT_EQ(jump.step, 3);
   EXPECT_EQ(jump.lamps_passed, 6);  // L21 behind, L22 ahead
+}
+
+namespace
+{
+
+struct ClosedLoop
+{
+  bool arrived = false;
+  double time = 0.0;
+  double max_cross_track = 0.0;
+  double min_clearance = 1e9;
+  Pose2d robot;
+};
+
+//! The base controller's path tracker (control library) following the hops on a perfect
+//! unicycle, re-planned every 0.5 s and whenever the progress moves, until the fine approach
+//! distance (0.3 m) of the goal on the hop that ends there.
+ClosedLoop followMission(const MapQueries& q, const Mission& m, const HopParams& hp)
+{
+  ClosedLoop out;
+  const VelocityLimits limits;
+  CommandLimiter limiter(limits);
+  PathTracker tracker;
+  MissionProgress progress;
+  Pose2d robot = m.start;
+  Trajectory hop;
+  const double dt = 0.05;
+  for (int tick = 0; tick < 8000; ++tick)
+  {
+    if (advanceProgress(q, m, robot, progress) || tick % 10 == 0)
+    {
+      hop = planHop(q, m, progress, robot, CameraView{}, ProcessingRate{}, hp);
+      std::vector<PathPoint> pts;
+      for (const TrajectoryPoint& p : hop.points)
+        pts.push_back({ p.x, p.y, p.yaw, p.speed });
+      tracker.setPath(pts);
+    }
+    if (hop.ends_at_goal && std::hypot(robot.x - m.goal.x, robot.y - m.goal.y) < 0.3)
+    {
+      out.arrived = true;
+      break;
+    }
+    const PathReference ref = tracker.reference(robot, limits, 0.1);
+    UnicycleCommand cmd;
+    if (ref.turn_in_place)
+      cmd.w = std::clamp(2.0 * wrapAngle(ref.pose.yaw - robot.yaw), -limits.max_w, limits.max_w);
+    else
+      cmd = trackingControl(robot, ref.pose, ref.v, ref.w, TrackingGains{});
+    cmd = limiter.apply(cmd, dt);
+    robot.x += cmd.v * std::cos(robot.yaw) * dt;
+    robot.y += cmd.v * std::sin(robot.yaw) * dt;
+    robot.yaw = wrapAngle(robot.yaw + cmd.w * dt);
+    out.time += dt;
+    out.max_cross_track = std::max(out.max_cross_track, distanceToPath(q, m, robot.x, robot.y));
+    for (const MapObstacle& o : q.map().obstacles)
+      out.min_clearance = std::min(out.min_clearance, distanceToPolygon(o.polygon, robot.x, robot.y, robot.x, robot.y));
+  }
+  out.robot = robot;
+  return out;
+}
+
+}  // namespace
+
+// The hops and the tracker together: the paper's run into the robotics lab (turns on the
+// spot, the door) and the corridor with the box.
+TEST(Trajectory, ClosedLoopWithThePathTracker)
+{
+  const MapQueries& q = faculty();
+  const ClosedLoop lab = followMission(q, missionTo(q, Pose2d{ 0.0, 0.0, 0.0 }, "robotics_lab"), HopParams{});
+  EXPECT_TRUE(lab.arrived) << "at (" << lab.robot.x << ", " << lab.robot.y << ") after " << lab.time << " s";
+  EXPECT_LT(lab.max_cross_track, 0.1);
+  EXPECT_LT(lab.time, 120.0);
+  const MapQueries& box = boxCorridor();
+  HopParams hp;
+  const ClosedLoop around = followMission(box, missionTo(box, Pose2d{ 0.0, 0.0, 0.0 }, "east"), hp);
+  EXPECT_TRUE(around.arrived) << "at (" << around.robot.x << ", " << around.robot.y << ")";
+  EXPECT_GT(around.min_clearance, hp.obstacle_clearance - 0.05);
+  EXPECT_LT(around.max_cross_track, hp.max_lateral_shift);
+  std::printf("closed loop: lab %.1f s, off path %.3f m; box corridor %.1f s, off path %.3f m, clearance %.3f m\n",
+              lab.time, lab.max_cross_track, around.time, around.max_cross_track, around.min_clearance);
 }

@@ -85,4 +85,8 @@ bool advanceProgress(const MapQueries& q, const Mission& mission, const Pose2d& 
 std::vector<std::pair<double, double>> avoidObstacles(const std::vector<MapObstacle>& obstacles, double clearance,
                                                       double ax, double ay, double bx, double by);
 
+//! @brief Distance (m) from (x, y) to the nearest obstacle polygon, 0 inside one; infinity when
+//! there is none.
+double distanceToObstacles(const std::vector<MapObstacle>& obstacles, double x, double y);
+
 }  // namespace ceiling_lamp_nav
