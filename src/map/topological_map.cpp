@@ -425,7 +425,8 @@ private:
     }
     if (!pl.IsSequence() || pl.size() < 3)
     {
-      item.error("polygon", "expected a list of at least 3 points [x, y], got " + describeYaml(pl), item.keyMark("polygon"));
+      item.error("polygon", "expected a list of at least 3 points [x, y], got " + describeYaml(pl),
+                 item.keyMark("polygon"));
       return false;
     }
     bool ok = true;

@@ -200,12 +200,14 @@ bool edgeWaypoints(HopContext& c, int k, double from)
   };
   std::vector<Cand> cands;
   // On the last stretch the hop runs on to the goal, past every lamp left.
-  const bool final_stretch = k + 1 < static_cast<int>(c.m.steps.size()) && c.m.steps[k + 1].behaviour == Behaviour::Stop;
+  const bool final_stretch =
+      k + 1 < static_cast<int>(c.m.steps.size()) && c.m.steps[k + 1].behaviour == Behaviour::Stop;
   auto more = [&] { return c.passes_left > 0 || final_stretch; };
   for (std::size_t i = 0; i < step.lamps.size() && more(); ++i)
   {
     const int index = first + static_cast<int>(i);
-    const auto it = std::find_if(on_edge.begin(), on_edge.end(), [&](const LampOnEdge& l) { return l.lamp == step.lamps[i]; });
+    const auto it = std::find_if(on_edge.begin(), on_edge.end(),
+                                 [&](const LampOnEdge& l) { return l.lamp == step.lamps[i]; });
     if (index < c.progress.lamps_passed - 1 || it == on_edge.end())
       continue;
     LampPlan p = planLamp(c.q, line, *it, c.cam, c.rate, c.hp);
