@@ -1,13 +1,16 @@
 // Obstacle avoidance for the reference path (doc/navigation.md#obstacle-avoidance): the shortest
 // way from a to b on the visibility graph of the obstacle polygons grown by the clearance.
 //
-// Growing: each side is pushed outward by the clearance; at a convex corner the disc of radius
-// `clearance` around the corner is circumscribed by tangent lines at most 45 degrees apart
-// (a single mitre for corners of 90 degrees or more, up to 4 points for a needle), so the grown
-// polygon always contains the exact clearance region (the Minkowski sum with the disc) and is at
-// most 1/cos(22.5 deg) = 8 % wider than it at the corners. The plain mitre
-// (clearance / sin(half angle)) would grow without bound at sharp corners; capping it would cut
-// into the region. At a reflex corner the two pushed sides meet at their intersection.
+// Growing: a polygon is replaced by its convex hull, and each side of the hull is pushed outward
+// by the clearance; at every corner the disc of radius `clearance` round the corner is
+// circumscribed by tangent lines at most 45 degrees apart (one mitre point for corners of 90
+// degrees or more, up to 4 points for a needle), so the grown polygon always contains the exact
+// clearance region (the Minkowski sum with the disc) and is at most 1/cos(22.5 deg) - 1 = 8 %
+// of the clearance wider than it, at the corners. The plain mitre (clearance / sin(half angle))
+// would grow without bound at sharp corners and a capped one would cut into the region. The hull
+// is conservative for a non-convex obstacle (its pockets are given up) and avoids what offsetting
+// a concave outline needs: where the pushed sides of a narrow pocket cross, the offset outline
+// intersects itself and an even-odd inside test would call the doubly covered part free.
 
 #include "ceiling_lamp_nav/navigation/trajectory.h"
 
@@ -33,19 +36,33 @@ double cross(const Pt& o, const Pt& a, const Pt& b)
   return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
 }
 
-double signedArea2(const std::vector<Pt>& p)
+//! Convex hull, counter-clockwise, without collinear points (Andrew's monotone chain).
+std::vector<Pt> convexHull(std::vector<Pt> p)
 {
-  double a = 0.0;
+  std::sort(p.begin(), p.end(), [](const Pt& a, const Pt& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  if (p.size() < 3)
+    return p;
+  std::vector<Pt> h(2 * p.size());
+  std::size_t k = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
-    a += p[i].x * p[(i + 1) % p.size()].y - p[(i + 1) % p.size()].x * p[i].y;
-  return a;
+  {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0.0)
+      --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;)
+  {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0.0)
+      --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
 }
 
-//! The polygon grown by `c` (> 0), counter-clockwise.
-std::vector<Pt> grow(std::vector<Pt> p, double c)
+//! The convex polygon `p` (counter-clockwise) grown by `c` (> 0).
+std::vector<Pt> grow(const std::vector<Pt>& p, double c)
 {
-  if (signedArea2(p) < 0.0)
-    std::reverse(p.begin(), p.end());
   const std::size_t n = p.size();
   std::vector<Pt> out;
   for (std::size_t i = 0; i < n; ++i)
@@ -54,21 +71,12 @@ std::vector<Pt> grow(std::vector<Pt> p, double c)
     const Pt& cur = p[i];
     const Pt& next = p[(i + 1) % n];
     // Outward normals of the sides prev->cur and cur->next (counter-clockwise: right-hand side).
-    const double l1 = std::hypot(cur.x - prev.x, cur.y - prev.y), l2 = std::hypot(next.x - cur.x, next.y - cur.y);
-    if (l1 < 1e-12 || l2 < 1e-12)
-      continue;
-    const double a1 = std::atan2(-(cur.x - prev.x) / l1, (cur.y - prev.y) / l1);
-    double a2 = std::atan2(-(next.x - cur.x) / l2, (next.y - cur.y) / l2);
-    double turn = std::remainder(a2 - a1, 2.0 * M_PI);  // exterior angle, > 0 at a convex corner
-    if (turn <= 1e-9)
-    {
-      // Reflex (or straight) corner: where the two pushed sides meet.
-      const double half = 0.5 * turn, mid = a1 + half;
-      const double r = c / std::max(std::cos(half), 0.2);
-      out.push_back({ cur.x + r * std::cos(mid), cur.y + r * std::sin(mid) });
-      continue;
-    }
-    const int k = static_cast<int>(std::ceil(turn / (M_PI / 4.0) - 1e-9));
+    const double a1 = std::atan2(-(cur.x - prev.x), cur.y - prev.y);
+    const double a2 = std::atan2(-(next.x - cur.x), next.y - cur.y);
+    double turn = std::remainder(a2 - a1, 2.0 * M_PI);  // exterior angle, > 0 on a convex hull
+    if (turn <= 0.0)
+      turn += 2.0 * M_PI;
+    const int k = std::max(1, static_cast<int>(std::ceil(turn / (M_PI / 4.0) - 1e-9)));
     const double step = turn / k, r = c / std::cos(0.5 * step);
     for (int j = 0; j < k; ++j)
     {
@@ -228,6 +236,9 @@ std::vector<std::pair<double, double>> avoidObstacles(const std::vector<MapObsta
     std::vector<Pt> p;
     for (const auto& v : o.polygon)
       p.push_back({ v.first, v.second });
+    p = convexHull(p);
+    if (p.size() < 3)
+      continue;  // no area (the map loader refuses such polygons)
     grown.push_back(clearance > 0.0 ? grow(p, clearance) : p);
   }
   if (insideAny(grown, a) || insideAny(grown, b))

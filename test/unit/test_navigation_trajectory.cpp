@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -377,6 +378,61 @@ TEST(Trajectory, AvoidObstaclesDirect)
                                            { "s", { { -2.2, -2.2 }, { 2.2, -2.2 }, { 2.2, -2 }, { -2.2, -2 } }, {} } };
   EXPECT_TRUE(avoidObstacles(walls, 0.3, 0.0, 0.0, 10.0, 0.0).empty());
   EXPECT_EQ(avoidObstacles(walls, 0.3, 0.0, 0.0, 1.0, 1.0).size(), 2u);  // inside the ring: free
+}
+
+// Random star-shaped (often non-convex) polygons and random ends: every route returned starts at
+// a, ends at b and keeps the clearance from every polygon; a U-shaped obstacle's pocket is given
+// up (the convex hull is grown), never entered.
+TEST(Trajectory, AvoidObstaclesRandomPolygonsKeepTheClearance)
+{
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int routed = 0, detours = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    std::vector<MapObstacle> obstacles;
+    const int n_obstacles = 1 + trial % 3;
+    for (int k = 0; k < n_obstacles; ++k)
+    {
+      MapObstacle o;
+      o.id = "o" + std::to_string(k);
+      const double cx = 2.0 + 6.0 * u(rng), cy = -2.0 + 4.0 * u(rng);
+      const int n = 3 + static_cast<int>(6 * u(rng));
+      for (int i = 0; i < n; ++i)
+      {
+        const double a = 2.0 * M_PI * (i + 0.8 * u(rng)) / n, r = 0.2 + 0.8 * u(rng);
+        o.polygon.emplace_back(cx + r * std::cos(a), cy + r * std::sin(a));
+      }
+      obstacles.push_back(o);
+    }
+    const double c = 0.1 + 0.4 * u(rng);
+    const double ax = 0.0, ay = -3.0 + 6.0 * u(rng), bx = 10.0, by = -3.0 + 6.0 * u(rng);
+    const auto route = avoidObstacles(obstacles, c, ax, ay, bx, by);
+    if (route.empty())
+      continue;
+    ++routed;
+    detours += route.size() > 2;
+    EXPECT_DOUBLE_EQ(route.front().first, ax);
+    EXPECT_DOUBLE_EQ(route.back().second, by);
+    for (std::size_t i = 1; i < route.size(); ++i)
+      for (const MapObstacle& o : obstacles)
+        ASSERT_GE(distanceToPolygon(o.polygon, route[i - 1].first, route[i - 1].second, route[i].first,
+                                    route[i].second),
+                  c - 1e-9)
+            << "trial " << trial;
+  }
+  EXPECT_GT(routed, 250);
+  EXPECT_GT(detours, 100);
+  // A U open towards a: its 1 m wide pocket is not a way through, nor a place to stop.
+  const std::vector<MapObstacle> u_shape = { { "u", { { 4, -1 }, { 6, -1 }, { 6, 1 }, { 4, 1 }, { 4, 0.5 }, { 5.5, 0.5 },
+                                                      { 5.5, -0.5 }, { 4, -0.5 } }, {} } };
+  EXPECT_TRUE(avoidObstacles(u_shape, 0.2, 0.0, 0.0, 5.0, 0.0).empty());
+  const auto round = avoidObstacles(u_shape, 0.2, 0.0, 0.0, 10.0, 0.0);
+  ASSERT_GE(round.size(), 3u);
+  for (const auto& v : round)
+    EXPECT_FALSE(v.first > 4.0 && v.first < 5.5 && std::abs(v.second) < 0.5);
+  EXPECT_NEAR(distanceToObstacles(u_shape, 5.0, 0.0), 0.5, 1e-12);  // in the pocket: outside the polygon
+  EXPECT_DOUBLE_EQ(distanceToObstacles(u_shape, 5.8, 0.0), 0.0);
 }
 
 TEST(Trajectory, BoxInTheCorridorAvoidedWithClearance)

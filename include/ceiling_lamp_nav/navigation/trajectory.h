@@ -78,9 +78,9 @@ Trajectory planHop(const MapQueries& q, const Mission& mission, const MissionPro
 bool advanceProgress(const MapQueries& q, const Mission& mission, const Pose2d& robot, MissionProgress& progress);
 
 //! @brief Obstacle-free shortest polyline from a to b around the map's obstacle polygons, each
-//! grown by `clearance` (visibility graph over the grown polygons' vertices; convex corners
-//! circumscribe the clearance disc, so the grown polygon contains the whole clearance region;
-//! doc/navigation.md#obstacle-avoidance). Touching a grown outline is allowed. Returns {a, b} when
+//! grown by `clearance` (visibility graph over the grown polygons' vertices; each polygon's
+//! convex hull is grown, its corners circumscribing the clearance disc, so the grown polygon
+//! contains the whole clearance region; doc/navigation.md#obstacle-avoidance). Touching a grown outline is allowed. Returns {a, b} when
 //! the straight segment is free; empty when b (or a) lies inside a grown obstacle or no way exists.
 std::vector<std::pair<double, double>> avoidObstacles(const std::vector<MapObstacle>& obstacles, double clearance,
                                                       double ax, double ay, double bx, double by);
