@@ -14,6 +14,7 @@
   <arg name="scenario" default="$(find ceiling_lamp_nav)/test/closed_loop/faculty_mission.yaml" doc="the simulated world and robot (scenario YAML, no path: cmd_vel drives)"/>
   <arg name="map" default="$(find ceiling_lamp_nav)/maps/faculty.yaml" doc="the map the stack localizes and plans on (the scenario's)"/>
   <arg name="start_node" default="home" doc="graph node the robot starts at (the scenario's start)"/>
+  <arg name="start_pose" default="" doc="[x, y, yaw] instead of start_node (a start node without a yaw); empty: start_node"/>
   <arg name="rate" default="1.0" doc="sim seconds per wall second (>= 1: at or faster than real time)"/>
   <arg name="cruise_speed" default="" doc="navigation cruise speed (m/s); empty: config/navigation.yaml"/>
   <arg name="seed" default="-1" doc="simulator seed (-1: the scenario's)"/>
@@ -32,6 +33,8 @@
     <arg name="required" value="true"/>
     <arg name="cruise_speed" value="$(arg cruise_speed)"/>
   </include>
+
+  <rosparam if="$(eval start_pose != '')" param="/localization/start_pose" subst_value="true">$(arg start_pose)</rosparam>
 
   <include file="$(find ceiling_lamp_nav)/launch/sim.launch">
     <arg name="manager" value="$(arg manager)"/>

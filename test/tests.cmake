@@ -165,6 +165,9 @@ cln_unit_test(test_control_unicycle LINK control)
 cln_unit_test(test_control_supervisor LINK control)
 cln_unit_test(test_navigation_params LINK navigation)
 
+# robot.launch: every argument of the contract reaches its node (roslaunch --dump-params / --args)
+add_test(NAME robot_launch_args COMMAND bash ${PROJECT_SOURCE_DIR}/test/launch/robot_launch_args.sh ${CATKIN_DEVEL_PREFIX})
+
 # --- closed loop: robot.launch capture:=false driving the simulator (test/closed_loop/) ------------
 add_rostest_gtest(closed_loop_faculty_slow test/closed_loop/closed_loop_faculty_slow.test
                   test/closed_loop/closed_loop_mission.cpp)

@@ -249,12 +249,15 @@ void BaseControllerRos::tick()
   status.reason = d.reason == StopReason::None ? "" : toString(d.reason);
   status.message = d.message;
   status.speed_factor = d.speed_factor;
-  if (d.stop && d.reason != StopReason::Idle && d.message != last_stop_logged_)
+  const std::string stop_reason = d.stop && d.reason != StopReason::Idle ? toString(d.reason) : "";
+  if (!stop_reason.empty() && stop_reason != last_stop_logged_)
   {
     ++stats_.stops;
     ROS_WARN_STREAM("[" << name_ << "] stopping: " << d.message);
   }
-  last_stop_logged_ = d.stop && d.reason != StopReason::Idle ? d.message : "";
+  else if (stop_reason.empty() && !last_stop_logged_.empty())
+    ROS_INFO_STREAM("[" << name_ << "] " << last_stop_logged_ << " over: driving again");
+  last_stop_logged_ = stop_reason;
   last_decision_ = d;
   const UnicycleCommand cmd = limiter_.apply(desired, dt);
   if (in.goal_active)

@@ -1,7 +1,9 @@
 // Closed-loop missions on the simulator: robot.launch capture:=false (vision, localization,
 // odometry, navigator, base controller) drives the SimNodelet through cmd_vel. One gtest node,
 // configured by its .test file:
-//   ~goal                 goal node; ~send_via: action (default) or topic (navigate/goal_node)
+//   ~goal                 goal node; ~send_via: action (default), topic (navigate/goal_node) or
+//                         move_base_simple (rviz's 2D Nav Goal: a click 0.5 m from the node)
+//   ~send_early           send the goal before the localization publishes (it must be kept)
 //   ~expect_arrived       true: the goal must end arrived within ~max_position_error (m) and
 //                         ~max_yaw_error_deg of the goal node's pose, measured on ground truth,
 //                         with 0 mislabelled lamps and every lamp of the path identified at least once
@@ -20,6 +22,7 @@
 #include <gtest/gtest.h>
 #include <nodelet/NodeletUnload.h>
 #include <ros/ros.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/String.h>
 
@@ -32,11 +35,12 @@ namespace
 {
 using namespace ceiling_lamp_nav;
 using Client = actionlib::SimpleActionClient<NavigateAction>;
+ros::AsyncSpinner* g_spinner = nullptr;  // stopped before the fixture goes: no callback into a dead object
 
 struct Config
 {
   std::string goal, send_via = "action", expect_message, event = "none", preempt_goal, map_file, manager;
-  bool expect_arrived = true;
+  bool expect_arrived = true, send_early = false;
   int event_after_lamps = 1;
   double max_position_error = 0.01, max_yaw_error_deg = 1.0, time_limit = 400.0;
 };
@@ -47,6 +51,7 @@ Config readConfig()
   Config c;
   p.getParam("goal", c.goal);
   p.param("send_via", c.send_via, c.send_via);
+  p.param("send_early", c.send_early, c.send_early);
   p.param("expect_arrived", c.expect_arrived, c.expect_arrived);
   p.param("expect_message", c.expect_message, c.expect_message);
   p.param("event", c.event, c.event);
@@ -69,7 +74,14 @@ protected:
     feedback_sub_ = nh_.subscribe("navigate/feedback", 50, &ClosedLoop::feedbackCb, this);
     lamps_sub_ = nh_.subscribe("lamps", 50, &ClosedLoop::lampsCb, this);
     goal_pub_ = nh_.advertise<std_msgs::String>("navigate/goal_node", 2, true);
+    click_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("move_base_simple/goal", 2, true);
     estop_pub_ = nh_.advertise<std_msgs::Bool>("emergency_stop", 2, true);
+  }
+
+  ~ClosedLoop() override
+  {
+    if (g_spinner)
+      g_spinner->stop();
   }
 
   void resultCb(const NavigateActionResultConstPtr& r)
@@ -109,7 +121,19 @@ protected:
 
   void send(const std::string& goal, const std::string& via)
   {
-    if (via == "topic")
+    if (via == "move_base_simple")
+    {
+      const auto loaded = loadMap(map_file_);
+      ASSERT_TRUE(loaded.ok() && loaded.map->node(goal)) << "no node " << goal << " in " << map_file_;
+      geometry_msgs::PoseStamped click;
+      click.header.frame_id = "map";
+      click.header.stamp = ros::Time(0);
+      click.pose.position.x = loaded.map->node(goal)->x + 0.3;
+      click.pose.position.y = loaded.map->node(goal)->y - 0.4;
+      click.pose.orientation.w = 1.0;
+      click_pub_.publish(click);
+    }
+    else if (via == "topic")
     {
       std_msgs::String s;
       s.data = goal;
@@ -148,7 +172,8 @@ protected:
   RunCollector collector_;
   Client client_;
   ros::Subscriber result_sub_, feedback_sub_, lamps_sub_;
-  ros::Publisher goal_pub_, estop_pub_;
+  ros::Publisher goal_pub_, click_pub_, estop_pub_;
+  std::string map_file_;
   std::mutex mutex_;
   std::vector<NavigateActionResult> results_;
   NavigateFeedback feedback_;
@@ -160,8 +185,12 @@ TEST_F(ClosedLoop, Mission)
 {
   const Config c = readConfig();
   ASSERT_FALSE(c.goal.empty()) << "~goal not set";
+  map_file_ = c.map_file;
   ASSERT_TRUE(client_.waitForServer(ros::Duration(60.0))) << "no navigate action server";
-  ASSERT_TRUE(waitFor([&] { return collector_.counts().poses > 3; }, 60.0)) << "the localization publishes no pose";
+  if (!c.send_early)
+  {
+    ASSERT_TRUE(waitFor([&] { return collector_.counts().poses > 3; }, 60.0)) << "the localization publishes no pose";
+  }
   send(c.goal, c.send_via);
   const double t0 = ros::Time::now().toSec();
 
@@ -184,7 +213,9 @@ TEST_F(ClosedLoop, Mission)
       }
       else
         unloadLocalization(c.manager);
-      ros::Duration(3.0).sleep();  // the smooth stop: 0.8 m/s at 0.8 m/s^2 takes 1 s
+      // the stop: localization_timeout (1.5 s) for a stale status, then 0.8 m/s at 0.8 m/s^2 in
+      // 1 s, plus the base's lag
+      ros::Duration(4.0).sleep();
       EXPECT_LT(truthSpeed(1.0), 0.01) << c.event << ": the robot did not stop";
       ros::Duration(2.0).sleep();
       EXPECT_LT(truthSpeed(2.0), 0.005) << c.event << ": the robot moved while stopped";
@@ -217,7 +248,9 @@ TEST_F(ClosedLoop, Mission)
       << " m to go";
   const NavigateResult r = results_.back().result;
   if (c.event == "preempt")
+  {
     EXPECT_FALSE(results_.front().result.arrived) << "the preempted goal did not end preempted";
+  }
   if (!c.expect_arrived)
   {
     EXPECT_FALSE(r.arrived);
@@ -258,6 +291,7 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "closed_loop_mission");
   ros::AsyncSpinner spinner(2);
   spinner.start();
+  g_spinner = &spinner;
   const int rc = RUN_ALL_TESTS();
   ros::shutdown();
   return rc;
