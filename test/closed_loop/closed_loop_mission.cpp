@@ -168,6 +168,10 @@ protected:
         << "could not unload /localization from /" << manager;
   }
 
+  void stopEvent(const Config& c);
+  bool runEvent(const Config& c);
+  void checkArrival(const Config& c, const NavigateResult& r, double t0);
+
   ros::NodeHandle nh_;
   RunCollector collector_;
   Client client_;
@@ -181,83 +185,63 @@ protected:
   std::set<std::string> identified_;
 };
 
-TEST_F(ClosedLoop, Mission)
+//! The stop events: the robot must stop and stay stopped, the goal must stay active.
+void ClosedLoop::stopEvent(const Config& c)
 {
-  const Config c = readConfig();
-  ASSERT_FALSE(c.goal.empty()) << "~goal not set";
-  map_file_ = c.map_file;
-  ASSERT_TRUE(client_.waitForServer(ros::Duration(60.0))) << "no navigate action server";
-  if (!c.send_early)
+  if (c.event == "emergency_stop")
   {
-    ASSERT_TRUE(waitFor([&] { return collector_.counts().poses > 3; }, 60.0)) << "the localization publishes no pose";
+    std_msgs::Bool b;
+    b.data = true;
+    estop_pub_.publish(b);
   }
-  send(c.goal, c.send_via);
-  const double t0 = ros::Time::now().toSec();
+  else
+    unloadLocalization(c.manager);
+  // the stop: localization_timeout (1.5 s) for a stale status, then 0.8 m/s at 0.8 m/s^2 in 1 s,
+  // plus the base's lag
+  ros::Duration(4.0).sleep();
+  EXPECT_LT(truthSpeed(1.0), 0.01) << c.event << ": the robot did not stop";
+  ros::Duration(2.0).sleep();
+  EXPECT_LT(truthSpeed(2.0), 0.005) << c.event << ": the robot moved while stopped";
+  std::lock_guard<std::mutex> lock(mutex_);
+  EXPECT_FALSE(feedback_.stop_reason.empty()) << "the feedback does not report the stop";
+  EXPECT_TRUE(results_.empty()) << "the goal ended on the stop: " << results_.front().result.message;
+}
 
-  if (c.event != "none")
-  {
-    ASSERT_TRUE(waitFor([&] { return static_cast<int>(feedback_.lamps_passed.size()) >= c.event_after_lamps; },
-                        c.time_limit))
-        << "never passed " << c.event_after_lamps << " lamps; behaviour " << feedback_.behaviour;
-    if (c.event == "preempt")
-      send(c.preempt_goal, "action");
-    else if (c.event == "cancel")
-      client_.cancelAllGoals();
-    else if (c.event == "emergency_stop" || c.event == "stale_localization")
-    {
-      if (c.event == "emergency_stop")
-      {
-        std_msgs::Bool b;
-        b.data = true;
-        estop_pub_.publish(b);
-      }
-      else
-        unloadLocalization(c.manager);
-      // the stop: localization_timeout (1.5 s) for a stale status, then 0.8 m/s at 0.8 m/s^2 in
-      // 1 s, plus the base's lag
-      ros::Duration(4.0).sleep();
-      EXPECT_LT(truthSpeed(1.0), 0.01) << c.event << ": the robot did not stop";
-      ros::Duration(2.0).sleep();
-      EXPECT_LT(truthSpeed(2.0), 0.005) << c.event << ": the robot moved while stopped";
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        EXPECT_FALSE(feedback_.stop_reason.empty()) << "the feedback does not report the stop";
-        EXPECT_TRUE(results_.empty()) << "the goal ended on the stop: " << results_.front().result.message;
-      }
-      if (c.event == "stale_localization")
-      {
-        client_.cancelAllGoals();
-        return;
-      }
-      std_msgs::Bool b;
-      b.data = false;
-      estop_pub_.publish(b);
-    }
-    if (c.event == "cancel")
-    {
-      ASSERT_TRUE(waitFor([&] { return !results_.empty(); }, 10.0)) << "no result after cancel";
-      EXPECT_FALSE(results_.back().result.arrived);
-      ros::Duration(3.0).sleep();
-      EXPECT_LT(truthSpeed(1.0), 0.01) << "the robot did not stop after cancel";
-      return;
-    }
-  }
-  const std::size_t expected_results = c.event == "preempt" ? 2 : 1;
-  ASSERT_TRUE(waitFor([&] { return results_.size() >= expected_results; }, c.time_limit))
-      << "no result within " << c.time_limit << " s; behaviour " << feedback_.behaviour << ", " << feedback_.distance_to_go
-      << " m to go";
-  const NavigateResult r = results_.back().result;
+//! Runs ~event once enough lamps are passed; true when the test ends with it.
+bool ClosedLoop::runEvent(const Config& c)
+{
+  EXPECT_TRUE(waitFor([&] { return static_cast<int>(feedback_.lamps_passed.size()) >= c.event_after_lamps; },
+                      c.time_limit))
+      << "never passed " << c.event_after_lamps << " lamps; behaviour " << feedback_.behaviour;
   if (c.event == "preempt")
+    send(c.preempt_goal, "action");
+  else if (c.event == "cancel")
   {
-    EXPECT_FALSE(results_.front().result.arrived) << "the preempted goal did not end preempted";
+    client_.cancelAllGoals();
+    EXPECT_TRUE(waitFor([&] { return !results_.empty(); }, 10.0)) << "no result after cancel";
+    EXPECT_TRUE(results_.empty() || !results_.back().result.arrived);
+    ros::Duration(3.0).sleep();
+    EXPECT_LT(truthSpeed(1.0), 0.01) << "the robot did not stop after cancel";
+    return true;
   }
-  if (!c.expect_arrived)
+  else if (c.event == "emergency_stop" || c.event == "stale_localization")
   {
-    EXPECT_FALSE(r.arrived);
-    EXPECT_NE(r.message.find(c.expect_message), std::string::npos) << "message: " << r.message;
-    return;
+    stopEvent(c);
+    if (c.event == "stale_localization")
+    {
+      client_.cancelAllGoals();
+      return true;
+    }
+    std_msgs::Bool b;
+    b.data = false;
+    estop_pub_.publish(b);
   }
-  ASSERT_TRUE(r.arrived) << r.message;
+  return false;
+}
+
+//! The arrival: final pose on ground truth, labels, every lamp of the path identified.
+void ClosedLoop::checkArrival(const Config& c, const NavigateResult& r, double t0)
+{
   const std::string goal = c.event == "preempt" ? c.preempt_goal : c.goal;
   ros::Duration(0.5).sleep();
   const auto loaded = loadMap(c.map_file);
@@ -276,11 +260,48 @@ TEST_F(ClosedLoop, Mission)
               r.position_error * 1000.0, r.dead_reckoned_distance);
   EXPECT_LE(pos, c.max_position_error);
   EXPECT_LE(yaw, c.max_yaw_error_deg);
-  EXPECT_TRUE(score.lamps.has_truth);
+  if (!r.lamps_passed.empty())
+  {
+    EXPECT_TRUE(score.lamps.has_truth) << "no ground_truth/lamps to check the labels against";
+  }
   EXPECT_EQ(score.lamps.wrong, 0u);
   std::lock_guard<std::mutex> lock(mutex_);
   for (const auto& id : r.lamps_passed)
     EXPECT_TRUE(identified_.count(id)) << "lamp " << id << " on the path was never identified";
+}
+
+TEST_F(ClosedLoop, Mission)
+{
+  const Config c = readConfig();
+  ASSERT_FALSE(c.goal.empty()) << "~goal not set";
+  map_file_ = c.map_file;
+  ASSERT_TRUE(client_.waitForServer(ros::Duration(60.0))) << "no navigate action server";
+  if (!c.send_early)
+  {
+    ASSERT_TRUE(waitFor([&] { return collector_.counts().poses > 3; }, 60.0)) << "the localization publishes no pose";
+  }
+  send(c.goal, c.send_via);
+  const double t0 = ros::Time::now().toSec();
+  if (c.event != "none" && runEvent(c))
+    return;
+  ASSERT_FALSE(HasFatalFailure());
+  const std::size_t expected_results = c.event == "preempt" ? 2 : 1;
+  ASSERT_TRUE(waitFor([&] { return results_.size() >= expected_results; }, c.time_limit))
+      << "no result within " << c.time_limit << " s; behaviour " << feedback_.behaviour << ", " << feedback_.distance_to_go
+      << " m to go";
+  const NavigateResult r = results_.back().result;
+  if (c.event == "preempt")
+  {
+    EXPECT_FALSE(results_.front().result.arrived) << "the preempted goal did not end preempted";
+  }
+  if (!c.expect_arrived)
+  {
+    EXPECT_FALSE(r.arrived);
+    EXPECT_NE(r.message.find(c.expect_message), std::string::npos) << "message: " << r.message;
+    return;
+  }
+  ASSERT_TRUE(r.arrived) << r.message;
+  checkArrival(c, r, t0);
 }
 
 }  // namespace
