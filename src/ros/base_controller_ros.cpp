@@ -132,6 +132,7 @@ void BaseControllerRos::statusCb(const LocalizationStatusConstPtr& msg)
 {
   std::lock_guard<std::mutex> lock(mutex_);
   status_time_ = ros::Time::now().toSec();
+  status_stamp_ = msg->header.stamp.toSec();
   loc_state_ = msg->state <= LocalizationStatus::LOST ? static_cast<LocState>(msg->state) : LocState::Unknown;
 }
 
@@ -157,6 +158,27 @@ std::optional<Pose2d> BaseControllerRos::robotPose()
     stats_.last_tf_error = e.what();
     return std::nullopt;
   }
+}
+
+bool BaseControllerRos::confirmArrival(const std::optional<Pose2d>& robot, double now)
+{
+  // Arrived only on an estimate from an image taken after the robot stopped: the last turn or
+  // metres may have been dead-reckoned, and the first image after them may move the estimate.
+  if (stopped_since_ < 0.0)
+    stopped_since_ = now;
+  if (!(status_stamp_ > stopped_since_))
+    return false;
+  const std::optional<Pose2d> pose = robot ? robot : robotPose();
+  if (pose && atGoal(*pose))
+    return true;
+  if (pose)
+    ROS_INFO_STREAM("[" << name_ << "] the estimate from an image after stopping is "
+                        << std::hypot(reference_.goal.x - pose->x, reference_.goal.y - pose->y) * 1000.0 << " mm, "
+                        << std::fabs(wrapAngle(reference_.goal.theta - pose->yaw)) * 180.0 / M_PI
+                        << " deg from the goal: approaching again");
+  arrived_ = false;
+  stopped_since_ = -1.0;
+  return false;
 }
 
 bool BaseControllerRos::atGoal(const Pose2d& robot) const
@@ -266,9 +288,11 @@ void BaseControllerRos::tick()
     holding_since_ = now;
   const bool stopped = std::fabs(odom_v_) < params_.stopped_speed && std::fabs(odom_w_) < 0.01 &&
                        std::fabs(cmd.v) < 1e-9 && std::fabs(cmd.w) < 1e-9;
-  status.at_goal = arrived_ && stopped;
+  status.at_goal = arrived_ && stopped && confirmArrival(robot, now);
+  if (!arrived_ || !stopped)
+    stopped_since_ = -1.0;
   if (arrived_)
-    status.state = stopped ? BaseControllerStatus::HOLDING : BaseControllerStatus::APPROACHING;
+    status.state = status.at_goal ? BaseControllerStatus::HOLDING : BaseControllerStatus::APPROACHING;
   const bool publish_cmd = in.goal_active || arrived_ || std::fabs(cmd.v) > 0.0 || std::fabs(cmd.w) > 0.0 ||
                            (holding_since_ >= 0.0 && now - holding_since_ < kHoldPublishTime);
   if (publish_cmd)

@@ -49,6 +49,9 @@ private:
   //! The command the laws ask for now (before the limits), and the status it leaves.
   UnicycleCommand lawCommand(const Pose2d& robot, BaseControllerStatus& status);
   bool atGoal(const Pose2d& robot) const;
+  //! At the goal and stopped: true once an estimate from an image taken after the stop still says
+  //! so; false while waiting for that image; an estimate outside the tolerances restarts the approach.
+  bool confirmArrival(const std::optional<Pose2d>& robot, double now);
   void publish(const UnicycleCommand& cmd, BaseControllerStatus& status, const ros::Time& now);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
 
@@ -61,6 +64,8 @@ private:
   BaseReference reference_;
   bool have_reference_ = false;
   double reference_time_ = -1e9, odom_time_ = -1e9, status_time_ = -1e9;
+  double status_stamp_ = -1e9;    // image time of the last localization status
+  double stopped_since_ = -1.0;   // time the base stopped at the goal (-1: not stopped there)
   LocState loc_state_ = LocState::Unknown;
   bool estop_ = false;
   double odom_v_ = 0.0, odom_w_ = 0.0;  // measured base velocity
