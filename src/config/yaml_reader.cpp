@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/config/yaml_reader.h"
 
+#include "ceiling_lamp_nav/config/text_format.h"
+
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -55,11 +57,12 @@ std::string numberText(double v)
 std::string YamlProblems::format(const std::string& file, const std::string& entry, const std::string& key,
                                  const std::string& what, const YAML::Mark& mark)
 {
+  // Entries and keys may come from the file (ids, unknown keys): short and printable, as values.
   std::string s = file + ": ";
   if (!entry.empty())
-    s += entry + ": ";
+    s += printableExcerpt(entry, 100) + ": ";
   if (!key.empty())
-    s += key + ": ";
+    s += printableExcerpt(key) + ": ";
   return s + what + lineSuffix(mark);
 }
 
@@ -93,9 +96,7 @@ std::string flowYaml(const YAML::Node& n, std::size_t max_len)
   e << n;
   std::string s = e.c_str() ? e.c_str() : "";
   std::replace(s.begin(), s.end(), '\n', ' ');
-  if (s.size() > max_len)
-    s = s.substr(0, max_len - 3) + "...";
-  return s;
+  return printableExcerpt(s, max_len);
 }
 
 std::string describeYaml(const YAML::Node& n)
@@ -105,8 +106,8 @@ std::string describeYaml(const YAML::Node& n)
   if (n.IsScalar())
   {
     if (n.Tag() == "!")
-      return "the quoted string \"" + n.Scalar() + "\"";
-    return "\"" + n.Scalar() + "\"";
+      return "the quoted string " + quotedExcerpt(n.Scalar());
+    return quotedExcerpt(n.Scalar());
   }
   if (n.IsSequence())
     return "a list " + flowYaml(n);
@@ -170,6 +171,14 @@ std::optional<std::string> readTextFile(const std::string& path, YamlProblems& p
 
 YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bool allow_empty)
 {
+  // Binary or wrongly encoded content would reach the messages as raw bytes (a scalar quoted in
+  // "expected a mapping", or a byte in the parser's message): refused here, in one line.
+  const std::string not_text = describeNonText(text);
+  if (!not_text.empty())
+  {
+    problems.fileError("not valid YAML text: " + not_text);
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
   std::vector<YAML::Node> docs;
   try
   {
@@ -180,7 +189,7 @@ YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bo
     std::string where;
     if (!e.mark.is_null())
       where = " at line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1);
-    problems.fileError("not valid YAML: " + e.msg + where);
+    problems.fileError("not valid YAML: " + printableExcerpt(e.msg, 120) + where);
     return YAML::Node(YAML::NodeType::Undefined);
   }
   if (docs.empty() ||
@@ -347,7 +356,7 @@ bool YamlMap::number(const std::string& key, double& out, bool required, const N
   }
   if (!*parsed)
   {
-    error(key, "not a finite number: \"" + v.Scalar() + "\"");
+    error(key, "not a finite number: " + quotedExcerpt(v.Scalar()));
     return false;
   }
   if (rule.ok && !rule.ok(value))
@@ -480,7 +489,7 @@ std::string yamlListEntryName(const std::string& list, std::size_t i, const YAML
   {
     const YAML::Node id = item[id_key];
     if (id.IsDefined() && id.IsScalar() && !id.Scalar().empty())
-      s += " (" + id.Scalar() + ")";
+      s += " (" + printableExcerpt(id.Scalar(), 24) + ")";
   }
   return s;
 }

@@ -7,6 +7,7 @@
 
 #include "ceiling_lamp_nav/map/topological_map.h"
 
+#include "ceiling_lamp_nav/config/text_format.h"
 #include "ceiling_lamp_nav/config/yaml_reader.h"
 
 #include <algorithm>
@@ -66,7 +67,7 @@ std::string edgeEntryName(std::size_t i, const YAML::Node& item)
     const bool fok = definedScalar(f) && !f.Scalar().empty();
     const bool tok = definedScalar(t) && !t.Scalar().empty();
     if (fok && tok)
-      s += " (" + f.Scalar() + " -> " + t.Scalar() + ")";
+      s += " (" + printableExcerpt(f.Scalar(), 24) + " -> " + printableExcerpt(t.Scalar(), 24) + ")";
   }
   return s;
 }
@@ -181,7 +182,7 @@ private:
     {
       map_.frame_id = frame;
       if (frame[0] == '/')
-        root_.warn("frame_id", "\"" + frame + "\" starts with '/', which tf2 refuses in frame ids");
+        root_.warn("frame_id", quotedExcerpt(frame) + " starts with '/', which tf2 refuses in frame ids");
     }
     if (root_.has("ceiling_height") && root_.number("ceiling_height", height_, false, NumberRule::positive()))
       map_.ceiling_height = height_;
@@ -230,7 +231,7 @@ private:
     auto ins = first.emplace(id, item.entry());
     if (ins.second)
       return true;
-    item.error("id", "duplicate id \"" + id + "\", already used by " + ins.first->second);
+    item.error("id", "duplicate id " + quotedExcerpt(id) + ", already used by " + ins.first->second);
     return false;
   }
 
@@ -299,7 +300,7 @@ private:
         n.type = *t;
       else
       {
-        item.error("type", "unknown node type \"" + type + "\" (expected one of " + kNodeTypeList + ")");
+        item.error("type", "unknown node type " + quotedExcerpt(type) + " (expected one of " + kNodeTypeList + ")");
         ok = false;
       }
     }
@@ -327,7 +328,7 @@ private:
       return false;
     if (node_first_.count(id) || idInList(nodes_, id))
       return true;
-    item.error(end, "unknown node \"" + id + "\"");
+    item.error(end, "unknown node " + quotedExcerpt(id));
     return false;
   }
 
@@ -355,7 +356,7 @@ private:
       const std::string& id = l.Scalar();
       if (!lamp_first_.count(id) && !idInList(lamps_, id))
       {
-        item.error(key, "unknown lamp \"" + id + "\"", l.Mark().is_null() ? item.node().Mark() : l.Mark());
+        item.error(key, "unknown lamp " + quotedExcerpt(id), l.Mark().is_null() ? item.node().Mark() : l.Mark());
         ok = false;
         continue;
       }
@@ -494,7 +495,7 @@ MapLoadResult loadMapFromString(const std::string& yaml_text, const std::string&
   catch (const YAML::Exception& e)
   {
     // yaml-cpp throws on odd content during conversion; report, never crash.
-    problems.fileError("cannot interpret the YAML: " + e.msg);
+    problems.fileError("cannot interpret the YAML: " + printableExcerpt(e.msg, 120));
     return resultOf(problems, std::nullopt);
   }
 }

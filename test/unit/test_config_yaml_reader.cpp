@@ -2,11 +2,14 @@
 // key checks.
 #include "ceiling_lamp_nav/config/yaml_reader.h"
 
+#include "ceiling_lamp_nav/config/text_format.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <random>
 
 using namespace ceiling_lamp_nav;
 
@@ -156,4 +159,78 @@ TEST(YamlValues, DescribeQuotesShortly)
   EXPECT_EQ(longlist.substr(longlist.size() - 3), "...");
   EXPECT_EQ(closestKey("ceiling_heigth", { "lamps", "ceiling_height" }), "ceiling_height");
   EXPECT_EQ(closestKey("zzz", { "lamps" }), "");
+}
+
+TEST(TextExcerpt, ShortPrintableAndCutWithAnEllipsis)
+{
+  EXPECT_EQ(printableExcerpt("abc"), "abc");
+  EXPECT_EQ(quotedExcerpt("L04"), "\"L04\"");
+  EXPECT_EQ(printableExcerpt("a\tb\nc\r\x1b[31m\x7f"), "a\\tb\\nc\\r\\x1b[31m\\x7f");
+  EXPECT_EQ(printableExcerpt(std::string("n\0l", 3)), "n\\x00l");
+  EXPECT_EQ(printableExcerpt("L\xc3\xa4mpe"), "L\xc3\xa4mpe");            // UTF-8 kept
+  EXPECT_EQ(printableExcerpt("L\xe9mpe \xc0\x80"), "L\\xe9mpe \\xc0\\x80");  // Latin-1, overlong NUL
+  EXPECT_EQ(printableExcerpt("\xed\xa0\x80"), "\\xed\\xa0\\x80");           // a surrogate is no character
+  EXPECT_EQ(printableExcerpt(std::string(60, 'x')), std::string(60, 'x'));
+  EXPECT_EQ(printableExcerpt(std::string(61, 'x')), std::string(57, 'x') + "...");
+  EXPECT_EQ(printableExcerpt(std::string(100, 'x'), 10), "xxxxxxx...");
+  // Cut between characters and escapes, never inside one: 57 characters of "ä" (2 bytes each).
+  std::string umlauts;
+  for (int i = 0; i < 100; ++i)
+    umlauts += "\xc3\xa4";
+  EXPECT_EQ(printableExcerpt(umlauts), umlauts.substr(0, 2 * 57) + "...");
+  EXPECT_EQ(printableExcerpt(std::string(100, '\x01'), 12), "\\x01\\x01...");
+}
+
+TEST(TextExcerpt, NonTextIsDescribedWithWhereItStarts)
+{
+  EXPECT_EQ(describeNonText(""), "");
+  EXPECT_EQ(describeNonText("a: 1\n\tb: L\xc3\xa4mpe\r\n"), "");
+  EXPECT_EQ(describeNonText("\xef\xbb\xbf" "a: 1\n"), "");                    // UTF-8 byte order mark
+  EXPECT_EQ(describeNonText(std::string("\xff\xfe" "a\0:\0", 6)), "");      // UTF-16: left to the parser
+  EXPECT_EQ(describeNonText(std::string("abc\0def", 7)), "the file is binary (NUL byte at offset 3)");
+  EXPECT_EQ(describeNonText("a: 1\nb: caf\xe9\n"),
+            "invalid UTF-8 byte 0xe9 at line 2, column 7 (YAML files must be UTF-8; was it saved as Latin-1?)");
+  EXPECT_EQ(describeNonText("a: \xc3\xa4\xc3\xa4\x1b\n"), "control character 0x1b at line 1, column 6");
+  std::mt19937 rng(3);
+  std::string noise(4096, 'x');
+  for (char& c : noise)
+    c = static_cast<char>(0x80 + rng() % 128);  // no NUL, nearly all invalid UTF-8
+  EXPECT_EQ(describeNonText(noise).rfind("the file is binary (", 0), 0u) << describeNonText(noise);
+}
+
+TEST(YamlDocument, BinaryAndHugeContentGiveOneShortError)
+{
+  YamlProblems bin("b.yaml");
+  EXPECT_FALSE(parse(std::string("a: 1\n\0\0\0", 8), bin).IsDefined());
+  ASSERT_EQ(bin.errors().size(), 1u);
+  EXPECT_EQ(bin.errors()[0], "b.yaml: not valid YAML text: the file is binary (NUL byte at offset 5)");
+
+  YamlProblems latin("l.yaml");
+  EXPECT_FALSE(parse("id: L\xe9mpe\n", latin).IsDefined());
+  ASSERT_EQ(latin.errors().size(), 1u);
+  EXPECT_EQ(latin.errors()[0].rfind("l.yaml: not valid YAML text: invalid UTF-8 byte 0xe9 at line 1, column 6", 0), 0u)
+      << latin.errors()[0];
+
+  // The parser's own message may carry a byte of the text: escaped.
+  YamlProblems esc("e.yaml");
+  EXPECT_FALSE(parse("a: \"\\\xc3\xa4\"\n", esc).IsDefined());
+  ASSERT_EQ(esc.errors().size(), 1u);
+  EXPECT_EQ(esc.errors()[0], "e.yaml: not valid YAML: unknown escape character: \\xc3 at line 1, column 7");
+
+  // Values, keys and ids from the file are quoted shortly.
+  const std::string huge(20000, '0');
+  EXPECT_EQ(describeYaml(YAML::Load(huge)), "\"" + std::string(57, '0') + "...\"");
+  EXPECT_EQ(describeYaml(YAML::Load("'" + huge + "'")), "the quoted string \"" + std::string(57, '0') + "...\"");
+  YamlProblems keys("k.yaml");
+  const std::string long_key(1000, 'k');  // an implicit key has at most 1024 characters
+  const YAML::Node root = parse(long_key + ": 1\nlamps: [{id: " + huge + "}]\nc: 1" + huge + "\n", keys);
+  ASSERT_TRUE(root.IsMap());
+  YamlMap(root, "", keys).checkKeys({ "lamps", "c" }, UnknownKeyPolicy::Error);
+  double c = 0.0;
+  YamlMap(root, "", keys).number("c", c);
+  const std::string entry = yamlListEntryName("lamps", 0, root["lamps"][0]);
+  EXPECT_EQ(entry, "lamps[0] (" + std::string(21, '0') + "...)");
+  ASSERT_EQ(keys.errors().size(), 2u);
+  for (const std::string& e : keys.errors())
+    EXPECT_LT(e.size(), 200u) << e.substr(0, 300);
 }

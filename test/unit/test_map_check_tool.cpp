@@ -6,9 +6,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -267,4 +269,69 @@ TEST(CheckMap, ShippedInvalidMaps)
     f + ": edges[0] (home -> corner): lamps[1]: unknown lamp \"L99\" (line 14)",
   };
   EXPECT_EQ(lines(r.err), expected) << r.err;
+}
+
+namespace
+{
+//! The stderr of refused files: one line per file, naming it, short and free of raw control bytes.
+void expectOneShortLineEach(const ToolRun& r, const std::vector<std::string>& files)
+{
+  EXPECT_EQ(r.status, 1);
+  const std::vector<std::string> l = lines(r.err);
+  ASSERT_EQ(l.size(), files.size()) << r.err.substr(0, 400);
+  for (std::size_t i = 0; i < l.size(); ++i)
+  {
+    EXPECT_LT(l[i].size(), 200u) << l[i].substr(0, 400);
+    EXPECT_EQ(l[i].rfind(files[i] + ": ", 0), 0u) << l[i].substr(0, 400);
+    EXPECT_TRUE(std::all_of(l[i].begin(), l[i].end(), [](char c) { return static_cast<unsigned char>(c) >= 0x20; }))
+        << "raw control byte in: " << l[i].substr(0, 400);
+  }
+}
+}  // namespace
+
+// A binary or wrongly encoded file is refused in one short line that says why, never quoting it.
+TEST(CheckMap, BinaryAndNonUtf8FilesGiveOneShortLine)
+{
+  TempFiles t;
+  std::mt19937 rng(7);
+  std::string bytes(16384, '\0');
+  for (char& c : bytes)
+    c = static_cast<char>(1 + rng() % 255);  // no NUL yet
+  const std::string no_nul = t.write("random.yaml", bytes);
+  bytes[1234] = '\0';
+  bytes[5000] = '\0';
+  const std::string binary = t.write("binary.yaml", bytes);
+  const std::string latin1 = t.write("latin1.yaml", "ceiling_height: 2.9\nlamps:\n  - {id: L\xe9mpe, x: 1, y: 0, yaw: 0}\n"
+                                                    "# Flur gr\xfcn\nnodes: []\nedges: []\n");
+
+  const ToolRun b = run({ binary });
+  expectOneShortLineEach(b, { binary });
+  EXPECT_EQ(b.err, binary + ": not valid YAML text: the file is binary (NUL byte at offset 1234)\n");
+  const ToolRun n = run({ no_nul });
+  expectOneShortLineEach(n, { no_nul });
+  EXPECT_EQ(n.err.rfind(no_nul + ": not valid YAML text: the file is binary (", 0), 0u) << n.err.substr(0, 400);
+  const ToolRun l = run({ latin1 });
+  expectOneShortLineEach(l, { latin1 });
+  EXPECT_EQ(l.err.rfind(latin1 + ": not valid YAML text: invalid UTF-8 byte 0xe9 at line 3, column 11", 0), 0u) << l.err;
+
+  // All at once: one line each, in order.
+  const ToolRun all = run({ binary, latin1, no_nul, kL });
+  expectOneShortLineEach(all, { binary, latin1, no_nul });
+  EXPECT_EQ(all.out, kL + ": 9 lamps, 3 nodes, 2 edges\n");
+}
+
+// Huge single-line files: a plain scalar is valid YAML but no map (the value is quoted, cut);
+// an unclosed flow sequence is not valid YAML (parser line and column, nothing quoted).
+TEST(CheckMap, HugeSingleLineFilesGiveOneShortLine)
+{
+  TempFiles t;
+  const std::string scalar = t.write("scalar.yaml", std::string(20000, 'x') + "\n");
+  const std::string unclosed = t.write("unclosed.yaml", "[" + std::string(20000, 'x') + "\n");
+  const ToolRun s = run({ scalar });
+  expectOneShortLineEach(s, { scalar });
+  EXPECT_EQ(s.err, scalar + ": top level: expected a mapping with lamps, nodes and edges, got \"" + std::string(57, 'x') +
+                       "...\" (line 1)\n");
+  const ToolRun u = run({ unclosed });
+  expectOneShortLineEach(u, { unclosed });
+  EXPECT_EQ(u.err, unclosed + ": not valid YAML: end of sequence flow not found at line 2, column 1\n");
 }

@@ -652,3 +652,31 @@ TEST(MapLoader, ObstacleErrorsAllInOnePassExactFormat)
   EXPECT_EQ(not_list.errors[0].rfind("m.yaml: obstacles: expected a list of {id, polygon: [[x, y], ...]}, got", 0), 0u)
       << not_list.errors[0];
 }
+
+// Whatever the file holds, each message is one short line: ids, types and values are quoted cut,
+// and binary content is refused before the parser sees it.
+TEST(MapLoader, MessagesQuoteFileContentShortly)
+{
+  const std::string huge(5000, 'q');
+  const MapLoadResult r = loadMapFromString(
+      "ceiling_height: 2.9\nlamp_size: {length: 1.2, width: 0.3}\nlamps:\n  - {id: " + huge + ", x: 0, y: 0, yaw: 0}\n"
+      "  - {id: " + huge + ", x: 1, y: 0, yaw: 0}\nnodes:\n  - {id: a, type: \"hall\\e[31m" + huge + "\", x: 0, y: 0}\n"
+      "edges:\n  - {from: a, to: " + huge + ", lamps: [" + huge + "x]}\n",
+      "m.yaml");
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.errors.size(), 4u) << joined(r.errors).substr(0, 2000);
+  for (const std::string& e : r.errors)
+  {
+    EXPECT_LT(e.size(), 200u) << e.substr(0, 400);
+    EXPECT_EQ(e.find('\x1b'), std::string::npos) << e.substr(0, 400);
+  }
+  EXPECT_TRUE(contains(r.errors, "m.yaml: nodes[0] (a): type: unknown node type \"hall\\x1b[31m" + std::string(45, 'q') +
+                                     "...\" (expected one of corridor, t_junction, corner, end_corridor, door, room) "
+                                     "(line 7)"))
+      << joined(r.errors).substr(0, 2000);
+
+  std::string bytes(16384, 'a');
+  bytes[1000] = '\0';
+  const MapLoadResult bin = loadMapFromString(bytes, "b.yaml");
+  EXPECT_EQ(bin.errors, std::vector<std::string>{ "b.yaml: not valid YAML text: the file is binary (NUL byte at offset 1000)" });
+}

@@ -175,6 +175,8 @@ TEST_F(SimScenario, MissingAndBrokenFiles)
             std::string::npos);
   EXPECT_NE(errorOf("map: [unclosed\n").find("not valid YAML"), std::string::npos);
   EXPECT_NE(errorOf("").find("file is empty"), std::string::npos);
+  EXPECT_NE(errorOf(std::string("map: x\n\0\0", 9)).find("s.yaml: not valid YAML text: the file is binary (NUL byte at offset 7)"),
+            std::string::npos);
   try
   {
     loadScenario(dir_ + "/does_not_exist.yaml");

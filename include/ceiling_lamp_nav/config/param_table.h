@@ -9,6 +9,7 @@
 //! Defaults are those of the configuration struct's member initializers (a default-constructed
 //! `Config`), so there is no second list of defaults to keep in step.
 
+#include "ceiling_lamp_nav/config/text_format.h"
 #include "ceiling_lamp_nav/config/yaml_reader.h"
 
 #include <algorithm>
@@ -237,7 +238,7 @@ public:
     }
     catch (const YAML::Exception& e)
     {
-      problems.error("", key, "value '" + value + "' is not valid YAML: " + e.msg);
+      problems.error("", key, "value '" + printableExcerpt(value) + "' is not valid YAML: " + printableExcerpt(e.msg, 120));
       return;
     }
     YAML::Node m(YAML::NodeType::Map);

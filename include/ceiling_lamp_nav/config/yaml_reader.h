@@ -10,7 +10,10 @@
 //! and is left out at the top level; `<key>` is left out when the problem is the entry itself;
 //! the line is 1-based and left out when unknown. A problem of the whole file is `FILE: <what>`
 //! (`cannot open: No such file or directory`, `file is empty`, `not valid YAML: ... at line N,
-//! column M`). Messages quote the offending value (describeYaml()).
+//! column M`, or `not valid YAML text: the file is binary (NUL byte at offset N)` for content that
+//! is not UTF-8 text, refused before the parser sees it). Messages quote the offending value
+//! (describeYaml()); whatever comes from the file (values, keys, ids) is quoted short and printable
+//! (printableExcerpt(), text_format.h), so each message stays one short line.
 //!
 //! Numbers follow the YAML 1.2 core schema: plain scalars only, so `"1.2"` in quotes is a string;
 //! `.inf` and `.nan` are numbers but not finite, and every reader here wants finite numbers.
@@ -59,9 +62,9 @@ private:
 };
 
 //! @brief The offending value as messages quote it: "abc", the quoted string "1.2", no value
-//! (null), a list [...], a mapping {...} (shortened to about 60 characters).
+//! (null), a list [...], a mapping {...} (at most 60 printable characters, see printableExcerpt()).
 std::string describeYaml(const YAML::Node& node);
-//! @brief Flow-style YAML text of a node, on one line, cut to max_len characters.
+//! @brief Flow-style YAML text of a node, on one line, cut to max_len characters (printableExcerpt()).
 std::string flowYaml(const YAML::Node& node, std::size_t max_len = 60);
 //! @brief Levenshtein distance (for "did you mean" hints on misspelt keys).
 std::size_t editDistance(const std::string& a, const std::string& b);
@@ -72,8 +75,9 @@ std::string closestKey(const std::string& key, const std::vector<std::string>& k
 std::optional<std::string> readTextFile(const std::string& path, YamlProblems& problems);
 
 //! @brief Parses text that must hold exactly one YAML document with content. On failure adds
-//! "not valid YAML: <parser message> at line N, column M", "file is empty" or "holds N YAML
-//! documents" and returns an undefined node. With `allow_empty` a file without content is no
+//! "not valid YAML: <parser message> at line N, column M", "not valid YAML text: <why>" (binary
+//! or not UTF-8, describeNonText()), "file is empty" or "holds N YAML documents" and returns an
+//! undefined node. With `allow_empty` a file without content is no
 //! error and reads as a null node (a parameter file that sets nothing).
 YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bool allow_empty = false);
 //! @brief readTextFile() + parseYamlDocument().
@@ -161,7 +165,8 @@ private:
   YamlProblems* problems_;
 };
 
-//! @brief "lamps[3] (L04)" when the item has a non-empty scalar `id_key`, else "lamps[3]".
+//! @brief "lamps[3] (L04)" when the item has a non-empty scalar `id_key` (cut to 24 characters),
+//! else "lamps[3]".
 std::string yamlListEntryName(const std::string& list, std::size_t index, const YAML::Node& item,
                               const char* id_key = "id");
 
