@@ -8,7 +8,8 @@
 //                         ~max_yaw_error_deg of the goal node's pose, measured on ground truth,
 //                         with 0 mislabelled lamps and every lamp of the path identified at least once
 //                         false: it must end not arrived, the message containing ~expect_message
-//   ~event                none | preempt | cancel | emergency_stop | stale_localization, after
+//   ~event                none | preempt | cancel | emergency_stop | stale_localization (the
+//                         localization unloaded, then loaded again: the goal must resume), after
 //                         ~event_after_lamps lamps passed (feedback); preempt sends ~preempt_goal
 //   ~map_file             the map of the navigator (for the goal poses)
 //   ~time_limit           sim seconds for the whole mission
@@ -20,6 +21,7 @@
 
 #include <actionlib/client/simple_action_client.h>
 #include <gtest/gtest.h>
+#include <nodelet/NodeletLoad.h>
 #include <nodelet/NodeletUnload.h>
 #include <ros/ros.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -168,6 +170,21 @@ protected:
         << "could not unload /localization from /" << manager;
   }
 
+  //! Loads the localization nodelet again, started at the ground truth's pose (the robot stood
+  //! still since it went away, so that is where it is).
+  void reloadLocalization(const std::string& manager)
+  {
+    const auto data = collector_.runData();
+    ASSERT_FALSE(data.truth.empty());
+    const auto& t = data.truth.back();
+    ros::param::set("/localization/start_pose", std::vector<double>{ t.x, t.y, t.yaw });
+    nodelet::NodeletLoad srv;
+    srv.request.name = "/localization";
+    srv.request.type = "ceiling_lamp_nav/LocalizationNodelet";
+    ASSERT_TRUE(ros::service::call("/" + manager + "/load_nodelet", srv) && srv.response.success)
+        << "could not load /localization into /" << manager;
+  }
+
   void stopEvent(const Config& c);
   bool runEvent(const Config& c);
   void checkArrival(const Config& c, const NavigateResult& r, double t0);
@@ -228,13 +245,13 @@ bool ClosedLoop::runEvent(const Config& c)
   {
     stopEvent(c);
     if (c.event == "stale_localization")
+      reloadLocalization(c.manager);  // the goal resumes once localized again
+    else
     {
-      client_.cancelAllGoals();
-      return true;
+      std_msgs::Bool b;
+      b.data = false;
+      estop_pub_.publish(b);
     }
-    std_msgs::Bool b;
-    b.data = false;
-    estop_pub_.publish(b);
   }
   return false;
 }
