@@ -296,14 +296,14 @@ void BaseControllerRos::tick()
   const bool publish_cmd = in.goal_active || arrived_ || std::fabs(cmd.v) > 0.0 || std::fabs(cmd.w) > 0.0 ||
                            (holding_since_ >= 0.0 && now - holding_since_ < kHoldPublishTime);
   if (publish_cmd)
-    publish(cmd, status, stamp);
+    publish(cmd);
   status.header.stamp = stamp;
   status.linear = cmd.v;
   status.angular = cmd.w;
   status_pub_.publish(status);
 }
 
-void BaseControllerRos::publish(const UnicycleCommand& cmd, BaseControllerStatus&, const ros::Time&)
+void BaseControllerRos::publish(const UnicycleCommand& cmd)
 {
   geometry_msgs::Twist t;
   t.linear.x = cmd.v;

@@ -100,7 +100,10 @@ void NavigatorRos::readParams()
   for (const auto& e : loaded.errors)
     errors_.push_back(e);
   if (loaded.ok())
+  {
     queries_ = std::make_unique<MapQueries>(*loaded.map);
+    lamp_plane_ = mapLampSizes(queries_->map()).plane_height;
+  }
 }
 
 // --- inputs ------------------------------------------------------------------------------------
@@ -264,8 +267,7 @@ CameraView NavigatorRos::cameraView()
                                          << "): speed limit with the default mount");
     }
   }
-  const double plane = queries_ ? mapLampSizes(queries_->map()).plane_height : 0.0;
-  v.distance = plane - cam_z > 0.5 ? plane - cam_z : 2.5;
+  v.distance = lamp_plane_ - cam_z > 0.5 ? lamp_plane_ - cam_z : 2.5;
   return v;
 }
 
@@ -580,11 +582,9 @@ void NavigatorRos::publishPath()
     };
     for (const TrajectoryPoint& p : g.trajectory.points)
       add(p.x, p.y, p.yaw);
-    const auto& nodes = g.mission->path.nodes;
-    const int first = g.mission->path.starts_on_edge ? 0 : 1;
-    for (std::size_t i = first + std::max(0, g.progress.step / 2); i < nodes.size(); ++i)
+    for (int i : remainingNodes())
     {
-      const MapNode& n = queries_->map().nodes[nodes[i]];
+      const MapNode& n = queries_->map().nodes[i];
       add(n.x, n.y, n.yaw.value_or(0.0));
     }
     const auto& lamps = g.mission->path.lamps;
@@ -615,24 +615,31 @@ void NavigatorRos::publishPath()
   markers_pub_.publish(markers);
 }
 
+std::vector<int> NavigatorRos::remainingNodes() const
+{
+  std::vector<int> nodes;
+  const ActiveGoal& g = *active_;
+  if (!g.mission)
+    return nodes;
+  const auto& steps = g.mission->steps;
+  for (std::size_t i = g.progress.step; i < steps.size(); ++i)
+    if (steps[i].node >= 0 && (nodes.empty() || nodes.back() != steps[i].node))
+      nodes.push_back(steps[i].node);
+  return nodes;
+}
+
 double NavigatorRos::distanceToGo() const
 {
-  const ActiveGoal& g = *active_;
-  if (!g.mission || !pose_)
+  if (!pose_)
     return 0.0;
-  const auto& steps = g.mission->steps;
   double d = 0.0;
   double x = pose_->x, y = pose_->y;
-  int last_node = -1;
-  for (std::size_t i = g.progress.step; i < steps.size(); ++i)
+  for (int i : remainingNodes())
   {
-    if (steps[i].node < 0 || steps[i].node == last_node)
-      continue;
-    const MapNode& n = queries_->map().nodes[steps[i].node];
+    const MapNode& n = queries_->map().nodes[i];
     d += std::hypot(n.x - x, n.y - y);
     x = n.x;
     y = n.y;
-    last_node = steps[i].node;
   }
   return d;
 }

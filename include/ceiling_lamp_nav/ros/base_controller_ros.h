@@ -52,7 +52,7 @@ private:
   //! At the goal and stopped: true once an estimate from an image taken after the stop still says
   //! so; false while waiting for that image; an estimate outside the tolerances restarts the approach.
   bool confirmArrival(const std::optional<Pose2d>& robot, double now);
-  void publish(const UnicycleCommand& cmd, BaseControllerStatus& status, const ros::Time& now);
+  void publish(const UnicycleCommand& cmd);  //!< cmd_vel and the statistics
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
 
   ros::NodeHandle nh_, pnh_;

@@ -99,6 +99,7 @@ private:
   void requestResolution(const std::string& mode);
   CameraView cameraView();
   ProcessingRate processingRate() const;
+  std::vector<int> remainingNodes() const;  //!< node indices still ahead, in order
   double distanceToGo() const;
 
   ros::NodeHandle nh_, pnh_;
@@ -106,6 +107,7 @@ private:
   NavigationParams params_;
   std::vector<std::string> errors_;
   std::unique_ptr<MapQueries> queries_;
+  double lamp_plane_ = 0.0;  //!< most common lamp height of the map (m)
 
   std::mutex mutex_;  // guards everything below (callbacks, timer and action server threads)
   std::optional<ActiveGoal> active_;
