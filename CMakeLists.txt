@@ -27,7 +27,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CLN_CATKIN_COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport camera_info_manager
-  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs)
+  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(VISP REQUIRED COMPONENTS visp_core)
@@ -129,7 +129,7 @@ cln_library(navigation
           src/navigation/speed_limit.cpp src/navigation/trajectory.cpp
   LINK geometry config map control)
 cln_library(localization
-  SOURCES src/localization/chi_square.cpp src/localization/lamp_association.cpp
+  SOURCES src/localization/chi_square.cpp src/localization/global_localizer.cpp src/localization/lamp_association.cpp
           src/localization/lamp_geometry.cpp src/localization/lamp_localizer.cpp
           src/localization/localization_front_end.cpp src/localization/localization_health.cpp
           src/localization/localization_params.cpp src/localization/odometry_buffer.cpp

@@ -20,6 +20,7 @@ markers_min_period: 0.5      # (s) localization/markers is republished at most t
 odom_wait: 0.3               # (wall s) an image newer than the newest odometry waits at most this long for the odometry at its stamp, then uses the odometry extrapolated (odom_max_extrapolation) or the newest
 initial_sigma_xy: 0.02       # (m) 1-sigma of the start pose (and floor of an initialpose's covariance)
 initial_sigma_yaw: 0.01      # (rad) same for yaw
+global_localization: false   # start with no pose and localize globally (start_node ignored)
 
 # --- prediction: wheel odometry with variance growing linearly with motion (random walk) ---------------
 # The defaults are those of random wheel slip of 1 mm per sqrt(m) of each wheel's travel on a
@@ -108,3 +109,16 @@ recover_images: 3            # (count) DEGRADED -> OK needs lamps matched in thi
 min_dwell: 1.0               # (s) a state is held at least this long before it may improve
 lost_inflate_sigma_xy: 0.35  # (m) entering LOST, the position sigma is raised to at least this
 lost_inflate_sigma_yaw: 0.10 # (rad) and the yaw sigma to at least this
+
+# --- global localization: pose hypotheses over the whole map (unknown start, kidnap) ---
+global_on_lost: true            # entering LOST starts a global localization
+global_gate_probability: 0.999  # chi-square quantile for a hypothesis to explain a lamp
+global_process_inflation: 4.0   # factor on the odometry noise variance for the hypotheses
+global_miss_penalty: 0.5        # (log likelihood) per image and expected lamp not seen
+global_clutter_penalty: 3.0     # (log likelihood) per image and lamp a hypothesis cannot explain
+global_prune_margin: 25.0       # (log likelihood) hypotheses this far below the best are dropped
+global_commit_margin: 12.0      # (log likelihood) lead over the runner-up needed to commit
+global_commit_min_lamps: 2      # distinct map lamps the winner must have matched
+global_max_hypotheses: 5000     # at most this many hypotheses
+global_miss_margin: 0.15        # fraction of the image a lamp must be inside to count as missed
+global_reseed_images: 5         # images no hypothesis explains before seeding again

@@ -1,6 +1,6 @@
 <!-- Replays a bag through the stack and exits by itself (status 0) once the last image's outputs
      are published.
-       roslaunch ceiling_lamp_nav replay.launch bag:=ABS_PATH map:=ABS_PATH [start_node:=home]
+       roslaunch ceiling_lamp_nav replay.launch bag:=ABS_PATH map:=ABS_PATH [start_node:=home] [global_localization:=false]
                  [rate:=1] [record:=ABS_PATH] [localization:=true]
      Sets use_sim_time; the player (replay_player) publishes /clock and the bag's camera/*, odom,
      joint_states, /tf (without any transform into odom, e.g. a recorded map -> odom) and
@@ -12,6 +12,7 @@
   <arg name="bag" doc="bag to replay (absolute path)"/>
   <arg name="map" default="$(find ceiling_lamp_nav)/maps/faculty.yaml" doc="map file (absolute path)"/>
   <arg name="start_node" default="home" doc="graph node whose pose the robot starts at"/>
+  <arg name="global_localization" default="false" doc="true: no start pose at all; the robot localizes globally from the ceiling (start_node is then ignored)"/>
   <arg name="rate" default="1" doc="playback speed (bag seconds per wall second; 0: as fast as the stack goes)"/>
   <arg name="record" default="" doc="write the stack's outputs (+ ground truth) to this bag (absolute path)"/>
   <arg name="localization" default="true" doc="run the localization nodelet (false: vision only)"/>
@@ -26,6 +27,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="map" value="$(arg map)"/>
     <arg name="start_node" value="$(arg start_node)"/>
+    <arg name="global_localization" value="$(arg global_localization)"/>
     <arg name="localization" value="$(arg localization)"/>
     <arg name="required" value="true"/>
     <arg name="output" value="$(arg output)"/>

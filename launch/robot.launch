@@ -1,6 +1,6 @@
 <!-- The real robot: V4L2 webcam capture, vision, localization, wheel odometry, the navigator and
      the unicycle base controller in one nodelet manager.
-       roslaunch ceiling_lamp_nav robot.launch [map:=ABS_PATH] [start_node:=home] [capture:=true]
+       roslaunch ceiling_lamp_nav robot.launch [map:=ABS_PATH] [start_node:=home] [global_localization:=false] [capture:=true]
          [device:=/dev/video0] [wheel_radius:=M] [wheel_base:=M] [camera_frame:=camera_optical_frame]
          [cam_x:=0.10 cam_y:=0 cam_z:=0.40 cam_roll:=0 cam_pitch:=0 cam_yaw:=1.5708]
          [odometry:=true] [manager:=robot_manager start_manager:=true]
@@ -25,6 +25,7 @@
   <arg name="device" default="/dev/video0" doc="V4L2 device node of the ceiling webcam"/>
   <arg name="map" default="$(find ceiling_lamp_nav)/maps/faculty.yaml" doc="map file (absolute path)"/>
   <arg name="start_node" default="home" doc="graph node whose pose the robot starts at"/>
+  <arg name="global_localization" default="false" doc="true: no start pose at all; the robot localizes globally from the ceiling (start_node is then ignored)"/>
   <arg name="odometry" default="true" doc="run the odometry nodelet on the base's joint_states"/>
   <arg name="wheel_radius" default="" doc="wheel radius of both wheels (m); empty: config/odometry.yaml"/>
   <arg name="wheel_base" default="" doc="wheel base (m); empty: config/odometry.yaml"/>
@@ -63,6 +64,7 @@
     <arg name="start_manager" value="false"/>
     <arg name="map" value="$(arg map)"/>
     <arg name="start_node" value="$(arg start_node)"/>
+    <arg name="global_localization" value="$(arg global_localization)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
 

@@ -34,6 +34,8 @@ const char* toString(LabelOutcome o)
       return "conflict";
     case LabelOutcome::Invalid:
       return "invalid";
+    case LabelOutcome::Withheld:
+      return "withheld";
   }
   return "?";
 }

@@ -30,7 +30,8 @@ const char* toString(CorrectionMode m)
 }
 
 LampLocalizer::LampLocalizer(const MapQueries& queries, const LocalizerParams& params)
-  : queries_(queries), map_(queries.map()), associator_(queries, params.association), health_(params.health)
+  : queries_(queries), map_(queries.map()), associator_(queries, params.association), health_(params.health),
+    global_(queries, associator_)
 {
   setParams(params);
 }
@@ -40,12 +41,129 @@ void LampLocalizer::setParams(const LocalizerParams& p)
   params_ = p;
   associator_.setParams(p.association);
   health_.setParams(p.health);
+  GlobalLocalizer::OdometryNoise n;
+  n.along = p.odom_sigma_along_per_sqrt_m;
+  n.cross = p.odom_sigma_cross_per_sqrt_m;
+  n.yaw_per_m = p.odom_sigma_yaw_per_sqrt_m;
+  n.yaw_per_rad = p.odom_sigma_yaw_per_sqrt_rad;
+  n.drift_per_m = p.bias_yaw_per_m_sigma;
+  n.scale = p.bias_scale_sigma;
+  n.rot_scale = p.bias_rot_scale_sigma;
+  global_.setParams(p.global, n);
   odom_.setHistory(p.history);
+}
+
+Eigen::Matrix3d LampLocalizer::mapWideCovariance() const
+{
+  // Uniform over the lamps' bounding box (variance w^2 / 12 per axis) and over the heading.
+  double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;
+  for (std::size_t i = 0; i < map_.lamps.size(); ++i)
+  {
+    const MapLamp& l = map_.lamps[i];
+    x0 = i ? std::min(x0, l.x) : l.x;
+    x1 = i ? std::max(x1, l.x) : l.x;
+    y0 = i ? std::min(y0, l.y) : l.y;
+    y1 = i ? std::max(y1, l.y) : l.y;
+  }
+  const double wx = std::max(1.0, x1 - x0), wy = std::max(1.0, y1 - y0);
+  return Eigen::Vector3d(wx * wx / 12.0, wy * wy / 12.0, M_PI * M_PI / 3.0).asDiagonal();
+}
+
+void LampLocalizer::learnDarkLamps(const CameraGeometry& cam, const std::vector<LampLabel>& labels)
+{
+  const std::size_t n = map_.lamps.size();
+  if (lamp_seen_.size() != n)
+  {
+    lamp_seen_.assign(n, 0);
+    lamp_missed_.assign(n, 0);
+    dark_.assign(n, 0);
+  }
+  const double w = cam.intrinsics.width, h = cam.intrinsics.height;
+  const double mu = params_.global.miss_margin * w, mv = params_.global.miss_margin * h;
+  const double c = std::cos(x_.yaw), s = std::sin(x_.yaw);
+  constexpr int kDarkAfter = 8;  // images expecting a lamp, none seeing it
+  for (int j : queries_.lampsNear(x_.x, x_.y, 10.0))
+  {
+    const MapLamp& l = map_.lamps[j];
+    const double dx = l.x - x_.x, dy = l.y - x_.y;
+    const auto px = projectToImage(cam, Eigen::Vector3d(c * dx + s * dy, -s * dx + c * dy, l.z));
+    if (!px || px->x < mu || px->x > w - 1 - mu || px->y < mv || px->y > h - 1 - mv)
+      continue;
+    bool seen = false;
+    for (const LampLabel& lab : labels)
+      seen |= lab.map_index == j;
+    uint16_t& k = seen ? lamp_seen_[j] : lamp_missed_[j];
+    k = static_cast<uint16_t>(std::min<int>(k + 1, 60000));
+    dark_[j] = lamp_seen_[j] == 0 && lamp_missed_[j] >= kDarkAfter;
+  }
+  global_.setDarkLamps(dark_);
+}
+
+void LampLocalizer::startGlobalLocalization(double t)
+{
+  if (!initialized_)
+  {
+    // No pose at all: the centre of the lamps, anywhere on the map. The odometry anchors it.
+    Pose2d centre;
+    for (const MapLamp& l : map_.lamps)
+    {
+      centre.x += l.x / map_.lamps.size();
+      centre.y += l.y / map_.lamps.size();
+    }
+    initialize(t, centre, mapWideCovariance());
+  }
+  P_.topLeftCorner<3, 3>() = mapWideCovariance();
+  P_.topRightCorner<3, 3>().setZero();
+  P_.bottomLeftCorner<3, 3>().setZero();
+  global_active_ = true;
+  global_.reset();
+  associator_.clearTracks();
+  last_used_.clear();
+  global_cause_.clear();
+  health_.forceLost(t, "global localization: waiting for a whole lamp to seed hypotheses");
+  ++stats_.global_starts;
+}
+
+void LampLocalizer::processGlobal(const LampImage& image, const std::vector<LampObservation>& obs,
+                                  const Prediction& pred, LocalizationResult* res)
+{
+  LampLabel withheld;
+  withheld.outcome = LabelOutcome::Withheld;
+  res->labels.assign(image.lamps.size(), withheld);
+  ++stats_.images;
+  if (pred.old)
+  {
+    ++stats_.out_of_order_images;
+    res->out_of_order = true;
+    finishResult(pred.x, pred.P, pred.odom, res);
+    return;
+  }
+  const GlobalStep g = global_.update(image, obs, pred.odom, pred.x, pred.P.topLeftCorner<3, 3>());
+  x_ = g.pose;
+  P_.topLeftCorner<3, 3>() = g.covariance;
+  P_.topRightCorner<3, 3>().setZero();
+  P_.bottomLeftCorner<3, 3>().setZero();
+  t_ = image.stamp;
+  odom_at_t_ = pred.odom;
+  map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
+  const LocalizationState before = health_.state();
+  if (g.committed)
+  {
+    global_active_ = false;
+    ++stats_.global_commits;
+    associator_.clearTracks();
+    health_.relocalized(image.stamp, g.reason);
+  }
+  else
+    health_.forceLost(image.stamp, global_cause_.empty() ? g.reason : global_cause_ + "; " + g.reason);
+  stats_.state_changes += health_.state() != before ? 1 : 0;
+  finishResult(x_, P_, pred.odom, res);
 }
 
 void LampLocalizer::initialize(double t, const Pose2d& pose, const Eigen::Matrix3d& covariance)
 {
   initialized_ = true;
+  global_active_ = false;  // a pose given ends any global search
   t_ = t;
   x_ = pose;
   x_.yaw = wrapAngle(x_.yaw);
@@ -316,26 +434,9 @@ bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<LampOb
     if (std::abs(wrapAngle(yaw - x->yaw)) > M_PI / 2.0)
       yaw = wrapAngle(yaw + M_PI);
   }
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  const Eigen::Vector2d zp = o.z.position;
-  Pose2d r{ l.x - (c * zp.x() - s * zp.y()), l.y - (s * zp.x() + c * zp.y()), yaw };
-  // Covariance of the lamp-derived pose: d(pose)/d(z).
-  Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
-  J.topLeftCorner<2, 2>() << -c, s, -s, -c;
-  if (use_axis)
-  {
-    J(0, 2) = -s * zp.x() - c * zp.y();  // dR/dyaw z, times dyaw/daxis = -1, times -1
-    J(1, 2) = c * zp.x() - s * zp.y();
-    J(2, 2) = -1.0;
-  }
-  Eigen::Matrix3d Pn = J * o.z.covariance * J.transpose();
-  if (!use_axis)
-  {
-    // Position from the lamp given the predicted yaw: its uncertainty adds through the lever arm.
-    Eigen::Vector2d lever(-s * zp.x() - c * zp.y(), c * zp.x() - s * zp.y());
-    Pn.topLeftCorner<2, 2>() += (*P)(2, 2) * lever * lever.transpose();
-    Pn(2, 2) = (*P)(2, 2);
-  }
+  Pose2d r;
+  Eigen::Matrix3d Pn;
+  poseFromLamp(o, l, yaw, use_axis, (*P)(2, 2), &r, &Pn);
   *x = r;
   // The pose is replaced, so it no longer correlates with anything; the bias block stays.
   P->topRightCorner<3, 3>().setZero();
@@ -507,6 +608,12 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
     return false;
 
   std::vector<LampObservation> obs = observe(image, pred.old, plane_z_default);
+  if (global_active_)
+  {
+    processGlobal(image, obs, pred, &res);
+    *out = std::move(res);
+    return true;
+  }
   std::vector<LampLabel> labels;
   std::vector<AssociationCandidate> chosen;
   double inflation = 1.0;
@@ -539,6 +646,8 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   odom_at_t_ = pred.odom;
   map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
 
+  if (health_.state() == LocalizationState::Ok && !global_active_)
+    learnDarkLamps(image.camera, labels);
   res.corrected = corrected;
   finishResult(x_, P_, pred.odom, &res);
   *out = std::move(res);
@@ -663,6 +772,17 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, const 
   P_(1, 1) = std::max(P_(1, 1), sxy);
   P_(2, 2) = std::max(P_(2, 2), syaw);
   associator_.clearTracks();
+  if (params_.global.on_lost)
+  {
+    // The lamps contradict the prediction: carried, slipped, or a wrong start. Search the whole
+    // map rather than the neighbourhood (evenly spaced lamps would lock onto the wrong one).
+    global_active_ = true;
+    global_.reset();
+    last_used_.clear();
+    global_cause_ = health_.reason();
+    health_.forceLost(t, global_cause_ + "; global localization started");
+    ++stats_.global_starts;
+  }
 }
 
 void LampLocalizer::applyPoseFloor(StateCov* P) const

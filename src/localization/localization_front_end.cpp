@@ -19,7 +19,18 @@ void LocalizationFrontEnd::ensureInitialized(double t)
   // The robot stands at the start pose when its odometry begins.
   const double sxy = params_.initial_sigma_xy, syaw = params_.initial_sigma_yaw;
   const Eigen::Matrix3d P0 = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
-  localizer_.initialize(t, start_pose_, P0);
+  if (params_.start_global)
+    localizer_.startGlobalLocalization(t);
+  else
+    localizer_.initialize(t, start_pose_, P0);
+  started_ = true;
+}
+
+void LocalizationFrontEnd::globalLocalization(double t)
+{
+  if (localizer_.initialized() && t < localizer_.stamp())
+    t = localizer_.stamp();
+  localizer_.startGlobalLocalization(t);
   started_ = true;
 }
 

@@ -139,4 +139,23 @@ bool LocalizationHealth::update(const HealthEvidence& e)
   return false;
 }
 
+void LocalizationHealth::forceLost(double t, const std::string& reason)
+{
+  if (state_ != LocalizationState::Lost)
+    change(t, LocalizationState::Lost, reason);
+  reason_ = reason;
+  match_streak_ = 0;
+}
+
+void LocalizationHealth::relocalized(double t, const std::string& reason)
+{
+  if (state_ != LocalizationState::Degraded)
+    change(t, LocalizationState::Degraded, reason);
+  reason_ = reason + ", confirming";
+  last_match_t_ = t;
+  dist_unmatched_expected_ = 0.0;
+  gate_failure_streak_ = 0;
+  match_streak_ = 1;
+}
+
 }  // namespace ceiling_lamp_nav

@@ -49,7 +49,36 @@ void addNode(ParamTable<C>& t)
            [](C& c) -> double& { return c.front_end.odom_wait; })
       .add(paramSpec("initial_sigma_xy", "m", "1-sigma of the start pose, and floor of an initialpose's covariance", kNonNegative),
            [](C& c) -> double& { return c.front_end.initial_sigma_xy; })
-      .add(paramSpec("initial_sigma_yaw", "rad", "same for yaw", kNonNegative), [](C& c) -> double& { return c.front_end.initial_sigma_yaw; });
+      .add(paramSpec("initial_sigma_yaw", "rad", "same for yaw", kNonNegative), [](C& c) -> double& { return c.front_end.initial_sigma_yaw; })
+      .add(paramSpec("global_localization", "bool", "start with no pose at all and localize globally from the ceiling (start_node and start_pose are then ignored)"),
+           [](C& c) -> bool& { return c.front_end.start_global; });
+}
+
+void addGlobal(ParamTable<C>& t)
+{
+  t.section("Global localization: pose hypotheses over the whole map (unknown start, kidnap)")
+      .add(paramSpec("global_on_lost", "bool", "entering LOST (lamps contradict the prediction: carried, slipped, wrong start) starts a global localization"),
+           [](C& c) -> bool& { return c.filter.global.on_lost; })
+      .add(paramSpec("global_gate_probability", "1", "chi-square quantile for a hypothesis to explain a lamp", kProbability),
+           [](C& c) -> double& { return c.filter.global.gate_probability; })
+      .add(paramSpec("global_process_inflation", "1", "factor on the odometry noise variance for the hypotheses (their odometry errors are not known yet)", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.global.process_inflation; })
+      .add(paramSpec("global_miss_penalty", "log likelihood", "per image and map lamp a hypothesis puts well inside the image that nothing was seen of", kNonNegative),
+           [](C& c) -> double& { return c.filter.global.miss_penalty; })
+      .add(paramSpec("global_clutter_penalty", "log likelihood", "per image and whole lamp of a map lamp's shape a hypothesis cannot explain", kNonNegative),
+           [](C& c) -> double& { return c.filter.global.clutter_penalty; })
+      .add(paramSpec("global_prune_margin", "log likelihood", "hypotheses this far below the best are dropped", kPositive),
+           [](C& c) -> double& { return c.filter.global.prune_margin; })
+      .add(paramSpec("global_commit_margin", "log likelihood", "the best hypothesis must lead the runner-up by this to be committed", kPositive),
+           [](C& c) -> double& { return c.filter.global.commit_margin; })
+      .add(paramSpec("global_commit_min_lamps", "count", "distinct map lamps the winner must have matched", ParamRange::atLeast(1)),
+           [](C& c) -> int& { return c.filter.global.commit_min_lamps; })
+      .add(paramSpec("global_max_hypotheses", "count", "at most this many hypotheses (the worst are dropped)", ParamRange::atLeast(1)),
+           [](C& c) -> int& { return c.filter.global.max_hypotheses; })
+      .add(paramSpec("global_miss_margin", "1", "fraction of the image size a lamp must be inside to count as missed", ParamRange::atLeast(0.0)),
+           [](C& c) -> double& { return c.filter.global.miss_margin; })
+      .add(paramSpec("global_reseed_images", "count", "images with lamps that no hypothesis explains before the search starts again", ParamRange::atLeast(1)),
+           [](C& c) -> int& { return c.filter.global.reseed_images; });
 }
 
 void addPrediction(ParamTable<C>& t)
@@ -190,6 +219,7 @@ ParamTable<C> makeTable()
   addMeasurement(t);
   addAssociation(t);
   addHealth(t);
+  addGlobal(t);
   t.check([](const C& c, std::vector<ParamProblem>& out) {
     if (c.filter.association.reacquire_gate_probability < c.filter.association.gate_probability)
       out.push_back({ "reacquire_gate_probability", "must not be below gate_probability (" +
@@ -200,6 +230,9 @@ ParamTable<C> makeTable()
       out.push_back({ "lost_sigma", "must not be below degraded_sigma (" + formatParamValue(c.filter.health.degraded_sigma) + ")" });
     if (c.filter.health.lost_distance < c.filter.health.degraded_distance)
       out.push_back({ "lost_distance", "must not be below degraded_distance (" + formatParamValue(c.filter.health.degraded_distance) + ")" });
+    if (c.filter.global.prune_margin < c.filter.global.commit_margin)
+      out.push_back({ "global_prune_margin", "must not be below global_commit_margin (" +
+                                                 formatParamValue(c.filter.global.commit_margin) + ")" });
     if (c.filter.health.lost_gate_failures < c.filter.health.degraded_gate_failures)
       out.push_back({ "lost_gate_failures", "must be >= degraded_gate_failures (" +
                                                 std::to_string(c.filter.health.degraded_gate_failures) + ")" });

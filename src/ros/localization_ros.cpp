@@ -16,6 +16,7 @@
 #include <boost/make_shared.hpp>
 
 #include <cmath>
+#include <algorithm>
 #include <sstream>
 
 namespace ceiling_lamp_nav
@@ -61,10 +62,14 @@ LocalizationRos::LocalizationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
     });
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
   advertiseAndSubscribe();
+  std::ostringstream start;
+  if (params_.front_end.start_global)
+    start << "no start pose (global localization)";
+  else
+    start << "start at " << start_name_ << " (" << start_pose_.x << ", " << start_pose_.y << ", " << start_pose_.yaw << ")";
   ROS_INFO_STREAM("[" << name_ << "] map " << params_.map_file << ": " << queries_->map().lamps.size() << " lamps, "
-                      << queries_->map().nodes.size() << " nodes; start at " << start_name_ << " (" << start_pose_.x
-                      << ", " << start_pose_.y << ", " << start_pose_.yaw << "), mode " << toString(params_.filter.mode)
-                      << ", odometry from " << params_.odom_source);
+                      << queries_->map().nodes.size() << " nodes; " << start.str() << ", mode "
+                      << toString(params_.filter.mode) << ", odometry from " << params_.odom_source);
 }
 
 LocalizationRos::~LocalizationRos() = default;
@@ -86,7 +91,9 @@ void LocalizationRos::loadMap()
     return;
   for (const auto& w : loaded.warnings)
     ROS_WARN_STREAM("[" << name_ << "] " << w);
-  if (!params_.start_pose.empty())
+  if (params_.front_end.start_global)
+    start_name_ = "(global localization)";  // start_node and start_pose are not used
+  else if (!params_.start_pose.empty())
   {
     start_pose_ = Pose2d{ params_.start_pose[0], params_.start_pose[1], params_.start_pose[2] };
     start_name_ = "(start_pose)";
@@ -124,6 +131,7 @@ void LocalizationRos::advertiseAndSubscribe()
     odom_sub_ = nh_.subscribe("odom", 200, &LocalizationRos::odomCb, this);
   lamps_sub_ = nh_.subscribe("vision/lamps", 20, &LocalizationRos::lampsCb, this);
   initialpose_sub_ = nh_.subscribe("initialpose", 2, &LocalizationRos::initialPoseCb, this);
+  global_srv_ = nh_.advertiseService("global_localization", &LocalizationRos::globalLocalizationCb, this);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.05), &LocalizationRos::timerCb, this);
   diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->update(); });
 }
@@ -256,6 +264,15 @@ void LocalizationRos::initialPoseCb(const geometry_msgs::PoseWithCovarianceStamp
   front_end_->initialPose(t, pose, P);
   ROS_INFO_STREAM("[" << name_ << "] re-initialised from " << nh_.resolveName("initialpose") << " at (" << pose.x
                       << ", " << pose.y << ", " << pose.yaw << ")");
+}
+
+bool LocalizationRos::globalLocalizationCb(std_srvs::Empty::Request&, std_srvs::Empty::Response&)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  front_end_->globalLocalization(front_end_->localizer().stamp());
+  ROS_INFO_STREAM("[" << name_ << "] " << nh_.resolveName("global_localization")
+                      << ": pose forgotten, localizing globally from the ceiling");
+  return true;
 }
 
 void LocalizationRos::timerCb(const ros::WallTimerEvent&)
@@ -405,6 +422,11 @@ void LocalizationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("images processed", f.images);
   stat.add("images pending", front_end_->pending());
   stat.add("corrections", s.corrections);
+  stat.add("global localizations (started / committed)",
+           std::to_string(s.global_starts) + " / " + std::to_string(s.global_commits));
+  stat.add("pose hypotheses", front_end_->localizer().hypotheses());
+  stat.add("lamps learnt dark", std::count(front_end_->localizer().darkLamps().begin(),
+                                           front_end_->localizer().darkLamps().end(), 1));
   stat.add("lamps matched", s.matched);
   stat.add("ambiguous", s.ambiguous);
   stat.add("gate failures", s.gate_failed);

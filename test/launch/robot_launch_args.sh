@@ -24,8 +24,15 @@ check "map reaches the navigator" "$params" "/navigator/map_file: /tmp/some_map.
 check "map reaches the base controller" "$params" "/base_controller/map_file: /tmp/some_map.yaml"
 check "start_node" "$params" "/localization/start_node: lab_door"
 check "cruise_speed" "$params" "/navigator/cruise_speed: 0.3"
+global=$(roslaunch --dump-params ceiling_lamp_nav robot.launch capture:=false global_localization:=true 2>&1)
+check "global_localization reaches the localization" "$global" "/localization/global_localization: true"
+for launch in replay.launch stack.launch; do
+  g=$(roslaunch --dump-params ceiling_lamp_nav $launch bag:=/tmp/x.bag map:=/tmp/some_map.yaml global_localization:=true 2>&1)
+  check "$launch global_localization" "$g" "/localization/global_localization: true"
+done
 defaults=$(roslaunch --dump-params ceiling_lamp_nav robot.launch capture:=false 2>&1)
 check "without wheel_radius the config's radius" "$defaults" "/odometry/wheel_radius_left: 0.05"
+check "without global_localization a start pose" "$defaults" "/localization/global_localization: false"
 mount=$(roslaunch --args camera_mount_tf ceiling_lamp_nav robot.launch camera_frame:=cam_opt cam_x:=0.2 cam_y:=-0.05 \
   cam_z:=0.5 cam_roll:=0.01 cam_pitch:=0.02 cam_yaw:=0.03 2>&1)
 check "camera_frame and cam_* reach the mount transform" "$mount" "0.2 -0.05 0.5 0.03 0.02 0.01 base_link cam_opt"

@@ -24,6 +24,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/Image.h>
+#include <std_srvs/Empty.h>
 #include <tf2/utils.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
@@ -522,6 +523,61 @@ public:
     EXPECT_LT(after->pose.covariance[35], 2.0 * sigma_yaw * sigma_yaw);
   }
 
+  //! 7. global_localization (std_srvs/Empty): after the call the pose is forgotten: the next
+  //! frame's status is LOST with the search in the reason, its lamps carry no id, and the pose's
+  //! covariance spans the map (a robot standing under no lamp cannot know better).
+  void checkGlobalLocalization()
+  {
+    std::unique_lock<std::mutex> lock(c_.m);
+    ASSERT_FALSE(c_.odom.empty());
+    const nav_msgs::Odometry last_odom = *c_.odom.back();
+    const std::string image_frame = c_.images.back()->header.frame_id;
+    lock.unlock();
+    ros::ServiceClient client = nh_.serviceClient<std_srvs::Empty>("global_localization");
+    ASSERT_TRUE(client.waitForExistence(ros::Duration(10.0))) << "no global_localization service";
+    std_srvs::Empty call;
+    ASSERT_TRUE(client.call(call)) << "global_localization failed";
+    ros::Publisher odom_pub = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+    ros::Publisher lamps_pub = nh_.advertise<LampArray>("vision/lamps", 10);
+    ros::Publisher clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    ASSERT_TRUE(waitFor([&] { return odom_pub.getNumSubscribers() > 0 && lamps_pub.getNumSubscribers() > 0; }, 10.0));
+    const ros::Time t_new = last_odom.header.stamp + ros::Duration(1.0);
+    for (const ros::Time& t : { t_new, t_new + ros::Duration(0.05) })
+    {
+      auto o = boost::make_shared<nav_msgs::Odometry>(last_odom);
+      o->header.stamp = t;
+      odom_pub.publish(o);
+    }
+    auto clock = boost::make_shared<rosgraph_msgs::Clock>();
+    clock->clock = t_new + ros::Duration(0.05);
+    clock_pub.publish(clock);
+    ros::WallDuration(0.3).sleep();
+    auto frame = boost::make_shared<LampArray>();
+    frame->header.stamp = t_new;
+    frame->header.frame_id = image_frame;
+    lamps_pub.publish(frame);
+    LocalizationStatus::ConstPtr status;
+    geometry_msgs::PoseWithCovarianceStamped::ConstPtr pose;
+    ASSERT_TRUE(waitFor(
+        [&] {
+          std::lock_guard<std::mutex> l(c_.m);
+          for (const auto& st : c_.statuses)
+            if (st->header.stamp == t_new)
+              status = st;
+          for (const auto& p : c_.poses)
+            if (p->header.stamp == t_new)
+              pose = p;
+          return status && pose;
+        },
+        10.0))
+        << "no localization/status and pose for the frame after global_localization";
+    std::printf("[locnode] after global_localization: state %d, reason '%s', var xx %.1f yy %.1f\n", status->state,
+                status->reason.c_str(), pose->pose.covariance[0], pose->pose.covariance[7]);
+    EXPECT_EQ(status->state, LocalizationStatus::LOST);
+    EXPECT_NE(status->reason.find("global localization"), std::string::npos) << status->reason;
+    EXPECT_GT(pose->pose.covariance[0] + pose->pose.covariance[7], 1.0);
+  }
+
   ros::AsyncSpinner& spinner() { return spinner_; }
 
 private:
@@ -557,6 +613,7 @@ TEST(LocalizationNodelet, OutputsFollowTheContract)
   ASSERT_NO_FATAL_FAILURE(check.checkDiagnostics());  // 5. /diagnostics
   ASSERT_NO_FATAL_FAILURE(check.checkMarkers());      // 4. localization/markers, latched
   check.checkInitialPose();                           // 6. initialpose
+  check.checkGlobalLocalization();                    // 7. global_localization
   check.spinner().stop();
 }
 

@@ -169,8 +169,16 @@ struct DriveSim
     Pose2d odom, truth;
   };
 
+  //! The robot carried: at time `t` the truth jumps to `to`; the wheels do not turn.
+  struct Kidnap
+  {
+    double t;
+    Pose2d to;
+  };
+
   Pose2d start;
   std::vector<Segment> segments;
+  std::vector<Kidnap> kidnaps;
   double fps = 10.0;
   double odom_rate = 50.0;
   double delay_min = 0.3, delay_max = 0.5;
@@ -200,6 +208,7 @@ struct DriveSim
     std::uniform_real_distribution<double> delay(delay_min, delay_max);
     std::normal_distribution<double> n(0.0, 1.0);
     odom.push_back({ 0.0, od, truth });
+    std::size_t next_kidnap = 0;
     for (const auto& seg : segments)
     {
       const double t_end = t + seg.duration;
@@ -209,6 +218,8 @@ struct DriveSim
         truth.x += ds * std::cos(truth.yaw + dth / 2);
         truth.y += ds * std::sin(truth.yaw + dth / 2);
         truth.yaw = wrapAngle(truth.yaw + dth);
+        if (next_kidnap < kidnaps.size() && t >= kidnaps[next_kidnap].t)
+          truth = kidnaps[next_kidnap++].to;
         const double ods = ds * (1.0 + scale_error);
         const double odth = dth * (1.0 + rot_scale_error) + drift_deg_per_m * M_PI / 180.0 * ds +
                             yaw_noise * std::sqrt(dt) * n(rng);

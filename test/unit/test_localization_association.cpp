@@ -280,7 +280,8 @@ TEST(LostDetection, KidnappedRobotBecomesLostWithInflatedCovariance)
   EXPECT_GE(loc.stats().lost_events, 1u);
 }
 
-TEST(LostDetection, ReacquiresWhenUnambiguous)
+// Without global localization on LOST (global_on_lost false): the local re-acquisition.
+TEST(LostDetection, ReacquiresLocallyWhenUnambiguous)
 {
   const MapQueries q(makeLCorridor());
   std::mt19937 rng(41);
@@ -293,7 +294,9 @@ TEST(LostDetection, ReacquiresWhenUnambiguous)
   for (auto& o : sim.odom)
     if (o.t > 8.0)
       o.odom.x += 0.4;
-  LampLocalizer loc(q, LocalizerParams{});
+  LocalizerParams p;
+  p.global.on_lost = false;
+  LampLocalizer loc(q, p);
   const RunScore sc = replay(loc, sim, diag(0.02, 0.01));
   bool lost = false, recovered = false;
   for (const auto& r : sc.results)
@@ -305,6 +308,37 @@ TEST(LostDetection, ReacquiresWhenUnambiguous)
   EXPECT_TRUE(lost);
   EXPECT_TRUE(recovered);
   EXPECT_EQ(sc.wrong, 0);
+  EXPECT_LT(sc.errors.back(), 0.01);
+  EXPECT_EQ(sc.results.back().state, LocalizationState::Ok);
+}
+
+// With it (the default): the same jump in a corridor of evenly spaced lamps is, as far as the
+// lamps can tell, a carried robot; no lamp is labelled until the corner tells where it is.
+TEST(LostDetection, AfterAJumpRelocalizesGloballyAtTheCorner)
+{
+  const MapQueries q(makeLCorridor());
+  std::mt19937 rng(41);
+  DriveSim sim;
+  sim.start = { 0.0, 0.0, 0.0 };
+  sim.segments = { { 0.5, 0.0, 47.0 }, { 0.0, 0.5, M_PI }, { 0.5, 0.0, 12.0 } };
+  sim.run(q.map(), rng);
+  for (auto& o : sim.odom)
+    if (o.t > 8.0)
+      o.odom.x += 0.4;
+  LampLocalizer loc(q, LocalizerParams{});
+  const RunScore sc = replay(loc, sim, diag(0.02, 0.01));
+  bool lost = false, recovered = false;
+  for (std::size_t i = 0; i < sc.results.size(); ++i)
+  {
+    const auto& r = sc.results[i];
+    lost |= r.state == LocalizationState::Lost;
+    if (lost && r.state == LocalizationState::Ok)
+      recovered = true;
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_TRUE(recovered);
+  EXPECT_EQ(sc.wrong, 0);
+  EXPECT_GE(loc.stats().global_commits, 1u);
   EXPECT_LT(sc.errors.back(), 0.01);
   EXPECT_EQ(sc.results.back().state, LocalizationState::Ok);
 }
@@ -324,7 +358,12 @@ TEST(LostDetection, NoLampsForTooLongIsLost)
   const RunScore sc = replay(loc, sim, diag(0.02, 0.01));
   const auto& last = sc.results.back();
   EXPECT_EQ(last.state, LocalizationState::Lost);
-  EXPECT_NE(last.reason.find("no lamp matched"), std::string::npos) << last.reason;
+  // The reason is the one LOST was entered with (the uncertainty grows past lost_sigma or the
+  // distance without a match passes lost_distance, whichever first), then the global search.
+  EXPECT_TRUE(last.reason.find("no lamp matched") != std::string::npos ||
+              last.reason.find("position uncertainty") != std::string::npos)
+      << last.reason;
+  EXPECT_NE(last.reason.find("global localization"), std::string::npos) << last.reason;
   EXPECT_EQ(last.last_lamp, "L2");
   EXPECT_GT(last.since_last_lamp, 10.0);
   EXPECT_GE(std::sqrt(last.covariance(0, 0)), 0.34);

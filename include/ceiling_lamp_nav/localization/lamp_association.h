@@ -36,6 +36,7 @@ enum class LabelOutcome
   ShapeMismatch,   //!< wrong size for a map lamp (skylight, exit sign)
   Conflict,        //!< another lamp of this image took the same map lamp with a smaller distance
   Invalid,         //!< the measurement cannot be computed (ray misses the plane, NaN)
+  Withheld,        //!< not labelled: the pose is being searched for globally (no hypothesis won yet)
 };
 const char* toString(LabelOutcome o);
 
@@ -118,6 +119,9 @@ public:
   //! @brief Whether map lamp `index`'s centre, seen from pose x, falls inside the raw image, at
   //! least `margin` px from its border.
   bool centreInImage(const CameraGeometry& cam, const Pose2d& x, int index, double margin = 0.0) const;
+  //! @brief Whether a whole lamp's measured size (px) fits map lamp `index` at the range of its
+  //! measurement (always true for a partial lamp or one without a size).
+  bool shapeFits(const LampDetection& d, const CameraGeometry& cam, const LampInBase& z, int index) const;
 
 private:
   struct TrackLabel
@@ -128,7 +132,6 @@ private:
 
   bool evaluate(const LampObservation& o, int index, const Pose2d& x, const Eigen::Matrix3d& P, double g3,
                 double g2, AssociationCandidate* cand) const;
-  bool shapeFits(const LampDetection& d, const CameraGeometry& cam, const LampInBase& z, int index) const;
   //! @brief The label from the track of the detection, if it is still consistent.
   bool keepTrackLabel(const LampImage& image, std::size_t i, const LampObservation& o, const Pose2d& x,
                       const Eigen::Matrix3d& P, double g3, double g2, LampLabel* lab, AssociationCandidate* chosen);

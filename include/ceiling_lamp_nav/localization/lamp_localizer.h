@@ -29,6 +29,7 @@
 //!    labelled from the pose predicted at its stamp, counted in `out_of_order_images`).
 
 #include "ceiling_lamp_nav/geometry/pose2d.h"
+#include "ceiling_lamp_nav/localization/global_localizer.h"
 #include "ceiling_lamp_nav/localization/lamp_association.h"
 #include "ceiling_lamp_nav/localization/lamp_geometry.h"
 #include "ceiling_lamp_nav/localization/localization_health.h"
@@ -61,6 +62,7 @@ struct LocalizerParams
   LampNoiseParams noise;
   AssociationParams association;
   HealthParams health;
+  GlobalLocalizationParams global;  //!< global localization (unknown start, kidnap)
 
   // --- process noise: variance grows linearly with motion (random walk) -------------------------
   //! (m/sqrt(m)) position noise along the direction of travel (wheel slip in the distance driven)
@@ -143,6 +145,8 @@ struct LocalizerStats
   uint64_t images = 0, corrections = 0, matched = 0, ambiguous = 0, gate_failed = 0, no_candidate = 0,
            shape_mismatch = 0, conflicts = 0, out_of_order_images = 0, lost_events = 0, resets = 0;
   uint64_t state_changes = 0;
+  uint64_t global_starts = 0;   //!< global localizations started (service, start without pose, kidnap)
+  uint64_t global_commits = 0;  //!< of which a hypothesis won
   uint64_t gate_retries = 0;   //!< images matched only with the retry's inflated prediction  //!< changes of the health state (OK / DEGRADED / LOST), resets not counted
 };
 
@@ -160,6 +164,16 @@ public:
   //! the buffer; when the buffer does not cover `t` yet, the next odometry sample is the anchor.
   void initialize(double t, const Pose2d& pose, const Eigen::Matrix3d& covariance);
   bool initialized() const { return initialized_; }
+
+  //! @brief Forgets the pose and localizes globally from the ceiling (GlobalLocalizer) from time
+  //! `t`: LOST, no lamp labelled, the pose published with the hypotheses' covariance, until one
+  //! hypothesis wins. Works before any initialize() too (start without a start pose).
+  void startGlobalLocalization(double t);
+  //! @brief Map lamps learnt to be dark (1 per lamp; see learnDarkLamps).
+  const std::vector<char>& darkLamps() const { return dark_; }
+  //! @brief Whether a global localization is running, and its hypotheses.
+  bool globalActive() const { return global_active_; }
+  std::size_t hypotheses() const { return global_active_ ? global_.hypotheses().size() : 0; }
 
   //! @brief Odometry: base_link in odom at `t`. False when refused (older than the newest).
   bool addOdometry(double t, const Pose2d& odom_pose);
@@ -257,6 +271,14 @@ private:
   int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
   //! @brief Health from this image; on entering LOST the covariance is inflated and tracks forgotten.
   void updateHealth(double t, double distance, int expected, const LabelCounts& counts);
+  //! @brief processImage while localizing globally.
+  void processGlobal(const LampImage& image, const std::vector<LampObservation>& obs, const Prediction& pred,
+                     LocalizationResult* res);
+  //! @brief While OK: counts, per map lamp predicted well inside the image, whether it was
+  //! matched; a lamp expected often and never seen is dark (GlobalLocalizer::setDarkLamps).
+  void learnDarkLamps(const CameraGeometry& cam, const std::vector<LampLabel>& labels);
+  //! @brief Covariance of "anywhere on the map, any heading".
+  Eigen::Matrix3d mapWideCovariance() const;
   //! Applies pose_floor_sigma_xy / _yaw to P.
   void applyPoseFloor(StateCov* P) const;
 
@@ -265,6 +287,11 @@ private:
   LocalizerParams params_;
   LampAssociator associator_;
   LocalizationHealth health_;
+  GlobalLocalizer global_;
+  bool global_active_ = false;
+  std::string global_cause_;  // why the search started (the LOST reason of a kidnap; empty: asked)
+  std::vector<uint16_t> lamp_seen_, lamp_missed_;  // per map lamp, images while OK (dark lamps)
+  std::vector<char> dark_;
 
   OdometryBuffer odom_;
   bool initialized_ = false;

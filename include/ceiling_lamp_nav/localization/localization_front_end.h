@@ -40,6 +40,8 @@ struct LocalizationFrontEndParams
   double odom_wait = 0.3;
   double initial_sigma_xy = 0.02;   //!< (m) 1-sigma of the start pose, floor of an initial pose's
   double initial_sigma_yaw = 0.01;  //!< (rad) same for yaw
+  //! no start pose: the localizer starts by localizing globally (LampLocalizer::startGlobalLocalization)
+  bool start_global = false;
 };
 
 //! @brief The answer for one image.
@@ -95,6 +97,9 @@ public:
   //! @brief Re-initialises at `pose` (rviz "2D Pose Estimate", a known start). The covariance's
   //! diagonal is floored by initial_sigma_*; `t` older than the current estimate is moved up to it.
   void initialPose(double t, const Pose2d& pose, const Eigen::Matrix3d& covariance);
+  //! @brief Forgets the pose and localizes globally (the `global_localization` service); `t`
+  //! older than the current estimate is moved up to it.
+  void globalLocalization(double t);
 
   const LampLocalizer& localizer() const { return localizer_; }
   LampLocalizer& localizer() { return localizer_; }

@@ -75,6 +75,12 @@ public:
   void reset(double t);
   //! @brief Updates the state from one image. @return true when the state just became LOST.
   bool update(const HealthEvidence& e);
+  //! @brief LOST at `t` for `reason` (global localization: the pose is not known); while LOST
+  //! already, only the reason is refreshed.
+  void forceLost(double t, const std::string& reason);
+  //! @brief A pose found again (global localization committed at `t`): DEGRADED, confirmed to
+  //! OK by the ordinary rule (recover_images matched images, dwell, uncertainty).
+  void relocalized(double t, const std::string& reason);
 
   LocalizationState state() const { return state_; }
   //! @brief Why the state is not OK (empty when OK).

@@ -22,6 +22,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <std_srvs/Empty.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
@@ -56,6 +57,8 @@ public:
   void odomCb(const nav_msgs::OdometryConstPtr& msg);
   void cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg);
   void initialPoseCb(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
+  //! `global_localization` (std_srvs/Empty): forget the pose and localize globally, as amcl's.
+  bool globalLocalizationCb(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
 
 private:
   struct StampedCamera
@@ -123,6 +126,7 @@ private:
 
   ros::Subscriber lamps_sub_, odom_sub_, info_sub_, initialpose_sub_;
   ros::Publisher lamps_pub_, pose_pub_, graph_pub_, status_pub_, markers_pub_;
+  ros::ServiceServer global_srv_;
   ros::WallTimer timer_;
   ros::Timer diag_timer_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
