@@ -114,6 +114,7 @@ cln_library(capture
 cln_library(vision
   SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp
           src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
+          src/vision/error_map.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
   LINK geometry config capture cln_opencv cln_visp)
 cln_library(map

@@ -263,6 +263,8 @@ public:
   LampDetectorParams params;
   CameraModel camera;
   bool has_camera = false;
+  //! When set, the lens is this grid error map and `camera` its ideal camera (no distortion).
+  std::shared_ptr<const ErrorMap> error_map;
   //! Known lamp rectangles (the map may have several lamp sizes), most common first; empty = no
   //! recovery.
   std::vector<LampShape> shapes;
@@ -282,9 +284,23 @@ public:
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
   std::vector<RingSample> ring;
 
+  void buildTables()
+  {
+    if (error_map)
+      tables.build(*error_map, params.border_margin);
+    else
+      tables.build(camera, params.border_margin);
+  }
+
+  //! Rectified (P frame, or the error map's ideal frame) -> raw pixel.
+  Point2d rectifiedToRaw(const Point2d& r) const
+  {
+    return error_map ? error_map->idealToRaw(r.x, r.y) : camera.rectifiedToRaw(r);
+  }
+
   void build()
   {
-    tables.build(camera, params.border_margin);
+    buildTables();
     labeler.reserve(camera.width, camera.height);
     const size_t h = static_cast<size_t>(camera.height), w = static_cast<size_t>(camera.width);
     for (auto* v : { &hull, &opened, &refined, &tmp, &e1, &e2, &e3, &e4, &d1, &d2, &d3 })
@@ -299,12 +315,12 @@ public:
     ring.clear();
     ring.reserve(16 * (w + h) + 64);
     used.assign(kMaxPairedComponents, 0);
-    // Debug rectification maps from our own full plumb_bob model.
+    // Debug rectification maps from our own full plumb_bob model, or from E.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
     for (int v = 0; v < camera.height; ++v)
       for (int u = 0; u < camera.width; ++u)
       {
-        const Point2d r = camera.rectifiedToRaw({ double(u), double(v) });
+        const Point2d r = rectifiedToRaw({ double(u), double(v) });
         mx.at<float>(v, u) = static_cast<float>(r.x);
         my.at<float>(v, u) = static_cast<float>(r.y);
       }
@@ -1106,7 +1122,7 @@ bool LampDetectorImpl::unseenPartOutOfView(const RectangleEstimate& f, const Vis
       const double a = vp.c * (p.x - out.u) + vp.s * (p.y - out.v), b = -vp.s * (p.x - out.u) + vp.c * (p.y - out.v);
       if (a >= vp.amin - margin && a <= vp.amax + margin && b >= vp.bmin - margin && b <= vp.bmax + margin)
         continue;  // seen
-      const Point2d raw = camera.rectifiedToRaw(p);
+      const Point2d raw = rectifiedToRaw(p);
       if (!(raw.x >= inner && raw.y >= inner && raw.x <= camera.width - 1 - inner && raw.y <= camera.height - 1 - inner))
         continue;  // out of the image
       const int x = static_cast<int>(std::lround(raw.x)), y = static_cast<int>(std::lround(raw.y));
@@ -1126,14 +1142,14 @@ void LampDetector::setParams(const LampDetectorParams& p)
   const bool rebuild = impl_->has_camera && p.border_margin != impl_->params.border_margin;
   impl_->params = p;
   if (rebuild)
-    impl_->tables.build(impl_->camera, p.border_margin);
+    impl_->buildTables();
 }
 
 const LampDetectorParams& LampDetector::params() const { return impl_->params; }
 
 void LampDetector::setCamera(const CameraModel& camera)
 {
-  if (impl_->has_camera && camera == impl_->camera)
+  if (impl_->has_camera && !impl_->error_map && camera == impl_->camera)
     return;
   const std::string err = camera.validate();
   if (!err.empty())
@@ -1141,10 +1157,33 @@ void LampDetector::setCamera(const CameraModel& camera)
   if (camera.width > std::numeric_limits<int16_t>::max() || camera.height > std::numeric_limits<int16_t>::max())
     throw std::invalid_argument("LampDetector::setCamera: image size " + std::to_string(camera.width) + "x" +
                                 std::to_string(camera.height) + " is too large");
+  impl_->error_map.reset();
   impl_->camera = camera;
   impl_->build();
   impl_->has_camera = true;
 }
+
+void LampDetector::setErrorMap(const std::shared_ptr<const ErrorMap>& map)
+{
+  if (!map)
+    throw std::invalid_argument("LampDetector::setErrorMap: no error map");
+  if (impl_->has_camera && impl_->error_map == map)
+    return;
+  const std::string err = map->validate();
+  if (!err.empty())
+    throw std::invalid_argument("LampDetector::setErrorMap: " + err);
+  const CameraModel ideal = map->idealCamera();
+  if (const std::string cam_err = ideal.validate(); !cam_err.empty())
+    throw std::invalid_argument("LampDetector::setErrorMap: ideal camera: " + cam_err);
+  if (ideal.width > std::numeric_limits<int16_t>::max() || ideal.height > std::numeric_limits<int16_t>::max())
+    throw std::invalid_argument("LampDetector::setErrorMap: image size too large");
+  impl_->error_map = map;
+  impl_->camera = ideal;
+  impl_->build();
+  impl_->has_camera = true;
+}
+
+const ErrorMap* LampDetector::errorMap() const { return impl_->error_map.get(); }
 
 bool LampDetector::hasCamera() const { return impl_->has_camera; }
 const CameraModel& LampDetector::camera() const { return impl_->camera; }

@@ -127,14 +127,46 @@ void LampPipeline::computeShapes(const CameraModel& camera, std::optional<double
     out.push_back(LampShape{ map_sizes_[i].first * px_per_m, map_sizes_[i].second * px_per_m });
 }
 
-const std::vector<LampDetection>& LampPipeline::process(const FrameView& frame, const CameraModel& camera,
+void LampPipeline::setErrorMaps(const std::vector<ErrorMap>& maps)
+{
+  std::vector<std::shared_ptr<const ErrorMap>> out;
+  for (std::size_t i = 0; i < maps.size(); ++i)
+  {
+    const std::string size = std::to_string(maps[i].width) + "x" + std::to_string(maps[i].height);
+    if (const std::string err = maps[i].validate(); !err.empty())
+      throw std::invalid_argument("LampPipeline: error map " + std::to_string(i) + " (" + size + "): " + err);
+    for (const auto& m : out)
+      if (m->width == maps[i].width && m->height == maps[i].height)
+        throw std::invalid_argument("LampPipeline: two error maps for " + size + " (one per resolution)");
+    out.push_back(std::make_shared<const ErrorMap>(maps[i]));
+  }
+  error_maps_ = std::move(out);
+}
+
+const ErrorMap* LampPipeline::errorMapFor(int width, int height) const
+{
+  for (const auto& m : error_maps_)
+    if (m->width == width && m->height == height)
+      return m.get();
+  return nullptr;
+}
+
+const std::vector<LampDetection>& LampPipeline::process(const FrameView& frame, const CameraModel& frame_camera,
                                                         double stamp, std::optional<double> camera_height)
 {
-  if (camera.width != frame.width || camera.height != frame.height)
+  const std::shared_ptr<const ErrorMap>* map = nullptr;
+  for (const auto& m : error_maps_)
+    if (m->width == frame.width && m->height == frame.height)
+      map = &m;
+  if (map)
+    detector_.setErrorMap(*map);  // E takes precedence; tables built once per map
+  else if (frame_camera.width != frame.width || frame_camera.height != frame.height)
     throw std::invalid_argument("LampPipeline: frame " + std::to_string(frame.width) + "x" +
-                                std::to_string(frame.height) + " but camera model " + std::to_string(camera.width) +
-                                "x" + std::to_string(camera.height));
-  detector_.setCamera(camera);  // rebuilds the tables only when the model changed
+                                std::to_string(frame.height) + " but camera model " +
+                                std::to_string(frame_camera.width) + "x" + std::to_string(frame_camera.height));
+  else
+    detector_.setCamera(frame_camera);  // rebuilds the tables only when the model changed
+  const CameraModel& camera = detector_.camera();  // the pixel frame of the lamps
   computeShapes(camera, camera_height, scratch_shapes_);  // keeps its allocation
   if (!shapes_set_ || !sameShapes(scratch_shapes_, shapes_))
   {
@@ -182,6 +214,7 @@ const std::vector<LampDetection>& LampPipeline::process(const FrameView& frame, 
   for (const TrackEvent& e : events_)
     (e.type == TrackEvent::kAppeared ? frame_stats_.tracks_started : frame_stats_.tracks_ended) += 1;
   frame_stats_.recovery_on = !shapes_.empty();
+  frame_stats_.error_map = map != nullptr;
   return lamps_;
 }
 

@@ -92,6 +92,48 @@ void LensTables::build(const CameraModel& m, double border_margin)
   markNearEdge(*this, std::max(0, static_cast<int>(std::ceil(border_margin))));
 }
 
+void LensTables::build(const ErrorMap& map, double border_margin)
+{
+  width = map.width;
+  height = map.height;
+  const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
+  for (auto* t : { &rect_u, &rect_v, &jacobian, &jac_u_x, &jac_u_y, &jac_v_x, &jac_v_y })
+    t->assign(n, 0.0f);
+  flags.assign(n, 0);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+    {
+      const size_t i = index(x, y);
+      rect_u[i] = static_cast<float>(x - map.error_u[i]);
+      rect_v[i] = static_cast<float>(y - map.error_v[i]);
+    }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+    {
+      // central differences of rect (= raw - E), one-sided on the border
+      const int xa = std::max(0, x - 1), xb = std::min(width - 1, x + 1);
+      const int ya = std::max(0, y - 1), yb = std::min(height - 1, y + 1);
+      const size_t i = index(x, y);
+      const double dx = std::max(1, xb - xa), dy = std::max(1, yb - ya);
+      const double a = (rect_u[index(xb, y)] - rect_u[index(xa, y)]) / dx;
+      const double b = (rect_u[index(x, yb)] - rect_u[index(x, ya)]) / dy;
+      const double c = (rect_v[index(xb, y)] - rect_v[index(xa, y)]) / dx;
+      const double d = (rect_v[index(x, yb)] - rect_v[index(x, ya)]) / dy;
+      const double det = a * d - b * c;
+      if (!(det > 1e-6) || !std::isfinite(det))
+        continue;  // folded or degenerate E: no unique ideal point
+      jac_u_x[i] = static_cast<float>(a);
+      jac_u_y[i] = static_cast<float>(b);
+      jac_v_x[i] = static_cast<float>(c);
+      jac_v_y[i] = static_cast<float>(d);
+      jacobian[i] = static_cast<float>(det);
+      flags[i] = kLensValid;
+      if (rect_u[i] >= -0.5 && rect_u[i] <= width - 0.5 && rect_v[i] >= -0.5 && rect_v[i] <= height - 0.5)
+        flags[i] |= kLensInRectified;
+    }
+  markNearEdge(*this, std::max(0, static_cast<int>(std::ceil(border_margin))));
+}
+
 Point2d LensTables::rawToRectified(double x, double y) const
 {
   if (width < 2 || height < 2)

@@ -43,6 +43,9 @@ struct ErrorMap
   Point2d errorAt(double u, double v) const;
   //! @brief raw - E(raw): the point in the ideal pixel frame (px).
   Point2d rawToIdeal(double u, double v) const;
+  //! @brief The inverse of rawToIdeal: the raw point whose ideal position is (u, v) (px; Newton
+  //! iterations on the bilinear E, finite-difference Jacobian). NaN when it does not converge.
+  Point2d idealToRaw(double u, double v) const;
   //! @brief The distortion-free camera of the ideal intrinsics (K = P = ideal, no coefficients):
   //! the camera_info that lamps measured through this map are to be interpreted with.
   CameraModel idealCamera() const;
@@ -52,7 +55,14 @@ struct ErrorMap
 //! @throws std::runtime_error naming the file and every problem (missing key, size mismatch,
 //! non-finite value).
 ErrorMap loadErrorMap(const std::string& path);
-//! @brief Writes `map` as YAML (see doc/calibration.md for the format). @throws std::runtime_error.
+//! @brief Writes `map` as YAML (doc/vision.md, "Grid error map", gives the format): E with 4
+//! decimals, one image row per line. @throws std::runtime_error naming the file.
 void saveErrorMap(const ErrorMap& map, const std::string& path);
+
+//! @brief The exact E of a plumb_bob lens at every raw pixel centre, with the lens's K as the
+//! ideal intrinsics: ideal = K * normalized(raw) (camera_info's P is ignored). For tests and for
+//! comparing the grid calibration with a lens model. @throws std::invalid_argument when
+//! `lens.validate()` fails or a raw pixel has no undistorted point (beyond a barrel lens's fold).
+ErrorMap errorMapFromCamera(const CameraModel& lens);
 
 }  // namespace ceiling_lamp_nav

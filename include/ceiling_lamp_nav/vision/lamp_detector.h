@@ -6,6 +6,7 @@
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
+#include "ceiling_lamp_nav/vision/error_map.h"
 #include "ceiling_lamp_nav/vision/lamp_detection.h"
 
 #include <cstdint>
@@ -125,7 +126,18 @@ public:
   //! Throws std::invalid_argument with the reason when camera.validate() fails.
   void setCamera(const CameraModel& camera);
   bool hasCamera() const;
+  //! @brief The camera of the pixel frame lamps are measured in: the one given to setCamera(),
+  //! or the error map's ideal camera (ErrorMap::idealCamera) after setErrorMap().
   const CameraModel& camera() const;
+  //! @brief Measures through the grid error map E instead of a plumb_bob camera: the lens tables
+  //! are built from E (same per-frame cost) and lamps come out in the pixel frame of the map's
+  //! ideal intrinsics; camera() becomes map->idealCamera(). Tables are rebuilt only when a
+  //! different map object is given (compared by address: keep one shared_ptr per map).
+  //! setCamera() afterwards goes back to the plumb_bob camera. @throws std::invalid_argument
+  //! with the reason when the map is null or map->validate() fails.
+  void setErrorMap(const std::shared_ptr<const ErrorMap>& map);
+  //! @brief The error map in use, null when the lens is setCamera()'s camera.
+  const ErrorMap* errorMap() const;
 
   //! @brief Known lamp rectangle for partial-lamp recovery; nullopt disables recovery.
   void setLampShape(const std::optional<LampShape>& shape);

@@ -24,6 +24,7 @@
 #include "ceiling_lamp_nav/vision/lamp_tracker.h"
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -66,6 +67,7 @@ struct PipelineFrameStats
   std::size_t tracks_started = 0;   //!< lamps that appeared
   std::size_t tracks_ended = 0;     //!< lamps that disappeared
   bool recovery_on = false;         //!< a lamp shape was known (partial lamps can be completed)
+  bool error_map = false;           //!< measured through a grid error map (lamps in its ideal frame)
 };
 
 class LampPipeline
@@ -91,6 +93,17 @@ public:
   {
     setFallbackShape(length, width, distance, distance > 0.0);
   }
+  //! @brief Grid error maps (paper's E), at most one per image size. A frame whose size matches
+  //! a map is measured through it instead of its camera model (E takes precedence over
+  //! camera_info): lamps are then in the pixel frame of the map's ideal intrinsics, and the lamp
+  //! shapes and expected sizes use those. Tables are built once per map. Empty: camera models
+  //! only. @throws std::invalid_argument naming the map (index, size) and what is wrong.
+  void setErrorMaps(const std::vector<ErrorMap>& maps);
+  //! @brief The map for frames of this size, null when none.
+  const ErrorMap* errorMapFor(int width, int height) const;
+  //! @brief The camera of the pixel frame the last frame's lamps are in: its camera model, or
+  //! the error map's ideal camera (LampDetector::camera()).
+  const CameraModel& pixelFrame() const { return detector_.camera(); }
   //! @brief Ranges for what is not known (detector bounds).
   void setPlausibleLamps(const PlausibleLamps& plausible) { plausible_ = plausible; }
   //! @brief The expected lamp size process() gives the detector for `camera`.
@@ -98,7 +111,8 @@ public:
   bool shapeFromMap() const { return !map_sizes_.empty(); }
 
   //! @brief Detects and tracks the lamps of one frame. `camera` describes this frame (its size
-  //! must equal the frame's; throws std::invalid_argument otherwise, or what the detector throws);
+  //! must equal the frame's unless an error map of the frame's size is set, which then takes
+  //! precedence; throws std::invalid_argument otherwise, or what the detector throws);
   //! `stamp` (s) orders the frames (time going back restarts the tracks, as does a new size);
   //! `camera_height` (m above the floor) is needed with map sizes: without it no lamp shape is
   //! known for this frame. The result stays valid until the next call.
@@ -121,6 +135,7 @@ private:
   void computeShapes(const CameraModel& camera, std::optional<double> camera_height, std::vector<LampShape>& out) const;
 
   LampDetector detector_;
+  std::vector<std::shared_ptr<const ErrorMap>> error_maps_;  //!< one per image size
   LampTracker tracker_;
   std::vector<LampDetection> lamps_;
   std::vector<TrackEvent> events_;

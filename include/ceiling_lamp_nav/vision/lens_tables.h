@@ -8,6 +8,7 @@
 //! so that region moments can be taken in the rectified frame, and flags for the valid domain.
 
 #include "ceiling_lamp_nav/vision/camera_model.h"
+#include "ceiling_lamp_nav/vision/error_map.h"
 
 #include <visp3/core/vpCameraParameters.h>
 
@@ -38,6 +39,11 @@ struct LensTables
 
   //! @brief Builds the tables for `camera`; `border_margin` (px) sets kLensNearEdge.
   void build(const CameraModel& camera, double border_margin);
+  //! @brief Builds the tables from the grid error map E (paper eq. 1-2): rect = raw - E(raw)
+  //! in the pixel frame of the map's ideal intrinsics; Jacobians by central differences of E
+  //! (one-sided at the border); valid where raw -> ideal keeps its orientation (det > 0).
+  //! The detector then costs per frame exactly what it costs with a plumb_bob camera.
+  void build(const ErrorMap& map, double border_margin);
 
   size_t index(int x, int y) const { return static_cast<size_t>(y) * static_cast<size_t>(width) + x; }
 
