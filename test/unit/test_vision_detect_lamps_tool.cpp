@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -259,7 +260,7 @@ TEST_F(DetectLampsTool, UsageErrorsExitTwo)
 {
   const std::string img = write("u.png", frame(170.0, 140.0, 0.0));
   EXPECT_EQ(run("").status, 2);
-  EXPECT_EQ(run(img).status, 2) << "no --camera-info";
+  EXPECT_EQ(run(img).status, 2) << "neither --camera-info nor --error-map";
   EXPECT_EQ(run("--camera-info " + camera_).status, 2) << "no image";
   EXPECT_EQ(run("--camera-info").status, 2);
   // --lamp-size and --distance each narrow the size bounds on their own (recovery needs both)
@@ -295,4 +296,129 @@ TEST_F(DetectLampsTool, PartialLampRecoveredOnlyWithTheKnownShape)
   EXPECT_NEAR(number(shaped.lines[0], "u"), 40.0, 2.0);
   EXPECT_NEAR(number(shaped.lines[0], "v"), 144.0, 2.0);
   EXPECT_NEAR(number(shaped.lines[0], "theta"), 0.0, 0.03);
+}
+
+// --- --error-map (the grid calibration's E instead of camera_info's distortion) -------------
+
+namespace
+{
+//! An error-map file as calibrate_grid writes it: E(u, v) = shift + scale * (raw - centre), the
+//! ideal intrinsics f = kF and principal point (cx, cy). `tamper` edits the text before writing.
+void writeErrorMap(const std::string& path, int w, int h, double shift_u, double shift_v, double scale, double cx,
+                   double cy, const std::function<void(std::string&)>& tamper = nullptr)
+{
+  std::ostringstream f;
+  f << "image_width: " << w << "\nimage_height: " << h << "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << kF
+    << ", 0, " << cx << ", 0, " << kF << ", " << cy << ", 0, 0, 1]\n"
+    << "grid: {rows: 8, cols: 12, spacing: 0.05, distance: 0.5, nodes_used: 96}\n";
+  for (int axis = 0; axis < 2; ++axis)
+  {
+    f << (axis == 0 ? "error_u" : "error_v") << ":\n  rows: " << h << "\n  cols: " << w << "\n  data: [\n";
+    char buf[32];
+    for (int y = 0; y < h; ++y)
+    {
+      f << "    ";
+      for (int x = 0; x < w; ++x)
+      {
+        const double e = axis == 0 ? shift_u + scale * (x - 0.5 * (w - 1)) : shift_v + scale * (y - 0.5 * (h - 1));
+        std::snprintf(buf, sizeof buf, "%.4f", e);
+        f << buf << (y + 1 < h || x + 1 < w ? ", " : "");
+      }
+      f << "\n";
+    }
+    f << "  ]\n";
+  }
+  std::string text = f.str();
+  if (tamper)
+    tamper(text);
+  std::ofstream(path) << text;
+}
+}  // namespace
+
+TEST_F(DetectLampsTool, ErrorMapAloneReplacesCameraInfo)
+{
+  // E = (5, -3) px + 5 % of the offset from the centre: the lamp's ideal centre is raw - E and
+  // it is 5 % shorter in the ideal frame.
+  const std::string map = dir_ + "/error_map.yaml";
+  writeErrorMap(map, kW, kH, 5.0, -3.0, 0.05, 170.0, 140.0);
+  const double u = 200.0, v = 120.0;
+  const std::string img = write("lamp.png", frame(u, v, 0.3));
+  const ToolRun r = run("--error-map " + shellQuote(map) + " " + shellQuote(img));
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.lines.size(), 1u) << r.out << r.err;
+  const double cu = 0.5 * (kW - 1), cv = 0.5 * (kH - 1);
+  EXPECT_NEAR(number(r.lines[0], "u"), u - (5.0 + 0.05 * (u - cu)), 0.5);
+  EXPECT_NEAR(number(r.lines[0], "v"), v - (-3.0 + 0.05 * (v - cv)), 0.5);
+  EXPECT_NEAR(number(r.lines[0], "theta"), 0.3, 0.02);
+  EXPECT_NEAR(number(r.lines[0], "length"), 0.95 * 160.0, 3.0);
+  EXPECT_NE(r.err.find("through " + map), std::string::npos) << r.err;
+}
+
+TEST_F(DetectLampsTool, ErrorMapTakesPrecedenceForItsSizeCameraInfoForTheOthers)
+{
+  const std::string map = dir_ + "/error_map.yaml";
+  writeErrorMap(map, kW, kH, 4.0, 2.0, 0.0, 175.5, 143.5);
+  const std::string small_camera = dir_ + "/small.yaml";
+  writeCamera(small_camera, 176, 144);
+  const std::string big = write("big.png", frame(170.0, 140.0, 0.0));
+  const std::string small = write("small.png", frame(80.0, 70.0, 0.0, 80.0, 20.0, 176, 144));
+  // camera.yaml is 352x288 as well: E still wins for that size
+  const ToolRun both = run("--camera-info " + camera_ + " --error-map " + map + " " + big);
+  ASSERT_EQ(both.status, 0) << both.err;
+  ASSERT_EQ(both.lines.size(), 1u) << both.out;
+  EXPECT_NEAR(number(both.lines[0], "u"), 166.0, 0.3);
+  EXPECT_NEAR(number(both.lines[0], "v"), 138.0, 0.3);
+  const ToolRun mixed = run("--error-map " + map + " --camera-info " + small_camera + " " + big + " " + small);
+  ASSERT_EQ(mixed.status, 0) << mixed.err;
+  ASSERT_EQ(mixed.lines.size(), 2u) << mixed.out;
+  EXPECT_NEAR(number(mixed.lines[0], "u"), 166.0, 0.3);
+  EXPECT_NEAR(number(mixed.lines[1], "u"), 80.0, 0.3) << "176x144 goes through small.yaml";
+  EXPECT_NE(mixed.err.find("through " + small_camera), std::string::npos) << mixed.err;
+  // A size neither describes is named with both files.
+  const std::string odd = write("odd.png", cv::Mat(100, 120, CV_8UC1, cv::Scalar(40)));
+  const ToolRun r = run("--error-map " + map + " --camera-info " + small_camera + " " + odd);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(odd + ": image is 120x100 but " + small_camera + " describes 176x144 and " + map +
+                       " describes 352x288"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST_F(DetectLampsTool, BadErrorMapIsNamedWithItsProblemAndNonZero)
+{
+  const std::string img = write("x.png", frame(170.0, 140.0, 0.0));
+  struct Case
+  {
+    const char* name;
+    std::function<void(std::string&)> tamper;
+    std::vector<std::string> expect;
+  };
+  const std::vector<Case> cases = {
+    { "missing_key", [](std::string& t) { t.replace(t.find("error_v:"), 8, "error_q:"); },
+      { "error_v: missing required key" } },
+    { "wrong_size", [](std::string& t) { t.replace(t.find("  rows: 288"), 11, "  rows: 287"); },
+      { "error_u: rows: 287 but image_height is 288" } },
+    { "nan", [](std::string& t) { t.replace(t.find("0.0000", t.find("error_v:")), 6, ".nan"); },
+      { "error_v: data: element", "expected a finite number" } },
+    { "no_matrix", [](std::string& t) { t.replace(t.find("camera_matrix:"), 14, "camera_matrx:"); },
+      { "camera_matrix: missing required key" } },
+  };
+  for (const Case& c : cases)
+  {
+    SCOPED_TRACE(c.name);
+    const std::string map = dir_ + "/" + c.name + ".yaml";
+    writeErrorMap(map, kW, kH, 0.0, 0.0, 0.0, 175.5, 143.5, c.tamper);
+    const ToolRun r = run("--error-map " + map + " " + img);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find(map), std::string::npos) << r.err;
+    for (const std::string& e : c.expect)
+      EXPECT_NE(r.err.find(e), std::string::npos) << "'" << e << "' not in " << r.err;
+    EXPECT_TRUE(r.out.empty());
+  }
+  const ToolRun missing = run("--error-map " + dir_ + "/absent.yaml " + img);
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find(dir_ + "/absent.yaml: cannot open"), std::string::npos) << missing.err;
+  EXPECT_EQ(run("--error-map").status, 2);
+  const ToolRun help = run("--help");
+  EXPECT_NE(help.out.find("--error-map ERROR_MAP.yaml"), std::string::npos);
 }
