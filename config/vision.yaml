@@ -57,6 +57,15 @@ map_file: ""                  # (path, default empty) when set, lamp size and ce
                               # image's frame_id (at the image time when tf has it, else the latest:
                               # a rigid mount may come on /tf at a low rate; base_frame on the floor)
 base_frame: base_link         # (frame, default base_link) robot frame for the camera height
+# --- lens: grid error map (paper's E, written by calibrate_grid) ------------------------------
+error_map_url: ""             # (URL or list of URLs, default empty = camera_info only) error map
+                              # file(s), file://, package:// or a path, one per resolution, e.g.
+                              # [package://my_robot/calib/e_low.yaml, package://my_robot/calib/e_high.yaml]
+                              # (the nodelet takes a list; the offline tools one string). A frame of
+                              # a map's size is measured through E instead of camera_info's
+                              # distortion; its LampArray then carries the map's ideal intrinsics
+                              # ([fx, fy, cx, cy] in `intrinsics`), which localization uses instead of
+                              # camera_info's P. A map that cannot be read stops the nodelet.
 # --- plausible lamps: detector bounds for what is not known -----------------------------------
 plausible_lamp_length_min: 0.3  # (m, default 0.3) shortest lamp when no size is known
 plausible_lamp_length_max: 1.5  # (m, default 1.5) longest lamp when no size is known

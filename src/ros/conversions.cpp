@@ -2,6 +2,7 @@
 
 #include <sensor_msgs/image_encodings.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -152,6 +153,32 @@ void lampsToMsg(const std::vector<LampDetection>& lamps, ceiling_lamp_nav::LampA
   msg.lamps.resize(lamps.size());
   for (size_t i = 0; i < lamps.size(); ++i)
     lampToMsg(lamps[i], msg.lamps[i]);
+}
+
+bool applyLampIntrinsics(const ceiling_lamp_nav::LampArray& msg, CameraModel& camera, std::string* error)
+{
+  const std::vector<double>& k = msg.intrinsics;
+  if (k.empty())
+    return true;
+  const bool finite = std::all_of(k.begin(), k.end(), [](double x) { return std::isfinite(x); });
+  if (k.size() != 4 || !finite || !(k[0] > 0.0) || !(k[1] > 0.0))
+  {
+    if (error)
+    {
+      std::ostringstream s;
+      s << "intrinsics has " << k.size() << " values";
+      for (double x : k)
+        s << " " << x;
+      s << "; expected [fx, fy, cx, cy] with fx, fy > 0 (or none)";
+      *error = s.str();
+    }
+    return false;
+  }
+  camera.pfx = k[0];
+  camera.pfy = k[1];
+  camera.pcx = k[2];
+  camera.pcy = k[3];
+  return true;
 }
 
 std::string checkImageMsg(const sensor_msgs::Image& image, PixelFormat format)

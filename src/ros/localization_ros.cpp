@@ -229,7 +229,15 @@ void LocalizationRos::lampsCb(const ceiling_lamp_nav::LampArrayConstPtr& msg)
   std::lock_guard<std::mutex> lock(mutex_);
   LampImage image;
   image.stamp = msg->header.stamp.toSec();
-  if (cameraFor(msg->header, &image.camera))
+  std::string why;
+  const bool have_camera = cameraFor(msg->header, &image.camera);  // else prediction only (logged)
+  if (have_camera && !applyLampIntrinsics(*msg, image.camera.intrinsics, &why))
+  {
+    // Lamps measured through a grid error map carry their own pixel frame; a broken one is unusable.
+    last_problem_ = nh_.resolveName("vision/lamps") + ": " + why;
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << last_problem_ << "; the image is used for prediction only");
+  }
+  else if (have_camera)
   {
     image.lamps.reserve(msg->lamps.size());
     for (const auto& l : msg->lamps)
@@ -286,6 +294,7 @@ void LocalizationRos::publishOutputs(const ceiling_lamp_nav::LampArrayConstPtr& 
   auto lamps = boost::make_shared<ceiling_lamp_nav::LampArray>();
   lamps->header = header;
   lamps->lamps = msg->lamps;
+  lamps->intrinsics = msg->intrinsics;  // the lamps keep their pixel frame
   std::set<std::string> highlighted;
   for (std::size_t i = 0; i < lamps->lamps.size() && i < r.labels.size(); ++i)
   {

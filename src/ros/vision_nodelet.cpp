@@ -16,6 +16,10 @@ private:
   {
     // The multithreaded handles let the image callback run beside the diagnostics timer.
     vision_ = std::make_unique<VisionRos>(getMTNodeHandle(), getMTPrivateNodeHandle(), getName());
+    for (const auto& e : vision_->startupErrors())
+      NODELET_FATAL_STREAM(e);
+    if (!vision_->startupErrors().empty())
+      NODELET_FATAL("vision refuses to start (error map that cannot be used, listed above)");
   }
 
   std::unique_ptr<VisionRos> vision_;

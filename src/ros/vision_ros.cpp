@@ -7,6 +7,7 @@
 #include "ceiling_lamp_nav/ros/param_reader.h"
 
 #include <image_transport/camera_common.h>
+#include <ros/package.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sensor_msgs/image_encodings.h>
@@ -80,6 +81,34 @@ bool sameInfo(const sensor_msgs::CameraInfo& a, const sensor_msgs::CameraInfo& b
          a.roi.height == b.roi.height;
 }
 
+//! An error map's location: file:///abs/path, package://pkg/rel/path or a plain path. Empty
+//! with the reason in `why` when it cannot be resolved.
+std::string resolveMapUrl(const std::string& url, std::string* why)
+{
+  const std::string file = "file://", package = "package://";
+  if (url.compare(0, file.size(), file) == 0)
+    return url.substr(file.size());
+  if (url.compare(0, package.size(), package) == 0)
+  {
+    const std::string rest = url.substr(package.size());
+    const std::size_t slash = rest.find('/');
+    const std::string pkg = rest.substr(0, slash);
+    const std::string dir = pkg.empty() ? std::string() : ros::package::getPath(pkg);
+    if (dir.empty())
+    {
+      *why = "'" + url + "': package '" + pkg + "' not found (is it on ROS_PACKAGE_PATH?)";
+      return {};
+    }
+    return slash == std::string::npos ? dir : dir + rest.substr(slash);
+  }
+  if (url.find("://") != std::string::npos)
+  {
+    *why = "'" + url + "': only file://, package:// or a plain path are understood";
+    return {};
+  }
+  return url;
+}
+
 std::string slashed(const std::string& name)
 {
   return (!name.empty() && name[0] == '/') ? name : "/" + name;
@@ -92,11 +121,16 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
 {
   // Everything but the detector tunables, which the dynamic_reconfigure server reads below.
   std::vector<std::string> warnings;
-  for (const std::string& e : readParams(pnh_, visionParamTable(), params_, &warnings,
-                                         [](const ParamSpec& spec) { return !spec.dynamic; }))
+  // ~error_map_url may be a list: loadErrorMaps() reads it.
+  for (const std::string& e :
+       readParams(pnh_, visionParamTable(), params_, &warnings,
+                  [](const ParamSpec& spec) { return !spec.dynamic && spec.name != "error_map_url"; }))
     ROS_ERROR_STREAM("[" << name_ << "] " << e << "; the default is used");
   for (const std::string& w : warnings)
     ROS_WARN_STREAM("[" << name_ << "] " << w);
+  loadErrorMaps();
+  if (!errors_.empty())
+    return;  // the nodelet logs every problem (NODELET_FATAL); nothing is subscribed
   pipeline_.setTrackerParams(params_.tracker);
   // The configured lamp size narrows the detector's bounds only with lamp_distance (a default
   // size is no knowledge of this ceiling); the plausible ranges cover the rest.
@@ -194,6 +228,67 @@ void VisionRos::loadMapShape(const std::string& path)
   ROS_INFO_STREAM("[" << name_ << "] lamp shape from " << path << ": " << sizes.sizes.front().first << " x "
                       << sizes.sizes.front().second << " m" << others.str() << " at " << sizes.plane_height
                       << " m; camera height from tf " << params_.base_frame << " -> image frame");
+}
+
+void VisionRos::loadErrorMaps()
+{
+  XmlRpc::XmlRpcValue x;
+  if (!pnh_.getParam("error_map_url", x))
+    return;
+  const std::string where = pnh_.getNamespace() + ": parameter error_map_url: ";
+  std::vector<std::string> urls;
+  if (x.getType() == XmlRpc::XmlRpcValue::TypeString)
+    urls.push_back(static_cast<std::string>(x));
+  else if (x.getType() == XmlRpc::XmlRpcValue::TypeArray)
+    for (int i = 0; i < x.size(); ++i)
+      if (x[i].getType() == XmlRpc::XmlRpcValue::TypeString)
+        urls.push_back(static_cast<std::string>(x[i]));
+      else
+        errors_.push_back(where + "element " + std::to_string(i) + " is not a string: " + x[i].toXml());
+  else
+    errors_.push_back(where + "expected a URL or a list of URLs (one error map per resolution), got " + x.toXml());
+  std::vector<ErrorMap> maps;
+  std::vector<std::string> paths;
+  for (const std::string& url : urls)
+  {
+    if (url.empty())
+      continue;  // "" = no error map
+    std::string why;
+    const std::string path = resolveMapUrl(url, &why);
+    if (path.empty())
+    {
+      errors_.push_back(where + why);
+      continue;
+    }
+    try
+    {
+      maps.push_back(loadErrorMap(path));
+      paths.push_back(path);
+    }
+    catch (const std::exception& e)
+    {
+      std::istringstream lines(e.what());  // one problem per line, each naming the file
+      for (std::string line; std::getline(lines, line);)
+        errors_.push_back(where + line);
+    }
+  }
+  if (!errors_.empty())
+    return;
+  try
+  {
+    pipeline_.setErrorMaps(maps);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    errors_.push_back(where + e.what());
+    return;
+  }
+  error_map_files_ = paths;
+  for (std::size_t i = 0; i < maps.size(); ++i)
+    ROS_INFO_STREAM("[" << name_ << "] error map " << paths[i] << ": " << maps[i].width << "x" << maps[i].height
+                        << " frames are measured through E; their lamps are in the ideal frame fx " << maps[i].fx
+                        << ", fy " << maps[i].fy << ", cx " << maps[i].cx << ", cy " << maps[i].cy
+                        << " (LampArray.intrinsics), not camera_info's P");
 }
 
 void VisionRos::configCb(VisionConfig& config, uint32_t)
@@ -335,6 +430,12 @@ void VisionRos::publishLamps(const sensor_msgs::ImageConstPtr& image)
   ceiling_lamp_nav::LampArrayPtr out = boost::make_shared<ceiling_lamp_nav::LampArray>();
   out->header = image->header;
   lampsToMsg(pipeline_.lamps(), *out);
+  if (pipeline_.lastFrame().error_map)
+  {
+    // Lamps measured through E travel with their pixel frame (the map's ideal intrinsics).
+    const CameraModel& c = pipeline_.pixelFrame();
+    out->intrinsics = { c.pfx, c.pfy, c.pcx, c.pcy };
+  }
   lamps_pub_.publish(out);
   if (params_.debug_report_image_address)
   {
@@ -367,6 +468,7 @@ void VisionRos::recordFrame(const sensor_msgs::Image& image, double us)
   stats_.height = static_cast<int>(image.height);
   stats_.encoding = image.encoding;
   stats_.recovery_on = f.recovery_on;
+  stats_.error_map = f.error_map;
 }
 
 void VisionRos::publishDebug(const GrayView& view, const sensor_msgs::Image& image)
@@ -483,6 +585,11 @@ void VisionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("Debug image subscribed", debug_wanted_ ? "true" : "false");
   stat.add("Debug images published", stats_.debug_published);
   stat.add("Partial lamp recovery", stats_.recovery_on ? "on" : "off (no lamp shape)");
+  std::string maps;
+  for (const std::string& f : error_map_files_)
+    maps += (maps.empty() ? "" : ", ") + f;
+  stat.add("Error maps (~error_map_url)", maps.empty() ? "none" : maps);
+  stat.add("Lens (last frame)", stats_.error_map ? "grid error map (lamps in its ideal frame)" : "camera_info");
   stats_.window_frames = 0;
   stats_.window_time_sum_us = 0.0;
   stats_.window_time_max_us = 0.0;

@@ -73,6 +73,9 @@ ParamTable<C> makeTable()
            [](C& c) -> double& { return c.detector.edge_slack; })
       .add(live("pair_tubes", "bool", "two too-small components within half a lamp width whose union has a lamp's area and shape are one lamp (two tubes with a dim gap); cut pairs only when recovered"),
            [](C& c) -> bool& { return c.detector.pair_tubes; });
+  t.section("Lens: grid error map (paper's E, calibrate_grid)")
+      .add(rosOnly(paramSpec("error_map_url", "URL or list of URLs", "error map file(s) written by calibrate_grid (file://, package:// or a path), one per resolution: a frame of a map's size is measured through E instead of camera_info's distortion and its LampArray carries the map's ideal intrinsics (`intrinsics`); empty = camera_info only. A map that cannot be read stops the nodelet")),
+           [](C& c) -> std::string& { return c.error_map_url; });
   t.section("Plausible lamps (detector bounds for what is not known)")
       .add(paramSpec("plausible_lamp_length_min", "m", "shortest lamp when no size is known", ParamRange::above(0.0)),
            [](C& c) -> double& { return c.plausible.length_min; })

@@ -42,6 +42,13 @@ void lampToMsg(const LampDetection& d, ceiling_lamp_nav::Lamp& msg);
 LampDetection lampFromMsg(const ceiling_lamp_nav::Lamp& msg);
 //! @brief All detections into `msg.lamps` (resized; header untouched).
 void lampsToMsg(const std::vector<LampDetection>& lamps, ceiling_lamp_nav::LampArray& msg);
+//! @brief The camera to interpret the lamps of `msg` with: `camera` (from the image's
+//! camera_info) as it is when msg.intrinsics is empty; otherwise with its P replaced by
+//! msg.intrinsics [fx, fy, cx, cy] (lamps measured through a grid error map), K and the
+//! distortion kept (they still tell where the raw image's border lies).
+//! @return false, `camera` untouched and the reason in `error` when intrinsics is neither empty
+//! nor 4 finite numbers with positive focal lengths.
+bool applyLampIntrinsics(const ceiling_lamp_nav::LampArray& msg, CameraModel& camera, std::string* error);
 
 //! @brief Why `image` cannot be read safely as `format` (empty when it can): geometry checks of
 //! checkFrameGeometry plus "data is empty".

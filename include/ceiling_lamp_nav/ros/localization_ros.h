@@ -5,8 +5,9 @@
 //! estimation live in the core (LocalizationFrontEnd, LampLocalizer), shared with the offline pipeline.
 //!
 //! In: `vision/lamps` (LampArray, the image's header), `odom` (nav_msgs/Odometry) or tf
-//! odom->base_link (`~odom_source`), `camera/camera_info` (intrinsics P of each image, by stamp),
-//! tf base_link->camera frame (extrinsics, at the image stamp), `initialpose`.
+//! odom->base_link (`~odom_source`), `camera/camera_info` (intrinsics P of each image, by stamp;
+//! P is replaced by the LampArray's own `intrinsics` when the vision nodelet measured the lamps
+//! through a grid error map), tf base_link->camera frame (extrinsics, at the image stamp), `initialpose`.
 //! Out: `lamps` (the same lamps with `id` filled, same header), `localization/pose`,
 //! `localization/graph_position`, `localization/status` (one each per processed image),
 //! tf map->odom (image stamp + `~transform_tolerance`), latched `localization/markers`,

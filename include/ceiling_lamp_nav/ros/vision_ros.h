@@ -8,6 +8,12 @@
 //! `vision/lamps` (one LampArray per processed image, the image's header) and, only while someone
 //! subscribes, `vision/debug_image` (rectified frame with the detections drawn). See
 //! config/vision.yaml for every parameter.
+//!
+//! Grid error maps (`~error_map_url`: a URL or a list, one map per resolution): a frame whose
+//! size matches a map is measured through E instead of camera_info's distortion, and its
+//! LampArray carries the map's ideal intrinsics in `intrinsics` (the pixel frame of its lamps);
+//! other frames go through camera_info as before. A map that cannot be read stops the nodelet
+//! from starting (startupErrors()).
 
 #include "ceiling_lamp_nav/VisionConfig.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
@@ -58,6 +64,10 @@ public:
   VisionRos(const VisionRos&) = delete;
   VisionRos& operator=(const VisionRos&) = delete;
 
+  //! @brief Problems that keep the nodelet from starting (an error map that cannot be used):
+  //! each names the parameter, the file and what is wrong. Non-empty: nothing is subscribed.
+  const std::vector<std::string>& startupErrors() const { return errors_; }
+
   //! @brief The per-frame path (public so that tools and tests can drive it without topics).
   void imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info);
 
@@ -81,6 +91,7 @@ private:
     int width = 0, height = 0;
     std::string encoding;
     bool recovery_on = false;
+    bool error_map = false;  //!< last frame measured through a grid error map
   };
 
   void configCb(VisionConfig& config, uint32_t level);
@@ -98,6 +109,8 @@ private:
   void recordFrame(const sensor_msgs::Image& image, double us);
   void publishDebug(const GrayView& view, const sensor_msgs::Image& image);
   void loadMapShape(const std::string& path);
+  //! Reads ~error_map_url (a URL or a list) into the pipeline; problems go to errors_.
+  void loadErrorMaps();
   void setUpDiagnostics();
   void advertiseAndSubscribe();
 
@@ -105,6 +118,8 @@ private:
   std::string name_;
   std::string image_topic_, info_topic_;
   VisionNodeParams params_;
+  std::vector<std::string> errors_;           //!< startup problems (the nodelet refuses to start)
+  std::vector<std::string> error_map_files_;  //!< the maps in use, one per resolution
 
   // The per-frame path and its buffers (allocated once, re-allocated on size change only).
   std::mutex process_mutex_;

@@ -26,6 +26,9 @@ struct VisionNodeParams
   PlausibleLamps plausible;      //!< ranges for what is not known (detector bounds)
   // read by the ROS node only
   std::string map_file;          //!< map for the lamp sizes and heights
+  //! Grid error map(s); the nodelet reads this key itself (a URL or a list of URLs, one map per
+  //! resolution), the row documents it.
+  std::string error_map_url;
   std::string base_frame = "base_link";
   int queue_size = 5;
   double diagnostic_period = 1.0;
