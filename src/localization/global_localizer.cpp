@@ -9,8 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <limits>
 #include <sstream>
 
 namespace ceiling_lamp_nav
@@ -312,25 +311,34 @@ GlobalStep GlobalLocalizer::answer(const Pose2d& fallback, const Eigen::Matrix3d
     step.reason = why.str();
     return step;
   }
-  // The mixture: weights from the scores, its mean and the spread of the hypotheses around it.
-  double sw = 0.0, mx = 0.0, my = 0.0, sc = 0.0, ss = 0.0;
+  // The pose published: of the hypotheses still in the running (within commit_margin of the
+  // best), the one nearest the dead-reckoned pose (after a long dark stretch that is most likely
+  // the right one; after a kidnap none is known to be). Its covariance covers every hypothesis
+  // around it, weighted by the scores: sum w (P_i + d_i d_i^T).
+  const PoseHypothesis* mean = &best;
+  double nearest = std::numeric_limits<double>::infinity();
   for (const PoseHypothesis& h : hyps_)
   {
-    const double wgt = std::exp(h.score - best.score);
-    sw += wgt;
-    mx += wgt * h.x.x;
-    my += wgt * h.x.y;
-    sc += wgt * std::cos(h.x.yaw);
-    ss += wgt * std::sin(h.x.yaw);
+    if (h.score < best.score - params_.commit_margin)
+      break;  // sorted by score
+    const double d = std::hypot(h.x.x - fallback.x, h.x.y - fallback.y) + std::abs(wrapAngle(h.x.yaw - fallback.yaw));
+    if (d < nearest)
+    {
+      nearest = d;
+      mean = &h;
+    }
   }
-  step.pose = Pose2d{ mx / sw, my / sw, std::atan2(ss, sc) };
+  step.pose = mean->x;
+  double sw = 0.0;
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (const PoseHypothesis& h : hyps_)
   {
-    const double wgt = std::exp(h.score - best.score) / sw;
+    const double wgt = std::exp(h.score - best.score);
     const Eigen::Vector3d d(h.x.x - step.pose.x, h.x.y - step.pose.y, wrapAngle(h.x.yaw - step.pose.yaw));
     C += wgt * (h.P + d * d.transpose());
+    sw += wgt;
   }
+  C /= sw;
   step.covariance = 0.5 * (C + C.transpose());
   why << "global localization: " << hyps_.size() << " hypotheses, best matched " << best.lamps.size()
       << " lamps, lead " << lead << " (needs " << params_.commit_margin << ")";
@@ -384,14 +392,6 @@ GlobalStep GlobalLocalizer::update(const LampImage& image, const std::vector<Lam
     }
   }
   pruneAndMerge();
-  if (std::getenv("CLN_GLOBAL_TRACE"))
-  {
-    std::fprintf(stderr, "t %.2f obs %zu hyps %zu:", image.stamp, obs.size(), hyps_.size());
-    for (std::size_t k = 0; k < std::min<std::size_t>(4, hyps_.size()); ++k)
-      std::fprintf(stderr, " [%.2f %.2f %.0f s %.1f n %zu %d]", hyps_[k].x.x, hyps_[k].x.y, hyps_[k].x.yaw * 57.3,
-                   hyps_[k].score, hyps_[k].lamps.size(), hyps_[k].matched_now);
-    std::fprintf(stderr, "\n");
-  }
   return answer(fallback, fallback_cov, any_usable);
 }
 

@@ -781,6 +781,10 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, const 
     last_used_.clear();
     global_cause_ = health_.reason();
     health_.forceLost(t, global_cause_ + "; global localization started");
+    // Where the robot is is not known until a lamp seeds the hypotheses: anywhere on the map.
+    P_.topLeftCorner<3, 3>() = mapWideCovariance();
+    P_.topRightCorner<3, 3>().setZero();
+    P_.bottomLeftCorner<3, 3>().setZero();
     ++stats_.global_starts;
   }
 }

@@ -22,7 +22,8 @@
 //!    are merged. When none explains the lamps for `reseed_images` images, it starts again.
 //!  - Commit: the best leads the runner-up by `commit_margin` and has matched at least
 //!    `commit_min_lamps` distinct map lamps, one of them in this image. Until then no lamp is
-//!    labelled; the pose published is the mixture's mean with the mixture's covariance.
+//!    labelled; the pose published is the plausible hypothesis (within commit_margin of the best)
+//!    nearest the dead-reckoned pose, with a covariance that covers every hypothesis around it.
 
 #include "ceiling_lamp_nav/geometry/pose2d.h"
 #include "ceiling_lamp_nav/localization/lamp_association.h"
@@ -71,7 +72,7 @@ struct PoseHypothesis
 struct GlobalStep
 {
   bool committed = false;     //!< a hypothesis won: `pose`, `covariance` are its
-  Pose2d pose;                //!< the winner, else the mixture's mean
+  Pose2d pose;                //!< the winner, else the plausible hypothesis nearest the fallback
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  //!< of the winner / the mixture
   std::size_t hypotheses = 0;
   std::string reason;         //!< the state of the search, for localization/status
@@ -99,8 +100,8 @@ public:
   //! where a hypothesis puts a dark one counts against it: a missing lamp is information.
   void setDarkLamps(const std::vector<char>& dark) { dark_ = dark; }
   //! @brief One image: observations in base_link (LampLocalizer::observe), the odometry pose at
-  //! its stamp, the image (for shapes and the camera), and the fallback pose/covariance for the
-  //! answer while nothing is known.
+  //! its stamp, the image (for shapes and the camera), and the dead-reckoned pose and covariance
+  //! (the answer while nothing is known, and the tie-break among plausible hypotheses).
   GlobalStep update(const LampImage& image, const std::vector<LampObservation>& obs, const Pose2d& odom,
                     const Pose2d& fallback, const Eigen::Matrix3d& fallback_cov);
 
