@@ -44,7 +44,7 @@ add_action_files(FILES Navigate.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 generate_dynamic_reconfigure_options(cfg/Vision.cfg)
 
-set(CLN_CORE_LIBS geometry config capture vision map control navigation localization sim eval)
+set(CLN_CORE_LIBS geometry config capture vision calibration map control navigation localization sim eval)
 set(CLN_ROS_LIBS ros_conversions nodelets bag)
 set(CLN_EXPORTED_LIBS)
 foreach(l ${CLN_CORE_LIBS} ${CLN_ROS_LIBS})
@@ -116,6 +116,11 @@ cln_library(vision
           src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
   LINK geometry config capture cln_opencv cln_visp)
+# calibration: the paper's grid calibration (III-A): grid nodes, ideal image, error matrix E,
+# plumb_bob and ViSP fits of the same nodes, synthetic grid images for the tests
+cln_library(calibration
+  SOURCES src/calibration/grid_calibration.cpp src/calibration/grid_synth.cpp
+  LINK geometry config vision cln_opencv cln_visp)
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)
