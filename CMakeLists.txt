@@ -119,8 +119,9 @@ cln_library(vision
 # calibration: the paper's grid calibration (III-A): grid nodes, ideal image, error matrix E,
 # plumb_bob and ViSP fits of the same nodes, synthetic grid images for the tests
 cln_library(calibration
-  SOURCES src/calibration/grid_calibration.cpp src/calibration/grid_synth.cpp
-  LINK geometry config vision cln_opencv cln_visp)
+  SOURCES src/calibration/grid_calibration.cpp src/calibration/grid_detection.cpp src/calibration/grid_synth.cpp
+          src/calibration/visp_calibration.cpp
+  LINK geometry config vision cln_opencv cln_visp visp_vision)
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)

@@ -52,6 +52,32 @@ struct GridDetection
 struct GridCalibrationOptions
 {
   int min_nodes = 12;  //!< fewer found nodes in an image: that image is refused
+  //! @brief true: E = the plumb_bob fit's error field plus the paper's eq. 3-4 weighting of the
+  //! nodes' residuals to it (smooth between nodes); false: eq. 3-4 of the node errors alone (the
+  //! paper as written). Either way E at a node is that node's Delta (doc/calibration.md).
+  bool model_baseline = true;
+  //! @brief plumb_bob radial terms fitted: 2 (k1, k2; k3 = 0, camera_calibration's default) or 3.
+  //! k3 is nearly degenerate with k2 over a webcam's field and loosens the principal point.
+  int radial_coefficients = 2;
+  bool visp = true;  //!< also fit ViSP's one-coefficient model (vpCalibration)
+};
+
+//! @brief Where the board sits: rotation about the optical axis and offset of its centre (m).
+struct BoardPose
+{
+  double yaw = 0.0;
+  double x = 0.0;
+  double y = 0.0;
+};
+
+//! @brief ViSP's perspective model with one radial coefficient each way (vpCameraParameters).
+struct VispCameraFit
+{
+  double px = 0.0, py = 0.0, u0 = 0.0, v0 = 0.0;  //!< px
+  double kud = 0.0;  //!< undistorted -> distorted coefficient
+  double kdu = 0.0;  //!< distorted -> undistorted coefficient
+  double rms = 0.0;  //!< reprojection RMS of the fit with distortion (px)
+  std::string problem;  //!< empty when the fit ran
 };
 
 //! @brief Residuals of one model over a set of nodes (px).
@@ -69,6 +95,8 @@ struct GridCalibration
   std::vector<GridDetection> detections;  //!< per input image
   ModelResiduals error_map_residuals;  //!< nodes corrected through E vs ideal (leave-one-out where stated)
   ModelResiduals plumb_bob_residuals;  //!< nodes undistorted by plumb_bob vs ideal
+  std::vector<BoardPose> poses;  //!< board pose per image (same order as `detections`)
+  VispCameraFit visp;            //!< ViSP's model of the same nodes (options.visp)
   std::string problem;           //!< empty on success
 };
 
@@ -78,6 +106,26 @@ GridDetection detectGrid(const cv::Mat& grey, const GridSpec& spec);
 //! @brief Calibrates from one or more images of one resolution.
 GridCalibration calibrateGrid(const std::vector<cv::Mat>& greys, const GridSpec& spec,
                               const GridCalibrationOptions& options = {});
+
+//! @brief The board pose whose ideal pinhole image (intrinsics f, f, cx, cy; grid at spec.distance)
+//! is nearest, in least squares, to `points` (px, one per entry of `nodes` that is found; the
+//! nodes' `measured` is ignored): the 2-D Procrustes fit with the scale fixed by S, Z and f.
+BoardPose fitBoardPose(const std::vector<GridNode>& nodes, const std::vector<Point2d>& points,
+                       const GridSpec& spec, double f, double cx, double cy);
+//! @brief The ideal pinhole pixel of grid node (row, col) for `pose`.
+Point2d idealNode(const GridSpec& spec, const BoardPose& pose, double f, double cx, double cy, int row, int col);
+
+//! @brief ViSP's one-coefficient model fitted to the nodes of `calibration` (vpCalibration's
+//! virtual visual servoing with distortion, started from the joint fit's f, principal point and
+//! board poses). Fronto-parallel views fix only f/Z, so f stays the grid's.
+VispCameraFit fitVispCamera(const GridCalibration& calibration, const GridSpec& spec);
+
+//! @brief Writes `camera` as camera_calibration YAML (readable by loadCameraYaml). @throws std::runtime_error.
+void savePlumbBobYaml(const CameraModel& camera, const std::string& camera_name, const std::string& path);
+//! @brief Writes ViSP's camera XML (vpXmlParserCamera), models with and without distortion.
+//! @throws std::runtime_error.
+void saveVispCameraXml(const VispCameraFit& fit, int width, int height, const std::string& camera_name,
+                       const std::string& path);
 
 //! @brief A colour picture of `grey` with the detected nodes and their error vectors (scaled by
 //! `arrow_scale`), for a person to check the calibration by looking at it.
