@@ -188,6 +188,7 @@ function(cln_executable name source)
 endfunction()
 
 # master-free command-line tools
+cln_executable(calibrate_grid src/tools/calibrate_grid.cpp LINK calibration config)
 cln_executable(check_map src/tools/check_map.cpp LINK map)
 cln_executable(detect_lamps src/tools/detect_lamps.cpp LINK vision config)
 cln_executable(localize_scenario src/tools/localize_scenario.cpp LINK eval)

@@ -347,11 +347,11 @@ std::string checkImages(const std::vector<cv::Mat>& greys, const GridSpec& spec)
   for (size_t i = 0; i < greys.size(); ++i)
   {
     if (greys[i].empty())
-      return "image " + std::to_string(i + 1) + " is empty";
+      return "image " + std::to_string(i + 1) + ": is empty";
     if (greys[i].size() != greys[0].size())
-      return "image " + std::to_string(i + 1) + " is " + std::to_string(greys[i].cols) + "x" +
-             std::to_string(greys[i].rows) + ", image 1 is " + std::to_string(greys[0].cols) + "x" +
-             std::to_string(greys[0].rows) + ": one error map describes one resolution";
+      return "image " + std::to_string(i + 1) + ": size " + std::to_string(greys[i].cols) + "x" +
+             std::to_string(greys[i].rows) + " differs from the first image's " + std::to_string(greys[0].cols) +
+             "x" + std::to_string(greys[0].rows) + " (images of different sizes: one error map per resolution)";
   }
   return "";
 }
