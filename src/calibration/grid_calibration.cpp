@@ -457,13 +457,32 @@ GridCalibration calibrateGrid(const std::vector<cv::Mat>& greys, const GridSpec&
   out.problem = checkImages(greys, spec);
   if (!out.problem.empty())
     return out;
+  std::vector<GridDetection> detections;
+  for (const cv::Mat& grey : greys)
+    detections.push_back(detectGrid(grey, spec));
+  return calibrateDetections(detections, spec, options);
+}
+
+GridCalibration calibrateDetections(const std::vector<GridDetection>& detections, const GridSpec& spec,
+                                    const GridCalibrationOptions& options)
+{
+  GridCalibration out;
+  out.problem = spec.validate();
+  if (detections.empty())
+    out.problem = "no image given";
+  if (!out.problem.empty())
+    return out;
   std::vector<Observation> obs;
-  for (size_t i = 0; i < greys.size(); ++i)
+  for (size_t i = 0; i < detections.size(); ++i)
   {
-    GridDetection d = detectGrid(greys[i], spec);
+    const GridDetection& d = detections[i];
     const std::string which = "image " + std::to_string(i + 1) + ": ";
     if (!d.problem.empty())
       out.problem = which + d.problem;
+    else if (d.width != detections[0].width || d.height != detections[0].height)
+      out.problem = which + "size " + std::to_string(d.width) + "x" + std::to_string(d.height) +
+                    " differs from the first image's " + std::to_string(detections[0].width) + "x" +
+                    std::to_string(detections[0].height) + " (images of different sizes: one error map per resolution)";
     else if (d.foundCount() < options.min_nodes)
       out.problem = which + "too few nodes: " + std::to_string(d.foundCount()) + " found, at least " +
                     std::to_string(options.min_nodes) + " needed";
@@ -474,7 +493,7 @@ GridCalibration calibrateGrid(const std::vector<cv::Mat>& greys, const GridSpec&
       if (n.found)
         obs.push_back({ static_cast<int>(i), n.row, n.col, n.measured });
   }
-  const int w = greys[0].cols, h = greys[0].rows;
+  const int w = detections[0].width, h = detections[0].height;
   const Eigen::VectorXd start = initialGuess(out.detections, spec);
   std::vector<bool> fixed(start.size(), false);
   fixed[7] = options.radial_coefficients < 3;  // k3

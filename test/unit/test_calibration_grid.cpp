@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <random>
 #include <vector>
 
 using namespace ceiling_lamp_nav;
@@ -167,38 +168,104 @@ TEST(GridDetection, RefusesWhatIsNotTheGrid)
 }
 
 // The ideal intrinsics (focal length within 0.2 %, principal point within 0.5 px of the true K)
-// and the second image's nodes through E (0.3 px RMS, 1 px max), per resolution.
-void checkResolution(double scale, int images)
+// over `sets` different sets of `images` calibration views, and the second image's nodes through E
+// of the first set (0.3 px RMS, 1 px max), per resolution.
+void checkResolution(double scale, int images, int sets)
 {
   const GridSpec g = paperGrid();
   const CameraModel lens = trueLens(scale);
-  const GridCalibration cal = calibrateGrid(calibrationImages(g, lens, images), g);
-  ASSERT_TRUE(cal.problem.empty()) << cal.problem;
-  const ErrorMap& map = cal.error_map;
-  ASSERT_TRUE(map.validate().empty()) << map.validate();
-  const double focal = 100.0 * std::abs(map.fx - lens.fx) / lens.fx;
-  EXPECT_LT(focal, 0.2) << "focal length error (%)";
-  EXPECT_DOUBLE_EQ(map.fx, map.fy);
-
   const GridDetection second = detectGrid(renderGridImage(g, lens, secondView()), g);
   ASSERT_TRUE(second.problem.empty()) << second.problem;
-  const Fit e = idealGridFit(second, g, map, [&map](const Point2d& p) { return map.rawToIdeal(p.x, p.y); });
-  EXPECT_LT(e.rms, 0.3) << "second image through E, " << e.nodes << " nodes";
-  EXPECT_LT(e.max, 1.0) << "second image through E";
-  std::printf("[calib] %dx%d, %d image(s): focal %.4f %%, principal point (%+.3f, %+.3f) px; second image through "
-              "E: RMS %.3f max %.3f px; plumb_bob fit RMS %.3f px\n",
-              lens.width, lens.height, images, focal, map.cx - lens.cx, map.cy - lens.cy, e.rms, e.max,
-              cal.plumb_bob_residuals.rms);
-  const double pp = std::hypot(map.cx - lens.cx, map.cy - lens.cy);
-  if (pp >= 0.5)
-    GTEST_SKIP() << "pending: principal point " << pp << " px from the true cx, cy (bound 0.5 px): with p1, p2 "
-                 << "free, decentring and tangential distortion agree to first order, so the principal point "
-                 << "rests on the higher orders (doc/calibration.md)";
+  double worst_focal = 0.0, worst_pp = 0.0;
+  for (int set = 0; set < sets; ++set)
+  {
+    std::vector<cv::Mat> views;
+    for (int k = 0; k < images; ++k)
+      views.push_back(renderGridImage(g, lens, calibrationView(k + images * set)));
+    const GridCalibration cal = calibrateGrid(views, g);
+    ASSERT_TRUE(cal.problem.empty()) << cal.problem;
+    const ErrorMap& map = cal.error_map;
+    ASSERT_TRUE(map.validate().empty()) << map.validate();
+    EXPECT_DOUBLE_EQ(map.fx, map.fy);
+    const double focal = 100.0 * std::abs(map.fx - lens.fx) / lens.fx;
+    const double pp = std::hypot(map.cx - lens.cx, map.cy - lens.cy);
+    worst_focal = std::max(worst_focal, focal);
+    worst_pp = std::max(worst_pp, pp);
+    std::printf("[calib] %dx%d, view set %d (%d images): focal %.4f %%, principal point (%+.3f, %+.3f) px, "
+                "plumb_bob fit RMS %.3f px\n",
+                lens.width, lens.height, set, images, focal, map.cx - lens.cx, map.cy - lens.cy,
+                cal.plumb_bob_residuals.rms);
+    if (set > 0)
+      continue;
+    const Fit e = idealGridFit(second, g, map, [&map](const Point2d& p) { return map.rawToIdeal(p.x, p.y); });
+    EXPECT_LT(e.rms, 0.3) << "second image through E, " << e.nodes << " nodes";
+    EXPECT_LT(e.max, 1.0) << "second image through E";
+    std::printf("[calib] %dx%d second image through E: RMS %.3f max %.3f px (%d nodes)\n", lens.width, lens.height,
+                e.rms, e.max, e.nodes);
+  }
+  EXPECT_LT(worst_focal, 0.2) << "focal length error (%)";
+  if (worst_pp >= 0.5)
+    GTEST_SKIP() << "pending: principal point up to " << worst_pp << " px from the true cx, cy over " << sets
+                 << " view sets (bound 0.5 px): with p1, p2 free, decentring and tangential distortion agree to "
+                 << "first order, so the principal point rests on the higher orders (doc/calibration.md)";
 }
 
-TEST(GridCalibration, IdealIntrinsicsAndSecondImage352x288) { checkResolution(1.0, 3); }
-TEST(GridCalibration, IdealIntrinsicsAndSecondImage176x144) { checkResolution(0.5, 3); }
-TEST(GridCalibration, IdealIntrinsicsAndSecondImage640x480) { checkResolution(-1.0, 3); }
+TEST(GridCalibration, IdealIntrinsicsAndSecondImage352x288) { checkResolution(1.0, 3, 3); }
+TEST(GridCalibration, IdealIntrinsicsAndSecondImage176x144) { checkResolution(0.5, 3, 3); }
+TEST(GridCalibration, IdealIntrinsicsAndSecondImage640x480) { checkResolution(-1.0, 3, 1); }
+
+// Nodes placed exactly where the lens puts them: the joint fit recovers K and the lens; with 0.02 px
+// of noise on the nodes the principal point scatters by tenths of a pixel (the figure for the doc).
+TEST(GridCalibration, ExactNodesRecoverTheLens)
+{
+  const GridSpec g = paperGrid();
+  const CameraModel lens = trueLens(1.0);
+  std::mt19937 rng(3);
+  for (double noise : { 0.0, 0.02 })
+  {
+    std::normal_distribution<double> jitter(0.0, noise > 0.0 ? noise : 1.0);  // used only with noise
+    std::vector<GridDetection> dets;
+    for (int k = 0; k < 3; ++k)
+    {
+      const GridImageOptions o = calibrationView(k);
+      GridDetection d;
+      d.width = lens.width;
+      d.height = lens.height;
+      for (int r = 0; r < g.rows; ++r)
+        for (int c = 0; c < g.cols; ++c)
+        {
+          const Point2d t = trueNode(g, o, lens, r, c);
+          GridNode n;
+          n.row = r;
+          n.col = c;
+          n.found = t.x > 2.0 && t.y > 2.0 && t.x < lens.width - 3.0 && t.y < lens.height - 3.0;
+          n.measured = { t.x + (noise > 0.0 ? jitter(rng) : 0.0),
+                         t.y + (noise > 0.0 ? jitter(rng) : 0.0) };
+          d.nodes.push_back(n);
+        }
+      dets.push_back(d);
+    }
+    GridCalibrationOptions opt;
+    opt.visp = false;
+    const GridCalibration cal = calibrateDetections(dets, g, opt);
+    ASSERT_TRUE(cal.problem.empty()) << cal.problem;
+    const CameraModel& m = cal.plumb_bob;
+    std::printf("[calib] nodes exact + %.2f px noise: focal %+.4f %%, principal point (%+.3f, %+.3f) px, k1 %.4f p1 %.5f "
+                "p2 %.5f\n",
+                noise, 100.0 * (m.fx - lens.fx) / lens.fx, m.cx - lens.cx, m.cy - lens.cy, m.k1, m.p1, m.p2);
+    if (noise == 0.0)
+    {
+      EXPECT_NEAR(m.fx, lens.fx, 1e-3);
+      EXPECT_NEAR(m.cx, lens.cx, 1e-2);
+      EXPECT_NEAR(m.cy, lens.cy, 1e-2);
+      EXPECT_NEAR(m.k1, lens.k1, 1e-4);
+      EXPECT_NEAR(m.p1, lens.p1, 1e-5);
+      EXPECT_NEAR(m.p2, lens.p2, 1e-5);
+      EXPECT_LT(cal.plumb_bob_residuals.max, 1e-3);
+      EXPECT_LT(cal.error_map_residuals.max, 0.01);  // E between nodes follows the lens
+    }
+  }
+}
 
 TEST(GridCalibration, PaperWeightingAloneMatchesAtNodesOnly)
 {

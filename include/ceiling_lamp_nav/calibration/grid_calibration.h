@@ -103,9 +103,14 @@ struct GridCalibration
 //! @brief Finds the grid's nodes in one grey image (CV_8UC1).
 GridDetection detectGrid(const cv::Mat& grey, const GridSpec& spec);
 
-//! @brief Calibrates from one or more images of one resolution.
+//! @brief Calibrates from one or more images of one resolution (detectGrid on each, then
+//! calibrateDetections). `problem` names the image ("image N: ...") and what was wrong.
 GridCalibration calibrateGrid(const std::vector<cv::Mat>& greys, const GridSpec& spec,
                               const GridCalibrationOptions& options = {});
+//! @brief The same from nodes already found (e.g. accumulated frame by frame by the calibration
+//! nodelet); every detection must be of one image size.
+GridCalibration calibrateDetections(const std::vector<GridDetection>& detections, const GridSpec& spec,
+                                    const GridCalibrationOptions& options = {});
 
 //! @brief The board pose whose ideal pinhole image (intrinsics f, f, cx, cy; grid at spec.distance)
 //! is nearest, in least squares, to `points` (px, one per entry of `nodes` that is found; the
