@@ -357,8 +357,7 @@ std::string checkImages(const std::vector<cv::Mat>& greys, const GridSpec& spec)
 }
 
 // E on every pixel and the leave-one-out residuals of E at the nodes.
-void buildErrorMap(GridCalibration& out, const std::vector<Observation>& obs, const GridSpec& spec,
-                   const GridCalibrationOptions& options)
+void buildErrorMap(GridCalibration& out, const GridSpec& spec, const GridCalibrationOptions& options)
 {
   const CameraModel& lens = out.plumb_bob;
   cv::Mat eu, ev;
@@ -368,12 +367,14 @@ void buildErrorMap(GridCalibration& out, const std::vector<Observation>& obs, co
     for (const GridNode& n : d.nodes)
       if (n.found)
       {
+        // the lens field at the node itself (the nearest pixel's where the model is not invertible)
         Point2d base{ 0.0, 0.0 };
         if (options.model_baseline && !modelError(lens, n.measured.x, n.measured.y, base))
-          base = { eu.at<double>(std::clamp(static_cast<int>(std::lround(n.measured.y)), 0, lens.height - 1),
-                                 std::clamp(static_cast<int>(std::lround(n.measured.x)), 0, lens.width - 1)),
-                   ev.at<double>(std::clamp(static_cast<int>(std::lround(n.measured.y)), 0, lens.height - 1),
-                                 std::clamp(static_cast<int>(std::lround(n.measured.x)), 0, lens.width - 1)) };
+        {
+          const int pu = std::clamp(static_cast<int>(std::lround(n.measured.x)), 0, lens.width - 1);
+          const int pv = std::clamp(static_cast<int>(std::lround(n.measured.y)), 0, lens.height - 1);
+          base = { eu.at<double>(pv, pu), ev.at<double>(pv, pu) };
+        }
         const Point2d delta = n.error();
         nodes.push_back({ n.measured, { delta.x - base.x, delta.y - base.y } });
       }
@@ -400,7 +401,34 @@ void buildErrorMap(GridCalibration& out, const std::vector<Observation>& obs, co
     loo.push_back(std::hypot(r.x - nodes[i].value.x, r.y - nodes[i].value.y));
   }
   out.error_map_residuals = summarize(loo);
-  (void)obs;
+}
+
+// f, principal point, plumb_bob lens and board poses by Levenberg-Marquardt, with one robust refit.
+Eigen::VectorXd fitJointly(const std::vector<GridDetection>& detections, const std::vector<Observation>& obs,
+                           const GridSpec& spec, const GridCalibrationOptions& options)
+{
+  const int w = detections[0].width, h = detections[0].height;
+  const Eigen::VectorXd start = initialGuess(detections, spec);
+  std::vector<bool> fixed(start.size(), false);
+  fixed[7] = options.radial_coefficients < 3;  // k3
+  // The principal point rests on the distortion's higher orders (decentring and tangential terms
+  // agree to first order), so a few bad nodes move it far: fit, drop the nodes beyond 3 robust
+  // sigmas (and 0.1 px), fit again from there.
+  Eigen::VectorXd p = levenbergMarquardt(start, obs, spec, w, h, fixed);
+  {
+    const Eigen::VectorXd r0 = residuals(p, obs, spec, w, h);
+    std::vector<double> norms;
+    for (size_t i = 0; i < obs.size(); ++i)
+      norms.push_back(std::hypot(r0[2 * i], r0[2 * i + 1]));
+    const double gate = std::max(0.1, 3.0 * 1.4826 * median(norms));
+    std::vector<Observation> inliers;
+    for (size_t i = 0; i < obs.size(); ++i)
+      if (norms[i] <= gate)
+        inliers.push_back(obs[i]);
+    if (inliers.size() < obs.size() && inliers.size() >= static_cast<size_t>(options.min_nodes))
+      p = levenbergMarquardt(p, inliers, spec, w, h, fixed);
+  }
+  return p;
 }
 
 }  // namespace
@@ -494,26 +522,7 @@ GridCalibration calibrateDetections(const std::vector<GridDetection>& detections
         obs.push_back({ static_cast<int>(i), n.row, n.col, n.measured });
   }
   const int w = detections[0].width, h = detections[0].height;
-  const Eigen::VectorXd start = initialGuess(out.detections, spec);
-  std::vector<bool> fixed(start.size(), false);
-  fixed[7] = options.radial_coefficients < 3;  // k3
-  // The principal point rests on the distortion's higher orders (decentring and tangential terms
-  // agree to first order), so a few bad nodes move it far: fit, drop the nodes beyond 3 robust
-  // sigmas (and 0.1 px), fit again from there.
-  Eigen::VectorXd p = levenbergMarquardt(start, obs, spec, w, h, fixed);
-  {
-    const Eigen::VectorXd r0 = residuals(p, obs, spec, w, h);
-    std::vector<double> norms;
-    for (size_t i = 0; i < obs.size(); ++i)
-      norms.push_back(std::hypot(r0[2 * i], r0[2 * i + 1]));
-    const double gate = std::max(0.1, 3.0 * 1.4826 * median(norms));
-    std::vector<Observation> inliers;
-    for (size_t i = 0; i < obs.size(); ++i)
-      if (norms[i] <= gate)
-        inliers.push_back(obs[i]);
-    if (inliers.size() < obs.size() && inliers.size() >= static_cast<size_t>(options.min_nodes))
-      p = levenbergMarquardt(p, inliers, spec, w, h, fixed);
-  }
+  const Eigen::VectorXd p = fitJointly(out.detections, obs, spec, options);
   out.plumb_bob = lensOf(p, w, h);
   std::vector<double> model_errors;
   const Eigen::VectorXd r = residuals(p, obs, spec, w, h);
@@ -527,7 +536,7 @@ GridCalibration calibrateDetections(const std::vector<GridDetection>& detections
     for (GridNode& n : out.detections[i].nodes)
       n.ideal = idealNode(spec, pose, p[0], p[1], p[2], n.row, n.col);
   }
-  buildErrorMap(out, obs, spec, options);
+  buildErrorMap(out, spec, options);
   if (options.visp)
     out.visp = fitVispCamera(out, spec);
   return out;

@@ -10,6 +10,9 @@
 #include <visp3/vision/vpCalibration.h>
 
 #include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
 #include <stdexcept>
 
 namespace ceiling_lamp_nav
@@ -82,12 +85,22 @@ void saveVispCameraXml(const VispCameraFit& fit, int width, int height, const st
   vpCameraParameters without, with;
   without.initPersProjWithoutDistortion(fit.px, fit.py, fit.u0, fit.v0);
   with.initPersProjWithDistortion(fit.px, fit.py, fit.u0, fit.v0, fit.kud, fit.kdu);
+  // a fresh file: vpXmlParserCamera refuses to overwrite a camera of the same name already in it
+  std::remove(path.c_str());
   vpXmlParserCamera xml;
+  // vpXmlParserCamera reports on std::cout when it adds a model to an existing camera: keep the
+  // caller's standard output for the caller (calibrate_grid prints its summary there)
+  std::ostringstream chatter;
+  std::streambuf* const saved = std::cout.rdbuf(chatter.rdbuf());
   const unsigned w = static_cast<unsigned>(width), h = static_cast<unsigned>(height);
   if (xml.save(without, path, camera_name, w, h, "calibrate_grid: ViSP model of the grid nodes") !=
           vpXmlParserCamera::SEQUENCE_OK ||
       xml.save(with, path, camera_name, w, h) != vpXmlParserCamera::SEQUENCE_OK)
+  {
+    std::cout.rdbuf(saved);
     throw std::runtime_error(path + ": vpXmlParserCamera could not write the camera file");
+  }
+  std::cout.rdbuf(saved);
 }
 
 }  // namespace ceiling_lamp_nav

@@ -144,6 +144,10 @@ TEST_F(CalibrateGridTool, WritesEveryOutputAndTheResiduals)
   const std::string x = slurp(xml);
   EXPECT_NE(x.find("perspectiveProjWithDistortion"), std::string::npos);
   EXPECT_NE(x.find("<kud>"), std::string::npos);
+  EXPECT_EQ(r.out.find("Found camera"), std::string::npos) << "ViSP's chatter on standard output";
+  // a second run over the same outputs rewrites them (ViSP's writer would refuse a camera twice)
+  const ToolRun again = run(gridArgs() + " -o " + shellQuote(em) + " --visp-xml " + shellQuote(xml) + " " + shellQuote(a));
+  EXPECT_EQ(again.status, 0) << again.err;
   const cv::Mat picture = cv::imread(dbg, cv::IMREAD_COLOR);
   EXPECT_EQ(picture.cols, 352);
   EXPECT_EQ(picture.rows, 288);

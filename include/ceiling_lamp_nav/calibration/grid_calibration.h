@@ -127,7 +127,8 @@ VispCameraFit fitVispCamera(const GridCalibration& calibration, const GridSpec& 
 
 //! @brief Writes `camera` as camera_calibration YAML (readable by loadCameraYaml). @throws std::runtime_error.
 void savePlumbBobYaml(const CameraModel& camera, const std::string& camera_name, const std::string& path);
-//! @brief Writes ViSP's camera XML (vpXmlParserCamera), models with and without distortion.
+//! @brief Writes ViSP's camera XML (vpXmlParserCamera), models with and without distortion; the
+//! file is written anew.
 //! @throws std::runtime_error.
 void saveVispCameraXml(const VispCameraFit& fit, int width, int height, const std::string& camera_name,
                        const std::string& path);
