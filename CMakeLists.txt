@@ -27,7 +27,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CLN_CATKIN_COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport camera_info_manager
-  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs)
+  tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs
+  std_srvs camera_calibration_parsers)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(VISP REQUIRED COMPONENTS visp_core)
@@ -154,7 +155,8 @@ cln_library(nodelets ROS
           src/ros/navigator_nodelet.cpp src/ros/navigator_ros.cpp
           src/ros/odometry_nodelet.cpp src/ros/odometry_ros.cpp src/ros/sim_nodelet.cpp src/ros/sim_ros.cpp
           src/ros/vision_nodelet.cpp src/ros/vision_ros.cpp
-  LINK ros_conversions capture vision map control localization navigation sim)
+          src/ros/calibration_nodelet.cpp src/ros/calibration_ros.cpp
+  LINK ros_conversions capture vision calibration map control localization navigation sim)
 # Bags for tools and tests: the scenario recorder, the lock-step replayer, reading trajectories
 # back, and the live collector of a run's outputs.
 cln_library(bag ROS

@@ -23,4 +23,7 @@
   <class name="ceiling_lamp_nav/BaseControllerNodelet" type="ceiling_lamp_nav::BaseControllerNodelet" base_class_type="nodelet::Nodelet">
     <description>Unicycle base controller: navigate/reference to cmd_vel at a fixed rate (Kanayama trajectory tracking, Aicardi posture stabilisation), limits applied last, stops on stale inputs, LOST or emergency_stop, reported on base_controller/status and /diagnostics.</description>
   </class>
+  <class name="ceiling_lamp_nav/CalibrationNodelet" type="ceiling_lamp_nav::CalibrationNodelet" base_class_type="nodelet::Nodelet">
+    <description>Live grid calibration (calibrate.launch): camera/image_raw (any accepted encoding) to the grid's nodes, throttled on a worker thread; calibration/nodes (markers), calibration/image (nodes and error vectors), calibration/status (running residuals); calibrate/save (std_srvs/Trigger) writes the error map E and the plumb_bob YAML per resolution; diagnostics.</description>
+  </class>
 </library>

@@ -119,6 +119,7 @@ function(cln_rostest name)
 endfunction()
 
 cln_rostest(bag_trajectories LINK bag)
+cln_rostest(calibrate_launch LINK calibration vision)
 cln_rostest(capture_nodelet)
 cln_rostest(localization_invalid_map)
 cln_rostest(localization_nodelet LINK bag map)

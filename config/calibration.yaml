@@ -1,0 +1,24 @@
+# Parameters of ceiling_lamp_nav/CalibrationNodelet (calibrate.launch): live grid calibration,
+# the paper's section III-A. Every parameter: default, unit, meaning.
+rows: 8                       # (lines, default 8) horizontal dark lines of the grid (paper: 8)
+cols: 12                      # (lines, default 12) vertical dark lines of the grid (paper: 12)
+spacing: 0.0                  # (m, required) line spacing S; 0 refuses to start
+distance: 0.0                 # (m, required) camera to board Z (board fronto-parallel); 0 refuses
+max_images: 10                # (views, default 10) good views kept per resolution; when full, a
+                              # view with at least as many nodes replaces the poorest kept one
+min_nodes: 12                 # (nodes, default 12) fewer found: the view is not kept (the core's
+                              # GridCalibrationOptions::min_nodes, same meaning)
+detect_rate: 2.0              # (Hz, default 2) at most this many frames a second go to the grid
+                              # detector (a worker thread); the others are skipped, so the
+                              # camera's rate is kept whatever detection costs
+calibrate_period: 3.0         # (s, default 3) the kept views are calibrated again at most this
+                              # often, for the running residuals on calibration/status
+arrow_scale: 10.0             # (factor, default 10) error vectors drawn this many times their
+                              # length (calibration/image and calibration/nodes)
+error_map_path: ""            # (path, default $ROS_HOME/ceiling_lamp_nav/error_map_{size}.yaml)
+                              # where calibrate/save writes E; {size} becomes WIDTHxHEIGHT (one
+                              # file per resolution; required in the path when views of several
+                              # resolutions are kept)
+plumb_bob_path: ""            # (path, default $ROS_HOME/ceiling_lamp_nav/camera_plumb_bob_{size}.yaml)
+                              # the plumb_bob fit of the same nodes, camera_calibration YAML
+diagnostic_period: 1.0        # (s, default 1) /diagnostics period
