@@ -115,13 +115,15 @@ cln_library(capture
 cln_library(vision
   SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp
           src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
+          src/vision/error_map.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
   LINK geometry config capture cln_opencv cln_visp)
 # calibration: the paper's grid calibration (III-A): grid nodes, ideal image, error matrix E,
 # plumb_bob and ViSP fits of the same nodes, synthetic grid images for the tests
 cln_library(calibration
-  SOURCES src/calibration/grid_calibration.cpp src/calibration/grid_synth.cpp
-  LINK geometry config vision cln_opencv cln_visp)
+  SOURCES src/calibration/grid_calibration.cpp src/calibration/grid_detection.cpp src/calibration/grid_synth.cpp
+          src/calibration/visp_calibration.cpp
+  LINK geometry config vision cln_opencv cln_visp visp_vision)
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)
