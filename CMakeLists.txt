@@ -28,7 +28,7 @@ set(CLN_CATKIN_COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport camera_info_manager
   tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs
-  std_srvs camera_calibration_parsers)
+  std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(VISP REQUIRED COMPONENTS visp_core)

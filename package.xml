@@ -39,7 +39,6 @@
   <depend>topic_tools</depend>
   <depend>rosgraph_msgs</depend>
   <depend>std_srvs</depend>
-  <depend>camera_calibration_parsers</depend>
   <!-- system libraries (public headers include Eigen, yaml-cpp, OpenCV and ViSP) -->
   <depend>visp</depend>
   <depend>libopencv-dev</depend>

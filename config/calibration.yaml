@@ -21,4 +21,6 @@ error_map_path: ""            # (path, default $ROS_HOME/ceiling_lamp_nav/error_
                               # resolutions are kept)
 plumb_bob_path: ""            # (path, default $ROS_HOME/ceiling_lamp_nav/camera_plumb_bob_{size}.yaml)
                               # the plumb_bob fit of the same nodes, camera_calibration YAML
+visp_camera_path: ""          # (path, default $ROS_HOME/ceiling_lamp_nav/camera_visp_{size}.xml)
+                              # ViSP's one-coefficient model of the same nodes (vpXmlParserCamera)
 diagnostic_period: 1.0        # (s, default 1) /diagnostics period

@@ -1,9 +1,10 @@
 <!-- Live grid calibration (paper, section III-A): the webcam (or image files) into the
      CalibrationNodelet, which finds the grid's nodes, shows them and their error vectors in rviz
-     and, on `rosservice call /calibrate/save`, writes the error map E and the plumb_bob
-     camera_calibration YAML of every resolution seen.
+     and, on `rosservice call /calibrate/save`, writes the error map E, the plumb_bob
+     camera_calibration YAML and ViSP's camera XML of every resolution seen.
        roslaunch ceiling_lamp_nav calibrate.launch spacing:=0.05 distance:=0.60 [rows:=8 cols:=12]
          [device:=/dev/video0] [rviz:=true] [error_map_path:=ABS_PATH] [plumb_bob_path:=ABS_PATH]
+         [visp_camera_path:=ABS_PATH]
        roslaunch ceiling_lamp_nav calibrate.launch capture:=false images:='/data/grid/*.png' spacing:=... distance:=...
      The board: rows x cols straight dark lines on a light board, `spacing` m apart, fronto-parallel
      at `distance` m from the camera. capture:=true runs the V4L2 capture nodelet (capture.launch,
@@ -29,6 +30,7 @@
   <arg name="detect_rate" default="2" doc="frames per second searched for the grid (the rest are skipped)"/>
   <arg name="error_map_path" default="" doc="where calibrate/save writes E ({size} = WIDTHxHEIGHT; empty: $ROS_HOME/ceiling_lamp_nav/error_map_{size}.yaml)"/>
   <arg name="plumb_bob_path" default="" doc="where it writes the plumb_bob YAML (empty: $ROS_HOME/ceiling_lamp_nav/camera_plumb_bob_{size}.yaml)"/>
+  <arg name="visp_camera_path" default="" doc="where it writes ViSP's camera XML (empty: $ROS_HOME/ceiling_lamp_nav/camera_visp_{size}.xml)"/>
   <arg name="rviz" default="false" doc="open rviz with rviz/calibrate.rviz"/>
   <arg name="required" default="false" doc="roslaunch ends when the manager dies"/>
   <arg name="output" default="screen"/>
@@ -68,6 +70,7 @@
     <param name="detect_rate" value="$(arg detect_rate)"/>
     <param name="error_map_path" value="$(arg error_map_path)"/>
     <param name="plumb_bob_path" value="$(arg plumb_bob_path)"/>
+    <param name="visp_camera_path" value="$(arg visp_camera_path)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find ceiling_lamp_nav)/rviz/calibrate.rviz"/>

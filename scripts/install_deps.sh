@@ -13,7 +13,7 @@ PACKAGES=(
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools pluginlib-dev
   libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros tf2-tools
   libactionlib-dev libactionlib-msgs-dev ros-actionlib-msgs python3-actionlib python3-actionlib-msgs
-  libimage-transport-dev libcamera-info-manager-dev libcamera-calibration-parsers-dev
+  libimage-transport-dev libcamera-info-manager-dev
   libstd-srvs-dev ros-std-srvs python3-std-srvs
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   ros-std-msgs ros-sensor-msgs ros-geometry-msgs ros-nav-msgs ros-visualization-msgs

@@ -2,10 +2,9 @@
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/ros/conversions.h"
+#include "ceiling_lamp_nav/vision/camera_model.h"
 #include "ceiling_lamp_nav/vision/error_map.h"
 
-#include <camera_calibration_parsers/parse.h>
-#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -14,6 +13,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -94,14 +94,32 @@ visualization_msgs::Marker listMarker(const std_msgs::Header& header, const char
   return m;
 }
 
-//! camera_calibration YAML of `camera` (camera_calibration_parsers, the format ROS's own
-//! calibrator writes); throws std::runtime_error naming the file.
-void writePlumbBob(const CameraModel& camera, const std::string& path)
+bool sameNodes(const GridDetection& a, const GridDetection& b, double tolerance_px)
 {
-  sensor_msgs::CameraInfo info;
-  cameraModelToMsg(camera, info);
-  if (!camera_calibration_parsers::writeCalibration(path, "camera", info))
-    throw std::runtime_error("cannot write " + path);
+  if (a.nodes.size() != b.nodes.size())
+    return false;
+  for (std::size_t i = 0; i < a.nodes.size(); ++i)
+  {
+    const GridNode& p = a.nodes[i];
+    const GridNode& q = b.nodes[i];
+    if (p.found != q.found || (p.found && std::hypot(p.measured.x - q.measured.x, p.measured.y - q.measured.y) >
+                                              tolerance_px))
+      return false;
+  }
+  return true;
+}
+
+//! The ideal nodes of a frame the running calibration has not seen: the board pose fitted to its
+//! nodes corrected through E, and the pinhole image of the grid in that pose.
+void idealFromMap(const ErrorMap& map, const GridSpec& spec, GridDetection& detection)
+{
+  std::vector<Point2d> corrected;
+  for (const GridNode& n : detection.nodes)
+    if (n.found)
+      corrected.push_back(map.rawToIdeal(n.measured.x, n.measured.y));
+  const BoardPose pose = fitBoardPose(detection.nodes, corrected, spec, map.fx, map.cx, map.cy);
+  for (GridNode& n : detection.nodes)
+    n.ideal = n.found ? idealNode(spec, pose, map.fx, map.cx, map.cy, n.row, n.col) : n.measured;
 }
 
 }  // namespace
@@ -196,6 +214,7 @@ void CalibrationRos::readParams()
   p.arrow_scale = pnh_.param("arrow_scale", p.arrow_scale);
   p.error_map_path = pnh_.param("error_map_path", p.error_map_path);
   p.plumb_bob_path = pnh_.param("plumb_bob_path", p.plumb_bob_path);
+  p.visp_camera_path = pnh_.param("visp_camera_path", p.visp_camera_path);
   p.diagnostic_period = pnh_.param("diagnostic_period", p.diagnostic_period);
   const std::string problem = p.validate();
   if (!problem.empty())
@@ -285,28 +304,27 @@ void CalibrationRos::process(const Frame& frame)
 {
   const Size size(frame.grey.cols, frame.grey.rows);
   GridDetection detection = detectGrid(frame.grey, params_.grid);
-  const bool kept = detection.problem.empty() && detection.foundCount() >= params_.min_nodes &&
-                    keepView(frame.grey, detection);
+  std::string not_kept;
+  if (!detection.problem.empty())
+    not_kept = detection.problem;
+  else if (detection.foundCount() < params_.min_nodes)
+    not_kept = std::to_string(detection.foundCount()) + " nodes found, fewer than ~min_nodes " +
+               std::to_string(params_.min_nodes);
+  const bool kept = not_kept.empty() && keepView(frame.grey, detection, &not_kept);
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.detected;
     stats_.last_found = detection.foundCount();
     stats_.last_total = static_cast<int>(detection.nodes.size());
-    if (!detection.problem.empty())
-      stats_.last_problem = detection.problem;
-    else if (!kept)
-      stats_.last_problem = std::to_string(detection.foundCount()) + " nodes found, fewer than ~min_nodes " +
-                            std::to_string(params_.min_nodes);
-    else
-      stats_.last_problem.clear();
+    stats_.last_problem = not_kept;
     if (kept)
       ++stats_.kept;
   }
   if (!detection.problem.empty())
     ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << detection.problem);
 
-  // Error vectors: the running calibration's own for the view it has just included; else E of
-  // the running calibration at the measured nodes (what the map would correct); else none yet.
+  // Error vectors: the running calibration's own for the view it has just included; else against
+  // the ideal grid fitted to the nodes corrected through the running E; else none yet.
   const std::optional<GridCalibration> running = runningCalibration(size, kept);
   std::optional<PinholeIntrinsics> ideal;
   {
@@ -319,8 +337,7 @@ void CalibrationRos::process(const Frame& frame)
       if (running && !running->detections.empty())
         detection = running->detections.back();
       else
-        for (GridNode& n : detection.nodes)
-          n.ideal = n.found ? map.rawToIdeal(n.measured.x, n.measured.y) : n.ideal;
+        idealFromMap(map, params_.grid, detection);
     }
     else
     {
@@ -333,12 +350,20 @@ void CalibrationRos::process(const Frame& frame)
   publishStatus(detection, size);
 }
 
-bool CalibrationRos::keepView(const cv::Mat& grey, const GridDetection& detection)
+bool CalibrationRos::keepView(const cv::Mat& grey, const GridDetection& detection, std::string* why)
 {
   std::lock_guard<std::mutex> lock(views_mutex_);
   std::vector<View>& views = views_[Size(grey.cols, grey.rows)];
   const int found = detection.foundCount();
-  View view{ grey, found, ++view_seq_ };
+  // The same picture again (image files looping, a frozen camera) adds nothing: every node
+  // within 1e-3 px of a kept view's (sensor noise alone moves sub-pixel nodes far more).
+  for (const View& v : views)
+    if (sameNodes(v.detection, detection, 1e-3))
+    {
+      *why = "not kept: the same picture as a kept view";
+      return false;
+    }
+  View view{ grey, detection, found, ++view_seq_ };
   if (static_cast<int>(views.size()) < params_.max_images)
   {
     views.push_back(view);
@@ -349,7 +374,10 @@ bool CalibrationRos::keepView(const cv::Mat& grey, const GridDetection& detectio
     return a.found != b.found ? a.found < b.found : a.seq < b.seq;
   });
   if (found < poorest->found)
+  {
+    *why = "not kept: fewer nodes than every kept view (~max_images reached)";
     return false;
+  }
   *poorest = view;
   return true;
 }
@@ -490,8 +518,10 @@ std::pair<bool, std::string> CalibrationRos::save()
 {
   std::lock_guard<std::mutex> save_lock(save_mutex_);
   // The output paths are read again at each save: `rosparam set` redirects the next one.
-  const std::string error_map_path = pnh_.param("error_map_path", params_.error_map_path);
-  const std::string plumb_bob_path = pnh_.param("plumb_bob_path", params_.plumb_bob_path);
+  OutputPaths patterns;
+  patterns.error_map = pnh_.param("error_map_path", params_.error_map_path);
+  patterns.plumb_bob = pnh_.param("plumb_bob_path", params_.plumb_bob_path);
+  patterns.visp = pnh_.param("visp_camera_path", params_.visp_camera_path);
   std::map<Size, std::vector<cv::Mat>> greys;
   {
     std::lock_guard<std::mutex> lock(views_mutex_);
@@ -516,7 +546,7 @@ std::pair<bool, std::string> CalibrationRos::save()
   for (const auto& [size, images] : greys)
   {
     bool size_ok = true;
-    const std::string part = saveSize(size, images, error_map_path, plumb_bob_path, &size_ok);
+    const std::string part = saveSize(size, images, patterns, &size_ok);
     message += (message.empty() ? "" : "; ") + part;
     ok = ok && size_ok;
   }
@@ -555,8 +585,7 @@ std::string CalibrationRos::pathFor(const std::string& configured, const char* d
   return (dir / expandSizePattern(default_name, size.first, size.second)).string();
 }
 
-std::string CalibrationRos::saveSize(const Size& size, const std::vector<cv::Mat>& greys,
-                                     const std::string& error_map_pattern, const std::string& plumb_bob_pattern,
+std::string CalibrationRos::saveSize(const Size& size, const std::vector<cv::Mat>& greys, const OutputPaths& patterns,
                                      bool* ok)
 {
   const std::string where = sizeText(size.first, size.second);
@@ -567,40 +596,61 @@ std::string CalibrationRos::saveSize(const Size& size, const std::vector<cv::Mat
     return where + ": calibration from " + std::to_string(greys.size()) + " views failed: " + calibration.problem;
   }
   std::string problem;
-  std::string error_map_path, plumb_bob_path;
+  OutputPaths paths;
   {
     std::lock_guard<std::mutex> lock(views_mutex_);
-    error_map_path = pathFor(error_map_pattern, "error_map_{size}.yaml", size, ok, &problem);
+    paths.error_map = pathFor(patterns.error_map, "error_map_{size}.yaml", size, ok, &problem);
     if (*ok)
-      plumb_bob_path = pathFor(plumb_bob_pattern, "camera_plumb_bob_{size}.yaml", size, ok, &problem);
+      paths.plumb_bob = pathFor(patterns.plumb_bob, "camera_plumb_bob_{size}.yaml", size, ok, &problem);
+    if (*ok)
+      paths.visp = pathFor(patterns.visp, "camera_visp_{size}.xml", size, ok, &problem);
   }
   if (!*ok)
-    return where + ": ~error_map_path/~plumb_bob_path: " + problem;
-  try
+    return where + ": ~error_map_path/~plumb_bob_path/~visp_camera_path: " + problem;
+  std::vector<std::string> written;
+  // Each file in turn; the first that cannot be written ends the save, naming its parameter.
+  auto write = [&](const char* param, const std::string& path, const std::function<void()>& save) {
+    try
+    {
+      save();
+      written.push_back(path);
+      return true;
+    }
+    catch (const std::exception& e)
+    {
+      *ok = false;
+      problem = std::string("not written to ") + param + " '" + path + "': " + e.what();
+      return false;
+    }
+  };
+  const bool all = write("~error_map_path", paths.error_map, [&] { saveErrorMap(calibration.error_map, paths.error_map); }) &&
+                   write("~plumb_bob_path", paths.plumb_bob,
+                         [&] { savePlumbBobYaml(calibration.plumb_bob, "camera", paths.plumb_bob); }) &&
+                   (!calibration.visp.problem.empty() ||
+                    write("~visp_camera_path", paths.visp, [&] {
+                      // vpXmlParserCamera refuses to add a camera the file already holds: a save
+                      // replaces the file, as the other two are replaced.
+                      std::error_code ec;
+                      std::filesystem::remove(paths.visp, ec);
+                      saveVispCameraXml(calibration.visp, size.first, size.second, "camera", paths.visp);
+                    }));
+  if (!all)
   {
-    saveErrorMap(calibration.error_map, error_map_path);
-  }
-  catch (const std::exception& e)
-  {
-    *ok = false;
-    return where + ": error map not written to ~error_map_path '" + error_map_path + "': " + e.what();
-  }
-  try
-  {
-    writePlumbBob(calibration.plumb_bob, plumb_bob_path);
-  }
-  catch (const std::exception& e)
-  {
-    *ok = false;
-    return where + ": error map written to " + error_map_path + ", but plumb_bob not written to ~plumb_bob_path '" +
-           plumb_bob_path + "': " + e.what();
+    std::string done;
+    for (const std::string& w : written)
+      done += " " + w;
+    return where + ": " + problem + (done.empty() ? "" : " (written:" + done + ")");
   }
   std::ostringstream s;
-  s << where << " from " << greys.size() << " views: error map " << error_map_path << " ("
+  s << where << " from " << greys.size() << " views: error map " << paths.error_map << " ("
     << residualText("E", calibration.error_map_residuals) << "; ideal fx " << std::fixed << std::setprecision(2)
     << calibration.error_map.fx << " fy " << calibration.error_map.fy << " cx " << calibration.error_map.cx << " cy "
-    << calibration.error_map.cy << " px), plumb_bob " << plumb_bob_path << " ("
+    << calibration.error_map.cy << " px), plumb_bob " << paths.plumb_bob << " ("
     << residualText("plumb_bob", calibration.plumb_bob_residuals) << ")";
+  if (calibration.visp.problem.empty())
+    s << ", ViSP " << paths.visp << " (rms " << std::setprecision(3) << calibration.visp.rms << " px)";
+  else
+    s << ", no ViSP file (" << calibration.visp.problem << ")";
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     stats_.e_residuals = calibration.error_map_residuals;

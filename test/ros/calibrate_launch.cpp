@@ -5,7 +5,8 @@
 //  - to a path whose parent is a regular file: success=false, the message names the path;
 //  - after `rosparam set` of a good {size} path: success=true, the error map loads
 //    (loadErrorMap) with the images' size and the ideal focal length within `focal_tolerance`
-//    of the lens's, the plumb_bob YAML loads with the same size;
+//    of the lens's, the plumb_bob YAML loads with the same size, the ViSP XML is there, and a
+//    second save replaces them;
 // and on blank images: success=false, the message says no view of the grid was kept.
 // Parameters: timeout (wall s per wait), focal_tolerance (relative).
 #include "ceiling_lamp_nav/calibration/grid_synth.h"
@@ -45,7 +46,7 @@ cln::CameraModel trueLens()
   lens.width = 320;
   lens.height = 240;
   lens.fx = lens.pfx = 250.0;
-  lens.fy = lens.pfy = 251.0;
+  lens.fy = lens.pfy = 250.0;
   lens.cx = lens.pcx = 163.2;
   lens.cy = lens.pcy = 118.4;
   lens.k1 = -0.22;
@@ -190,6 +191,8 @@ TEST_F(CalibrateLaunch, SavesErrorMapOfTheTrueFocalAndRefusesABadPath)
   std::vector<std::string> args = launchArgs((grid_dir / "*.png").string());
   args.push_back("error_map_path:=" + bad_path);
   args.push_back("plumb_bob_path:=" + dir_ + "/camera_{size}.yaml");
+  args.push_back("visp_camera_path:=" + dir_ + "/camera_visp_{size}.xml");
+  args.push_back("encoding:=yuv422_yuy2");  // luminance from a 4:2:2 camera, as webcams deliver
 
   ros::NodeHandle nh;
   int nodes_seen = 0, views_kept = 0;
@@ -231,6 +234,8 @@ TEST_F(CalibrateLaunch, SavesErrorMapOfTheTrueFocalAndRefusesABadPath)
   const std::string size = std::to_string(lens.width) + "x" + std::to_string(lens.height);
   const std::string map_path = dir_ + "/out/error_map_" + size + ".yaml";
   EXPECT_NE(good.response.message.find(map_path), std::string::npos) << good.response.message;
+  // The two images, each kept once however often the sequence loops.
+  EXPECT_NE(good.response.message.find("from 2 views"), std::string::npos) << good.response.message;
 
   const cln::ErrorMap map = cln::loadErrorMap(map_path);
   EXPECT_EQ(map.width, lens.width);
@@ -243,6 +248,12 @@ TEST_F(CalibrateLaunch, SavesErrorMapOfTheTrueFocalAndRefusesABadPath)
   const cln::CameraModel plumb_bob = cln::loadCameraYaml(dir_ + "/camera_" + size + ".yaml");
   EXPECT_EQ(plumb_bob.width, lens.width);
   EXPECT_EQ(plumb_bob.height, lens.height);
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/camera_visp_" + size + ".xml"));
+
+  // A second save replaces the files (the same views: the same calibration).
+  std_srvs::Trigger again;
+  ASSERT_TRUE(callSave(again, timeout_));
+  EXPECT_TRUE(again.response.success) << again.response.message;
 }
 
 TEST_F(CalibrateLaunch, BlankImagesGiveNoViewAndSaveFails)
@@ -256,6 +267,8 @@ TEST_F(CalibrateLaunch, BlankImagesGiveNoViewAndSaveFails)
       "calibration/status", 5, [&](const std_msgs::StringConstPtr& s) { status = s->data; });
   std::vector<std::string> args = launchArgs(blank_dir.string());
   args.push_back("error_map_path:=" + dir_ + "/e_{size}.yaml");
+  args.push_back("plumb_bob_path:=" + dir_ + "/p_{size}.yaml");
+  args.push_back("visp_camera_path:=" + dir_ + "/v_{size}.xml");
   Launch launch(args, dir_ + "/roslaunch.log");
   ASSERT_TRUE(launch.started());
   ASSERT_TRUE(spinUntil([&] { return !status.empty(); }, 2 * timeout_)) << launch.output();

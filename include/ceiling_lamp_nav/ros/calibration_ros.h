@@ -7,16 +7,17 @@
 //! image callback only hands the newest frame to a worker thread, at most `~detect_rate` times a
 //! second, so the camera's rate is kept whatever detection costs; frames arriving meanwhile are
 //! counted as skipped. The worker finds the grid (detectGrid), keeps the good views (at least
-//! `~min_nodes` nodes) per resolution, up to `~max_images` of each (a better view replaces the
-//! kept one with the fewest nodes), calibrates the kept views of the frame's resolution at most
+//! `~min_nodes` nodes, not a repeat of a kept one) per resolution, up to `~max_images` of each (a
+//! better view replaces the kept one with the fewest nodes), calibrates the kept views of the frame's resolution at most
 //! every `~calibrate_period` s for the running residuals, and publishes for rviz:
 //! `calibration/nodes` (visualization_msgs/MarkerArray in the image's frame: measured nodes,
 //! their ideal positions and magnified error vectors on the board plane at `~distance`),
 //! `calibration/image` (sensor_msgs/Image bgr8, drawCalibration's picture, only while
 //! subscribed) and `calibration/status` (std_msgs/String, one line: nodes, views, residuals).
 //! Service `calibrate/save` (std_srvs/Trigger): calibrates every resolution from its kept views
-//! and writes the error map (`~error_map_path`) and the plumb_bob camera_calibration YAML
-//! (`~plumb_bob_path`; both read again at each save); `{size}` in a path becomes WIDTHxHEIGHT.
+//! and writes the error map (`~error_map_path`), the plumb_bob camera_calibration YAML
+//! (`~plumb_bob_path`) and ViSP's camera XML (`~visp_camera_path`), the paths read again at each
+//! save; `{size}` in a path becomes WIDTHxHEIGHT.
 //! /diagnostics: frames received, detected, skipped, the last grid problem, views, residuals,
 //! last save. Parameters: config/calibration.yaml.
 
@@ -54,6 +55,7 @@ struct CalibrationNodeParams
   double arrow_scale = 10.0;     //!< error vectors drawn this many times their length
   std::string error_map_path;    //!< empty: $ROS_HOME/ceiling_lamp_nav/error_map_{size}.yaml
   std::string plumb_bob_path;    //!< empty: $ROS_HOME/ceiling_lamp_nav/camera_plumb_bob_{size}.yaml
+  std::string visp_camera_path;  //!< empty: $ROS_HOME/ceiling_lamp_nav/camera_visp_{size}.xml
   double diagnostic_period = 1.0;  //!< (s)
   //! @brief Empty when usable, else every problem ("; "-separated), naming the parameter.
   std::string validate() const;
@@ -81,8 +83,13 @@ private:
   struct View
   {
     cv::Mat grey;
+    GridDetection detection;
     int found = 0;
     uint64_t seq = 0;  //!< order in which views were kept
+  };
+  struct OutputPaths
+  {
+    std::string error_map, plumb_bob, visp;
   };
   struct PinholeIntrinsics
   {
@@ -97,7 +104,7 @@ private:
   {
     uint64_t received = 0, detected = 0, skipped = 0, dropped = 0, kept = 0;
     int last_found = 0, last_total = 0;
-    std::string last_problem;  //!< why the last detected frame had no usable grid
+    std::string last_problem;  //!< why the last searched frame was not kept (empty: it was)
     std::string last_drop;     //!< why the last frame was dropped
     std::optional<ModelResiduals> e_residuals, plumb_residuals;
     int residual_views = 0;
@@ -110,15 +117,15 @@ private:
   bool toGrey(const sensor_msgs::Image& image, cv::Mat& grey);
   void workerLoop();
   void process(const Frame& frame);
-  bool keepView(const cv::Mat& grey, const GridDetection& detection);
+  //! Keeps the view when it is new and good enough; else `why` says why not.
+  bool keepView(const cv::Mat& grey, const GridDetection& detection, std::string* why);
   std::optional<GridCalibration> runningCalibration(const Size& size, bool kept);
   //! `ideal`: the running calibration's intrinsics (the nodes' ideal positions are then valid).
   void publishNodes(const std_msgs::Header& header, const GridDetection& detection, const PinholeIntrinsics* ideal);
   void publishImage(const std_msgs::Header& header, const cv::Mat& grey, const GridDetection& detection);
   void publishStatus(const GridDetection& detection, const Size& size);
   bool saveCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
-  std::string saveSize(const Size& size, const std::vector<cv::Mat>& greys, const std::string& error_map_pattern,
-                       const std::string& plumb_bob_pattern, bool* ok);
+  std::string saveSize(const Size& size, const std::vector<cv::Mat>& greys, const OutputPaths& patterns, bool* ok);
   std::string pathFor(const std::string& configured, const char* default_name, const Size& size, bool* ok,
                       std::string* problem) const;
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
