@@ -303,7 +303,9 @@ void CalibrationRos::workerLoop()
 void CalibrationRos::process(const Frame& frame)
 {
   const Size size(frame.grey.cols, frame.grey.rows);
+  const ros::WallTime t0 = ros::WallTime::now();
   GridDetection detection = detectGrid(frame.grey, params_.grid);
+  const double detect_ms = (ros::WallTime::now() - t0).toSec() * 1e3;
   std::string not_kept;
   if (!detection.problem.empty())
     not_kept = detection.problem;
@@ -314,6 +316,8 @@ void CalibrationRos::process(const Frame& frame)
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.detected;
+    stats_.detect_ms_last = detect_ms;
+    stats_.detect_ms_sum += detect_ms;
     stats_.last_found = detection.foundCount();
     stats_.last_total = static_cast<int>(detection.nodes.size());
     stats_.last_problem = not_kept;
@@ -400,9 +404,15 @@ std::optional<GridCalibration> CalibrationRos::runningCalibration(const Size& si
     for (const View* v : order)
       greys.push_back(v->grey);
   }
+  const ros::WallTime t0 = ros::WallTime::now();
   GridCalibration calibration = calibrateGrid(greys, params_.grid, options_);
+  const double calibrate_ms = (ros::WallTime::now() - t0).toSec() * 1e3;
   std::lock_guard<std::mutex> lock(views_mutex_);
   running_time_[size] = ros::WallTime::now();
+  {
+    std::lock_guard<std::mutex> stats_lock(stats_mutex_);
+    stats_.calibrate_ms_last = calibrate_ms;
+  }
   if (!calibration.problem.empty())
   {
     std::lock_guard<std::mutex> stats_lock(stats_mutex_);
@@ -451,9 +461,10 @@ void CalibrationRos::publishNodes(const std_msgs::Header& header, const GridDete
         continue;
       const Point2d e = n.error();
       ideals.points.push_back(onBoard(n.ideal.x, n.ideal.y, fx, fy, cx, cy, spec.distance));
-      errors.points.push_back(ideals.points.back());
-      errors.points.push_back(onBoard(n.ideal.x + params_.arrow_scale * e.x, n.ideal.y + params_.arrow_scale * e.y,
-                                      fx, fy, cx, cy, spec.distance));
+      // As drawCalibration draws it: from the measured node toward its ideal place, magnified.
+      errors.points.push_back(measured.points.back());
+      errors.points.push_back(onBoard(n.measured.x - params_.arrow_scale * e.x,
+                                      n.measured.y - params_.arrow_scale * e.y, fx, fy, cx, cy, spec.distance));
     }
     for (auto* m : { &measured, &ideals, &errors })
       if (!m->points.empty())
@@ -687,6 +698,9 @@ void CalibrationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("Last drop reason", stats_.last_drop);
   stat.add("Nodes found (last frame)", std::to_string(stats_.last_found) + "/" + std::to_string(stats_.last_total));
   stat.add("Last problem", stats_.last_problem);
+  stat.add("Grid detection time last (ms)", stats_.detect_ms_last);
+  stat.add("Grid detection time mean (ms)", stats_.detected ? stats_.detect_ms_sum / stats_.detected : 0.0);
+  stat.add("Running calibration time last (ms)", stats_.calibrate_ms_last);
   stat.add("Views kept (all resolutions)", views);
   stat.add("Views kept since start", stats_.kept);
   stat.add("E residuals", stats_.e_residuals ? residualText("E", *stats_.e_residuals) : "none yet");

@@ -108,6 +108,8 @@ private:
     std::string last_drop;     //!< why the last frame was dropped
     std::optional<ModelResiduals> e_residuals, plumb_residuals;
     int residual_views = 0;
+    double detect_ms_last = 0.0, detect_ms_sum = 0.0;  //!< detectGrid wall time (ms)
+    double calibrate_ms_last = 0.0;                    //!< last running calibrateGrid (ms)
     std::string last_save;
     bool last_save_ok = false;
   };
