@@ -170,7 +170,13 @@ CalibrationRos::CalibrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const st
   nodes_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("calibration/nodes", 2);
   status_pub_ = nh_.advertise<std_msgs::String>("calibration/status", 10, true);
   image_pub_ = it_.advertise("calibration/image", 1);
-  save_srv_ = nh_.advertiseService("calibrate/save", &CalibrationRos::saveCb, this);
+  // calibrate/save calibrates (up to seconds with many views): on its own queue and thread, so
+  // that it never holds one of the manager's threads that the other nodelets' callbacks need.
+  ros::NodeHandle save_nh(nh_);
+  save_nh.setCallbackQueue(&save_queue_);
+  save_srv_ = save_nh.advertiseService("calibrate/save", &CalibrationRos::saveCb, this);
+  save_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &save_queue_);
+  save_spinner_->start();
 
   updater_.setHardwareID("none");
   updater_.add("Grid calibration", this, &CalibrationRos::diagnose);
@@ -190,6 +196,9 @@ CalibrationRos::CalibrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const st
 CalibrationRos::~CalibrationRos()
 {
   image_sub_.shutdown();
+  save_srv_.shutdown();
+  if (save_spinner_)
+    save_spinner_->stop();
   diag_timer_.stop();
   {
     std::lock_guard<std::mutex> lock(slot_mutex_);

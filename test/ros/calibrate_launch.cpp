@@ -147,6 +147,54 @@ bool callSave(std_srvs::Trigger& call, double timeout)
   return ros::service::call("calibrate/save", call);
 }
 
+//! Two views of the grid through `lens`, the board a little rotated and off-centre, differently
+//! each time, as PNG files in `dir`.
+bool writeGridImages(const std::filesystem::path& dir, const cln::CameraModel& lens)
+{
+  std::filesystem::create_directories(dir);
+  for (int i = 0; i < 2; ++i)
+  {
+    cln::GridImageOptions o;
+    o.board_yaw = i == 0 ? 0.015 : -0.01;
+    o.board_x = i == 0 ? 0.012 : -0.008;
+    o.board_y = i == 0 ? -0.006 : 0.01;
+    o.seed = static_cast<uint32_t>(i + 1);
+    const cv::Mat image = cln::renderGridImage(gridSpec(), lens, o);
+    if (image.cols != lens.width || image.rows != lens.height ||
+        !cv::imwrite((dir / ("grid_" + std::to_string(i) + ".png")).string(), image))
+      return false;
+  }
+  return true;
+}
+
+//! What the nodelet shows: the most measured nodes in one marker set, the views kept, the last
+//! status line.
+struct CalibrationWatch
+{
+  int nodes_seen = 0;
+  int views_kept = 0;
+  std::string status;
+  ros::Subscriber markers, status_sub;
+  CalibrationWatch(const CalibrationWatch&) = delete;  // the callbacks hold `this`
+  CalibrationWatch& operator=(const CalibrationWatch&) = delete;
+  CalibrationWatch()
+  {
+    ros::NodeHandle nh;
+    markers = nh.subscribe<visualization_msgs::MarkerArray>(
+        "calibration/nodes", 5, [this](const visualization_msgs::MarkerArrayConstPtr& m) {
+          for (const auto& marker : m->markers)
+            if (marker.ns == "measured")
+              nodes_seen = std::max(nodes_seen, static_cast<int>(marker.points.size()));
+        });
+    status_sub = nh.subscribe<std_msgs::String>("calibration/status", 5, [this](const std_msgs::StringConstPtr& s) {
+      status = s->data;
+      std::smatch m;
+      if (std::regex_search(status, m, std::regex(R"((\d+)/\d+ views kept)")))
+        views_kept = std::stoi(m[1]);
+    });
+  }
+};
+
 class CalibrateLaunch : public testing::Test
 {
 protected:
@@ -171,19 +219,7 @@ TEST_F(CalibrateLaunch, SavesErrorMapOfTheTrueFocalAndRefusesABadPath)
 {
   const cln::CameraModel lens = trueLens();
   const std::filesystem::path grid_dir = std::filesystem::path(dir_) / "grid";
-  std::filesystem::create_directories(grid_dir);
-  // Two views: the board a little rotated and off-centre, differently each time.
-  for (int i = 0; i < 2; ++i)
-  {
-    cln::GridImageOptions o;
-    o.board_yaw = i == 0 ? 0.015 : -0.01;
-    o.board_x = i == 0 ? 0.012 : -0.008;
-    o.board_y = i == 0 ? -0.006 : 0.01;
-    o.seed = static_cast<uint32_t>(i + 1);
-    const cv::Mat image = cln::renderGridImage(gridSpec(), lens, o);
-    ASSERT_EQ(image.cols, lens.width);
-    ASSERT_TRUE(cv::imwrite((grid_dir / ("grid_" + std::to_string(i) + ".png")).string(), image));
-  }
+  ASSERT_TRUE(writeGridImages(grid_dir, lens));
   // Parent of the bad path is a regular file: unwritable even for root.
   const std::string blocker = dir_ + "/not_a_directory";
   std::ofstream(blocker) << "x";
@@ -195,28 +231,14 @@ TEST_F(CalibrateLaunch, SavesErrorMapOfTheTrueFocalAndRefusesABadPath)
   args.push_back("encoding:=yuv422_yuy2");  // luminance from a 4:2:2 camera, as webcams deliver
 
   ros::NodeHandle nh;
-  int nodes_seen = 0, views_kept = 0;
-  std::string status;
-  ros::Subscriber markers = nh.subscribe<visualization_msgs::MarkerArray>(
-      "calibration/nodes", 5, [&](const visualization_msgs::MarkerArrayConstPtr& m) {
-        for (const auto& marker : m->markers)
-          if (marker.ns == "measured")
-            nodes_seen = std::max(nodes_seen, static_cast<int>(marker.points.size()));
-      });
-  ros::Subscriber status_sub =
-      nh.subscribe<std_msgs::String>("calibration/status", 5, [&](const std_msgs::StringConstPtr& s) {
-        status = s->data;
-        std::smatch m;
-        if (std::regex_search(status, m, std::regex(R"((\d+)/\d+ views kept)")))
-          views_kept = std::stoi(m[1]);
-      });
-
+  CalibrationWatch watch;
   Launch launch(args, dir_ + "/roslaunch.log");
   ASSERT_TRUE(launch.started());
-  const bool seen = spinUntil([&] { return nodes_seen >= kRows * kCols * 3 / 4 && views_kept >= 2; }, 2 * timeout_);
-  ASSERT_TRUE(seen) << "nodes seen " << nodes_seen << ", views kept " << views_kept << ", last status '" << status
-                    << "'\n" << launch.output();
-  std::printf("[calibrate_launch] status: %s\n", status.c_str());
+  const bool seen =
+      spinUntil([&] { return watch.nodes_seen >= kRows * kCols * 3 / 4 && watch.views_kept >= 2; }, 2 * timeout_);
+  ASSERT_TRUE(seen) << "nodes seen " << watch.nodes_seen << ", views kept " << watch.views_kept
+                    << ", last status '" << watch.status << "'\n" << launch.output();
+  std::printf("[calibrate_launch] status: %s\n", watch.status.c_str());
 
   std_srvs::Trigger bad;
   ASSERT_TRUE(callSave(bad, timeout_)) << launch.output();
@@ -261,17 +283,14 @@ TEST_F(CalibrateLaunch, BlankImagesGiveNoViewAndSaveFails)
   const std::filesystem::path blank_dir = std::filesystem::path(dir_) / "blank";
   std::filesystem::create_directories(blank_dir);
   ASSERT_TRUE(cv::imwrite((blank_dir / "blank.png").string(), cv::Mat(240, 320, CV_8UC1, cv::Scalar(180))));
-  ros::NodeHandle nh;
-  std::string status;
-  ros::Subscriber status_sub = nh.subscribe<std_msgs::String>(
-      "calibration/status", 5, [&](const std_msgs::StringConstPtr& s) { status = s->data; });
+  CalibrationWatch watch;
   std::vector<std::string> args = launchArgs(blank_dir.string());
   args.push_back("error_map_path:=" + dir_ + "/e_{size}.yaml");
   args.push_back("plumb_bob_path:=" + dir_ + "/p_{size}.yaml");
   args.push_back("visp_camera_path:=" + dir_ + "/v_{size}.xml");
   Launch launch(args, dir_ + "/roslaunch.log");
   ASSERT_TRUE(launch.started());
-  ASSERT_TRUE(spinUntil([&] { return !status.empty(); }, 2 * timeout_)) << launch.output();
+  ASSERT_TRUE(spinUntil([&] { return !watch.status.empty(); }, 2 * timeout_)) << launch.output();
   std_srvs::Trigger call;
   ASSERT_TRUE(callSave(call, timeout_)) << launch.output();
   EXPECT_FALSE(call.response.success);

@@ -26,6 +26,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <image_transport/image_transport.h>
 #include <opencv2/core.hpp>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/Header.h>
@@ -34,6 +35,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -160,6 +162,8 @@ private:
   image_transport::Subscriber image_sub_;
   image_transport::Publisher image_pub_;
   ros::Publisher nodes_pub_, status_pub_;
+  ros::CallbackQueue save_queue_;  //!< calibrate/save only, served by save_spinner_
+  std::unique_ptr<ros::AsyncSpinner> save_spinner_;
   ros::ServiceServer save_srv_;
 
   std::mutex stats_mutex_;
