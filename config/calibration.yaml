@@ -13,11 +13,9 @@ detect_rate: 2.0              # (Hz, default 2) at most this many frames a secon
                               # camera's rate is kept whatever detection costs. detectGrid takes
                               # 60-90 ms at 640x480 here: 2 Hz is under a fifth of one core and
                               # still follows a hand-held board
-calibrate_period: 3.0         # (s, default 3) the kept views are calibrated again at most this
-                              # often, for the running residuals on calibration/status (calibrateGrid
-                              # detects every kept view again, so its cost grows with the views:
-                              # 350 ms for 2 views at 640x480 here; 3 s leaves the worker time
-                              # for the live frames with max_images views)
+calibrate_period: 3.0         # (s, default 3) the kept views are calibrated again (from their
+                              # nodes, calibrateDetections) at most this often, for the running
+                              # residuals on calibration/status and the error vectors
 arrow_scale: 10.0             # (factor, default 10) error vectors drawn this many times their
                               # length (calibration/image and calibration/nodes)
 error_map_path: ""            # (path, default $ROS_HOME/ceiling_lamp_nav/error_map_{size}.yaml)

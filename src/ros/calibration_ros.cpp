@@ -321,7 +321,7 @@ void CalibrationRos::process(const Frame& frame)
   else if (detection.foundCount() < params_.min_nodes)
     not_kept = std::to_string(detection.foundCount()) + " nodes found, fewer than ~min_nodes " +
                std::to_string(params_.min_nodes);
-  const bool kept = not_kept.empty() && keepView(frame.grey, detection, &not_kept);
+  const bool kept = not_kept.empty() && keepView(detection, &not_kept);
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.detected;
@@ -363,10 +363,10 @@ void CalibrationRos::process(const Frame& frame)
   publishStatus(detection, size);
 }
 
-bool CalibrationRos::keepView(const cv::Mat& grey, const GridDetection& detection, std::string* why)
+bool CalibrationRos::keepView(const GridDetection& detection, std::string* why)
 {
   std::lock_guard<std::mutex> lock(views_mutex_);
-  std::vector<View>& views = views_[Size(grey.cols, grey.rows)];
+  std::vector<View>& views = views_[Size(detection.width, detection.height)];
   const int found = detection.foundCount();
   // The same picture again (image files looping, a frozen camera) adds nothing: every node
   // within 1e-3 px of a kept view's (sensor noise alone moves sub-pixel nodes far more).
@@ -376,7 +376,7 @@ bool CalibrationRos::keepView(const cv::Mat& grey, const GridDetection& detectio
       *why = "not kept: the same picture as a kept view";
       return false;
     }
-  View view{ grey, detection, found, ++view_seq_ };
+  View view{ detection, found, ++view_seq_ };
   if (static_cast<int>(views.size()) < params_.max_images)
   {
     views.push_back(view);
@@ -397,7 +397,7 @@ bool CalibrationRos::keepView(const cv::Mat& grey, const GridDetection& detectio
 
 std::optional<GridCalibration> CalibrationRos::runningCalibration(const Size& size, bool kept)
 {
-  std::vector<cv::Mat> greys;
+  std::vector<GridDetection> detections;
   {
     std::lock_guard<std::mutex> lock(views_mutex_);
     const auto t = running_time_.find(size);
@@ -411,10 +411,11 @@ std::optional<GridCalibration> CalibrationRos::runningCalibration(const Size& si
       order.push_back(&v);
     std::sort(order.begin(), order.end(), [](const View* a, const View* b) { return a->seq < b->seq; });
     for (const View* v : order)
-      greys.push_back(v->grey);
+      detections.push_back(v->detection);
   }
   const ros::WallTime t0 = ros::WallTime::now();
-  GridCalibration calibration = calibrateGrid(greys, params_.grid, options_);
+  // From the nodes found when the views were kept: no image is searched twice.
+  GridCalibration calibration = calibrateDetections(detections, params_.grid, options_);
   const double calibrate_ms = (ros::WallTime::now() - t0).toSec() * 1e3;
   std::lock_guard<std::mutex> lock(views_mutex_);
   running_time_[size] = ros::WallTime::now();
@@ -432,7 +433,7 @@ std::optional<GridCalibration> CalibrationRos::runningCalibration(const Size& si
     std::lock_guard<std::mutex> stats_lock(stats_mutex_);
     stats_.e_residuals = calibration.error_map_residuals;
     stats_.plumb_residuals = calibration.plumb_bob_residuals;
-    stats_.residual_views = static_cast<int>(greys.size());
+    stats_.residual_views = static_cast<int>(detections.size());
   }
   running_[size] = calibration;
   return calibration;
@@ -542,16 +543,16 @@ std::pair<bool, std::string> CalibrationRos::save()
   patterns.error_map = pnh_.param("error_map_path", params_.error_map_path);
   patterns.plumb_bob = pnh_.param("plumb_bob_path", params_.plumb_bob_path);
   patterns.visp = pnh_.param("visp_camera_path", params_.visp_camera_path);
-  std::map<Size, std::vector<cv::Mat>> greys;
+  std::map<Size, std::vector<GridDetection>> detections;
   {
     std::lock_guard<std::mutex> lock(views_mutex_);
     for (const auto& [size, views] : views_)
       for (const View& v : views)
-        greys[size].push_back(v.grey);
+        detections[size].push_back(v.detection);
   }
   bool ok = true;
   std::string message;
-  if (greys.empty())
+  if (detections.empty())
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     std::ostringstream s;
@@ -563,10 +564,10 @@ std::pair<bool, std::string> CalibrationRos::save()
     ok = false;
     message = s.str();
   }
-  for (const auto& [size, images] : greys)
+  for (const auto& [size, views] : detections)
   {
     bool size_ok = true;
-    const std::string part = saveSize(size, images, patterns, &size_ok);
+    const std::string part = saveSize(size, views, patterns, &size_ok);
     message += (message.empty() ? "" : "; ") + part;
     ok = ok && size_ok;
   }
@@ -605,15 +606,15 @@ std::string CalibrationRos::pathFor(const std::string& configured, const char* d
   return (dir / expandSizePattern(default_name, size.first, size.second)).string();
 }
 
-std::string CalibrationRos::saveSize(const Size& size, const std::vector<cv::Mat>& greys, const OutputPaths& patterns,
-                                     bool* ok)
+std::string CalibrationRos::saveSize(const Size& size, const std::vector<GridDetection>& views,
+                                     const OutputPaths& patterns, bool* ok)
 {
   const std::string where = sizeText(size.first, size.second);
-  const GridCalibration calibration = calibrateGrid(greys, params_.grid, options_);
+  const GridCalibration calibration = calibrateDetections(views, params_.grid, options_);
   if (!calibration.problem.empty())
   {
     *ok = false;
-    return where + ": calibration from " + std::to_string(greys.size()) + " views failed: " + calibration.problem;
+    return where + ": calibration from " + std::to_string(views.size()) + " views failed: " + calibration.problem;
   }
   std::string problem;
   OutputPaths paths;
@@ -662,7 +663,7 @@ std::string CalibrationRos::saveSize(const Size& size, const std::vector<cv::Mat
     return where + ": " + problem + (done.empty() ? "" : " (written:" + done + ")");
   }
   std::ostringstream s;
-  s << where << " from " << greys.size() << " views: error map " << paths.error_map << " ("
+  s << where << " from " << views.size() << " views: error map " << paths.error_map << " ("
     << residualText("E", calibration.error_map_residuals) << "; ideal fx " << std::fixed << std::setprecision(2)
     << calibration.error_map.fx << " fy " << calibration.error_map.fy << " cx " << calibration.error_map.cx << " cy "
     << calibration.error_map.cy << " px), plumb_bob " << paths.plumb_bob << " ("
@@ -675,7 +676,7 @@ std::string CalibrationRos::saveSize(const Size& size, const std::vector<cv::Mat
     std::lock_guard<std::mutex> lock(stats_mutex_);
     stats_.e_residuals = calibration.error_map_residuals;
     stats_.plumb_residuals = calibration.plumb_bob_residuals;
-    stats_.residual_views = static_cast<int>(greys.size());
+    stats_.residual_views = static_cast<int>(views.size());
   }
   return s.str();
 }

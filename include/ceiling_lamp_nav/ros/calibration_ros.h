@@ -8,8 +8,10 @@
 //! second, so the camera's rate is kept whatever detection costs; frames arriving meanwhile are
 //! counted as skipped. The worker finds the grid (detectGrid), keeps the good views (at least
 //! `~min_nodes` nodes, not a repeat of a kept one) per resolution, up to `~max_images` of each (a
-//! better view replaces the kept one with the fewest nodes), calibrates the kept views of the frame's resolution at most
-//! every `~calibrate_period` s for the running residuals, and publishes for rviz:
+//! better view replaces the kept one with the fewest nodes; a view keeps its nodes, not its
+//! image), calibrates the kept views of the frame's resolution from their nodes
+//! (calibrateDetections) at most every `~calibrate_period` s for the running residuals, and
+//! publishes for rviz:
 //! `calibration/nodes` (visualization_msgs/MarkerArray in the image's frame: measured nodes,
 //! their ideal positions and magnified error vectors on the board plane at `~distance`),
 //! `calibration/image` (sensor_msgs/Image bgr8, drawCalibration's picture, only while
@@ -84,8 +86,7 @@ private:
   using Size = std::pair<int, int>;  //!< (width, height) px
   struct View
   {
-    cv::Mat grey;
-    GridDetection detection;
+    GridDetection detection;  //!< the nodes found (the image itself is not kept)
     int found = 0;
     uint64_t seq = 0;  //!< order in which views were kept
   };
@@ -111,7 +112,7 @@ private:
     std::optional<ModelResiduals> e_residuals, plumb_residuals;
     int residual_views = 0;
     double detect_ms_last = 0.0, detect_ms_sum = 0.0;  //!< detectGrid wall time (ms)
-    double calibrate_ms_last = 0.0;                    //!< last running calibrateGrid (ms)
+    double calibrate_ms_last = 0.0;                    //!< last running calibrateDetections (ms)
     std::string last_save;
     bool last_save_ok = false;
   };
@@ -122,14 +123,15 @@ private:
   void workerLoop();
   void process(const Frame& frame);
   //! Keeps the view when it is new and good enough; else `why` says why not.
-  bool keepView(const cv::Mat& grey, const GridDetection& detection, std::string* why);
+  bool keepView(const GridDetection& detection, std::string* why);
   std::optional<GridCalibration> runningCalibration(const Size& size, bool kept);
   //! `ideal`: the running calibration's intrinsics (the nodes' ideal positions are then valid).
   void publishNodes(const std_msgs::Header& header, const GridDetection& detection, const PinholeIntrinsics* ideal);
   void publishImage(const std_msgs::Header& header, const cv::Mat& grey, const GridDetection& detection);
   void publishStatus(const GridDetection& detection, const Size& size);
   bool saveCb(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
-  std::string saveSize(const Size& size, const std::vector<cv::Mat>& greys, const OutputPaths& patterns, bool* ok);
+  std::string saveSize(const Size& size, const std::vector<GridDetection>& views, const OutputPaths& patterns,
+                       bool* ok);
   std::string pathFor(const std::string& configured, const char* default_name, const Size& size, bool* ok,
                       std::string* problem) const;
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
