@@ -13,9 +13,11 @@ detect_rate: 2.0              # (Hz, default 2) at most this many frames a secon
                               # camera's rate is kept whatever detection costs. detectGrid takes
                               # 60-90 ms at 640x480 here: 2 Hz is under a fifth of one core and
                               # still follows a hand-held board
-calibrate_period: 3.0         # (s, default 3) the kept views are calibrated again (from their
-                              # nodes, calibrateDetections) at most this often, for the running
-                              # residuals on calibration/status and the error vectors
+calibrate_period: 5.0         # (s, default 5) the kept views are calibrated again (from their
+                              # nodes, calibrateDetections, without the ViSP fit) at most this
+                              # often, for the running residuals on calibration/status and the
+                              # error vectors; 10 views at 640x480 took 2-2.5 s here, so 5 s
+                              # leaves the worker half its time or more for the live frames
 arrow_scale: 10.0             # (factor, default 10) error vectors drawn this many times their
                               # length (calibration/image and calibration/nodes)
 error_map_path: ""            # (path, default $ROS_HOME/ceiling_lamp_nav/error_map_{size}.yaml)

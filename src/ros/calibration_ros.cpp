@@ -166,6 +166,10 @@ CalibrationRos::CalibrationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const st
 {
   readParams();
   options_.min_nodes = params_.min_nodes;
+  // The running calibration shows residuals of E and plumb_bob; ViSP's model is fitted for the
+  // files only (at save).
+  running_options_ = options_;
+  running_options_.visp = false;
 
   nodes_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("calibration/nodes", 2);
   status_pub_ = nh_.advertise<std_msgs::String>("calibration/status", 10, true);
@@ -415,7 +419,7 @@ std::optional<GridCalibration> CalibrationRos::runningCalibration(const Size& si
   }
   const ros::WallTime t0 = ros::WallTime::now();
   // From the nodes found when the views were kept: no image is searched twice.
-  GridCalibration calibration = calibrateDetections(detections, params_.grid, options_);
+  GridCalibration calibration = calibrateDetections(detections, params_.grid, running_options_);
   const double calibrate_ms = (ros::WallTime::now() - t0).toSec() * 1e3;
   std::lock_guard<std::mutex> lock(views_mutex_);
   running_time_[size] = ros::WallTime::now();

@@ -55,7 +55,7 @@ struct CalibrationNodeParams
   int max_images = 10;           //!< views kept per resolution
   int min_nodes = 12;            //!< fewer nodes found: the view is not kept
   double detect_rate = 2.0;      //!< (Hz) at most this many frames go to detection per second
-  double calibrate_period = 3.0; //!< (s) running calibration of the kept views at most this often
+  double calibrate_period = 5.0; //!< (s) running calibration of the kept views at most this often
   double arrow_scale = 10.0;     //!< error vectors drawn this many times their length
   std::string error_map_path;    //!< empty: $ROS_HOME/ceiling_lamp_nav/error_map_{size}.yaml
   std::string plumb_bob_path;    //!< empty: $ROS_HOME/ceiling_lamp_nav/camera_plumb_bob_{size}.yaml
@@ -139,7 +139,8 @@ private:
   ros::NodeHandle nh_, pnh_;
   std::string name_;
   CalibrationNodeParams params_;
-  GridCalibrationOptions options_;
+  GridCalibrationOptions options_;          //!< for calibrate/save
+  GridCalibrationOptions running_options_;  //!< for the running calibration (no ViSP fit)
   std::string image_topic_;
 
   // Frame hand-over to the worker: one slot, the newest frame wins.
