@@ -161,7 +161,8 @@ cln_library(nodelets ROS
           src/ros/navigator_nodelet.cpp src/ros/navigator_ros.cpp
           src/ros/odometry_nodelet.cpp src/ros/odometry_ros.cpp src/ros/sim_nodelet.cpp src/ros/sim_ros.cpp
           src/ros/vision_nodelet.cpp src/ros/vision_ros.cpp
-  LINK ros_conversions capture vision map control localization navigation sim)
+          src/ros/calibration_nodelet.cpp src/ros/calibration_ros.cpp
+  LINK ros_conversions capture vision calibration map control localization navigation sim)
 # Bags for tools and tests: the scenario recorder, the lock-step replayer, reading trajectories
 # back, and the live collector of a run's outputs.
 cln_library(bag ROS
