@@ -34,6 +34,7 @@ endfunction()
 # --- gtests on the core ---------------------------------------------------------------------------
 cln_unit_test(test_calibration_grid LINK calibration)
 cln_unit_test(test_calibration_tool LINK calibration TOOLS calibrate_grid)
+cln_unit_test(test_calibration_lamps LINK calibration sim)
 cln_unit_test(test_config_yaml_reader LINK config)
 cln_unit_test(test_config_param_table LINK config)
 cln_unit_test(test_capture_exposure_controller LINK capture)
