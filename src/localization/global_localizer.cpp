@@ -165,6 +165,84 @@ void GlobalLocalizer::propagate(const Pose2d& odom)
   }
 }
 
+GlobalLocalizer::Match GlobalLocalizer::bestMatch(const LampImage& image, const LampObservation& o, std::size_t i,
+                                                  const PoseHypothesis& h, const std::vector<int>& taken) const
+{
+  Match best;
+  const double c = std::cos(h.x.yaw), s = std::sin(h.x.yaw);
+  const Eigen::Vector2d zp = o.z.position;
+  const double wx = h.x.x + c * zp.x() - s * zp.y(), wy = h.x.y + s * zp.x() + c * zp.y();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(h.P.topLeftCorner<2, 2>());
+  const double radius = 1.0 + 3.0 * std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+  for (int j : queries_.lampsNear(wx, wy, radius))
+  {
+    if (dark(j) || std::find(taken.begin(), taken.end(), j) != taken.end() ||
+        !associator_.shapeFits(image.lamps[i], image.camera, o.z, j))
+      continue;
+    const bool axis = associator_.lampUsesAxis(j);
+    Eigen::Vector3d nu;
+    Eigen::Matrix3d H;
+    lampInnovation(o, map_.lamps[j], h.x, axis, &nu, &H);
+    const int m = axis ? 3 : 2;
+    const Eigen::MatrixXd S = (H * h.P * H.transpose() + o.z.covariance).topLeftCorner(m, m);
+    const double d2 = nu.head(m).dot(S.ldlt().solve(nu.head(m)));
+    if (d2 > (axis ? gate3_ : gate2_) || (best.lamp >= 0 && d2 >= best.d2))
+      continue;
+    best.lamp = j;
+    best.d2 = d2;
+    best.logdet = std::log(S.determinant()) + m * std::log(2.0 * M_PI);
+    best.nu = nu;
+    best.H = H;
+    best.axis = axis;
+  }
+  return best;
+}
+
+void GlobalLocalizer::applyMatch(const LampObservation& o, const Match& mt, PoseHypothesis* h) const
+{
+  const int m = mt.axis ? 3 : 2;
+  const Eigen::MatrixXd Hm = mt.H.topRows(m);
+  const Eigen::MatrixXd R = o.z.covariance.topLeftCorner(m, m);
+  const Eigen::MatrixXd S = Hm * h->P * Hm.transpose() + R;
+  const Eigen::MatrixXd K = h->P * Hm.transpose() * S.inverse();
+  const Eigen::Vector3d dx = K * mt.nu.head(m);
+  h->x = Pose2d{ h->x.x + dx(0), h->x.y + dx(1), wrapAngle(h->x.yaw + dx(2)) };
+  const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * Hm;
+  const Eigen::Matrix3d Pn = IKH * h->P * IKH.transpose() + K * R * K.transpose();
+  h->P = 0.5 * (Pn + Pn.transpose());
+  h->score -= 0.5 * (mt.d2 + mt.logdet);
+  h->matched_now = true;
+  h->driven = h->turned = 0.0;
+  if (std::find(h->lamps.begin(), h->lamps.end(), mt.lamp) == h->lamps.end())
+    h->lamps.push_back(mt.lamp);
+}
+
+void GlobalLocalizer::penalizeMisses(const LampImage& image, const std::vector<LampObservation>& obs,
+                                     const std::vector<int>& taken, PoseHypothesis* h) const
+{
+  // Map lamps this hypothesis puts well inside the image that nothing was seen of.
+  const double w = image.camera.intrinsics.width, ht = image.camera.intrinsics.height;
+  const double mu = params_.miss_margin * w, mv = params_.miss_margin * ht;
+  const double c = std::cos(h->x.yaw), s = std::sin(h->x.yaw);
+  for (int j : queries_.lampsNear(h->x.x, h->x.y, 10.0))
+  {
+    if (dark(j) || std::find(taken.begin(), taken.end(), j) != taken.end())
+      continue;
+    const MapLamp& l = map_.lamps[j];
+    const double dx = l.x - h->x.x, dy = l.y - h->x.y;
+    const Eigen::Vector2d in_base(c * dx + s * dy, -s * dx + c * dy);
+    const auto px = projectToImage(image.camera, Eigen::Vector3d(in_base.x(), in_base.y(), l.z));
+    if (!px || px->x < mu || px->x > w - 1 - mu || px->y < mv || px->y > ht - 1 - mv)
+      continue;
+    // Seen, even if too cut or too unreliable to test: not a miss.
+    bool seen = false;
+    for (std::size_t i = 0; i < obs.size() && !seen; ++i)
+      seen = obs[i].valid && (obs[i].z.position - in_base).norm() < 0.5 * l.length + 0.3;
+    if (!seen)
+      h->score -= params_.miss_penalty;
+  }
+}
+
 void GlobalLocalizer::score(const LampImage& image, const std::vector<LampObservation>& obs,
                             const std::vector<char>& lamp_shaped, int skip, PoseHypothesis* h) const
 {
@@ -176,41 +254,8 @@ void GlobalLocalizer::score(const LampImage& image, const std::vector<LampObserv
   {
     if (!testable(image, obs, i) || static_cast<int>(i) == skip)
       continue;
-    const double c = std::cos(h->x.yaw), s = std::sin(h->x.yaw);
-    const Eigen::Vector2d zp = obs[i].z.position;
-    const double wx = h->x.x + c * zp.x() - s * zp.y(), wy = h->x.y + s * zp.x() + c * zp.y();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(h->P.topLeftCorner<2, 2>());
-    const double radius = 1.0 + 3.0 * std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
-    int best = -1;
-    double best_d2 = 0.0, best_logdet = 0.0;
-    Eigen::Vector3d best_nu;
-    Eigen::Matrix3d best_H;
-    bool best_axis = true;
-    for (int j : queries_.lampsNear(wx, wy, radius))
-    {
-      if (dark(j) || !associator_.shapeFits(image.lamps[i], image.camera, obs[i].z, j))
-        continue;
-      if (std::find(taken.begin(), taken.end(), j) != taken.end())
-        continue;
-      const bool axis = associator_.lampUsesAxis(j);
-      Eigen::Vector3d nu;
-      Eigen::Matrix3d H;
-      lampInnovation(obs[i], map_.lamps[j], h->x, axis, &nu, &H);
-      const int m = axis ? 3 : 2;
-      const Eigen::MatrixXd S =
-          (H * h->P * H.transpose() + obs[i].z.covariance).topLeftCorner(m, m);
-      const auto Sd = S.ldlt();
-      const double d2 = nu.head(m).dot(Sd.solve(nu.head(m)));
-      if (d2 > (axis ? gate3_ : gate2_) || (best >= 0 && d2 >= best_d2))
-        continue;
-      best = j;
-      best_d2 = d2;
-      best_logdet = std::log(S.determinant()) + m * std::log(2.0 * M_PI);
-      best_nu = nu;
-      best_H = H;
-      best_axis = axis;
-    }
-    if (best < 0)
+    const Match mt = bestMatch(image, obs[i], i, *h, taken);
+    if (mt.lamp < 0)
     {
       // A whole lamp of a map lamp's shape where this hypothesis has none: it says no. (One of
       // no lamp's shape is something else: a skylight, a sign; every hypothesis sees it alike.)
@@ -218,44 +263,10 @@ void GlobalLocalizer::score(const LampImage& image, const std::vector<LampObserv
         h->score -= params_.clutter_penalty;
       continue;
     }
-    const int m = best_axis ? 3 : 2;
-    const Eigen::MatrixXd Hm = best_H.topRows(m);
-    const Eigen::MatrixXd R = obs[i].z.covariance.topLeftCorner(m, m);
-    const Eigen::MatrixXd S = Hm * h->P * Hm.transpose() + R;
-    const Eigen::MatrixXd K = h->P * Hm.transpose() * S.inverse();
-    const Eigen::Vector3d dx = K * best_nu.head(m);
-    h->x = Pose2d{ h->x.x + dx(0), h->x.y + dx(1), wrapAngle(h->x.yaw + dx(2)) };
-    const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * Hm;
-    const Eigen::Matrix3d Pn = IKH * h->P * IKH.transpose() + K * R * K.transpose();
-    h->P = 0.5 * (Pn + Pn.transpose());
-    h->score -= 0.5 * (best_d2 + best_logdet);
-    h->matched_now = true;
-    h->driven = h->turned = 0.0;
-    taken.push_back(best);
-    if (std::find(h->lamps.begin(), h->lamps.end(), best) == h->lamps.end())
-      h->lamps.push_back(best);
+    applyMatch(obs[i], mt, h);
+    taken.push_back(mt.lamp);
   }
-  // Map lamps this hypothesis puts well inside the image that nothing was seen of.
-  const double w = image.camera.intrinsics.width, ht = image.camera.intrinsics.height;
-  const double mu = params_.miss_margin * w, mv = params_.miss_margin * ht;
-  for (int j : queries_.lampsNear(h->x.x, h->x.y, 10.0))
-  {
-    if (dark(j) || std::find(taken.begin(), taken.end(), j) != taken.end())
-      continue;
-    const MapLamp& l = map_.lamps[j];
-    const double c = std::cos(h->x.yaw), s = std::sin(h->x.yaw);
-    const double dx = l.x - h->x.x, dy = l.y - h->x.y;
-    const auto px = projectToImage(image.camera, Eigen::Vector3d(c * dx + s * dy, -s * dx + c * dy, l.z));
-    if (!px || px->x < mu || px->x > w - 1 - mu || px->y < mv || px->y > ht - 1 - mv)
-      continue;
-    // Seen, even if too cut or too unreliable to test: not a miss.
-    bool seen = false;
-    for (std::size_t i = 0; i < obs.size() && !seen; ++i)
-      seen = obs[i].valid && std::hypot(obs[i].z.position.x() - (c * dx + s * dy),
-                                        obs[i].z.position.y() - (-s * dx + c * dy)) < 0.5 * l.length + 0.3;
-    if (!seen)
-      h->score -= params_.miss_penalty;
-  }
+  penalizeMisses(image, obs, taken, h);
 }
 
 void GlobalLocalizer::pruneAndMerge()

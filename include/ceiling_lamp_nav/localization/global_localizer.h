@@ -108,6 +108,22 @@ public:
   const std::vector<PoseHypothesis>& hypotheses() const { return hyps_; }
 
 private:
+  //! The map lamp that best explains one observation from a hypothesis (lamp -1: none in the gate).
+  struct Match
+  {
+    int lamp = -1;
+    double d2 = 0.0, logdet = 0.0;
+    Eigen::Vector3d nu = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    bool axis = true;
+  };
+  Match bestMatch(const LampImage& image, const LampObservation& o, std::size_t i, const PoseHypothesis& h,
+                  const std::vector<int>& taken) const;
+  //! EKF update of the hypothesis with the match, and its log likelihood.
+  void applyMatch(const LampObservation& o, const Match& m, PoseHypothesis* h) const;
+  //! miss_penalty for each map lamp put well inside the image that nothing was seen of.
+  void penalizeMisses(const LampImage& image, const std::vector<LampObservation>& obs, const std::vector<int>& taken,
+                      PoseHypothesis* h) const;
   void seed(const LampImage& image, const std::vector<LampObservation>& obs);
   void propagate(const Pose2d& odom);
   //! Updates and scores one hypothesis; `skip`: the observation that seeded it (-1: none).
