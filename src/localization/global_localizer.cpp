@@ -65,8 +65,9 @@ void GlobalLocalizer::setParams(const GlobalLocalizationParams& p, const Odometr
   gate2_ = chiSquareQuantileWilsonHilferty(p.gate_probability, 2);
 }
 
-void GlobalLocalizer::reset()
+void GlobalLocalizer::reset(bool prior_known)
 {
+  prior_known_ = prior_known;
   hyps_.clear();
   have_odom_ = false;
   unexplained_streak_ = 0;
@@ -322,34 +323,22 @@ GlobalStep GlobalLocalizer::answer(const Pose2d& fallback, const Eigen::Matrix3d
     step.reason = why.str();
     return step;
   }
-  // The pose published: of the hypotheses still in the running (within commit_margin of the
-  // best), the one nearest the dead-reckoned pose (after a long dark stretch that is most likely
-  // the right one; after a kidnap none is known to be). Its covariance covers every hypothesis
-  // around it, weighted by the scores: sum w (P_i + d_i d_i^T).
-  const PoseHypothesis* mean = &best;
-  double nearest = std::numeric_limits<double>::infinity();
+  // The pose published: the dead-reckoned one when there was a pose before (a kidnap or a long
+  // dark stretch: the hypotheses say where else the robot may be), else the best hypothesis. Its
+  // covariance covers every hypothesis still in the running (within commit_margin of the best:
+  // not yet told apart, so weighed alike) around it: mean of (P_i + d_i d_i^T).
+  step.pose = prior_known_ ? fallback : best.x;
+  int n = 0;
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (const PoseHypothesis& h : hyps_)
   {
     if (h.score < best.score - params_.commit_margin)
       break;  // sorted by score
-    const double d = std::hypot(h.x.x - fallback.x, h.x.y - fallback.y) + std::abs(wrapAngle(h.x.yaw - fallback.yaw));
-    if (d < nearest)
-    {
-      nearest = d;
-      mean = &h;
-    }
-  }
-  step.pose = mean->x;
-  double sw = 0.0;
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const PoseHypothesis& h : hyps_)
-  {
-    const double wgt = std::exp(h.score - best.score);
     const Eigen::Vector3d d(h.x.x - step.pose.x, h.x.y - step.pose.y, wrapAngle(h.x.yaw - step.pose.yaw));
-    C += wgt * (h.P + d * d.transpose());
-    sw += wgt;
+    C += h.P + d * d.transpose();
+    ++n;
   }
-  C /= sw;
+  C /= n;
   step.covariance = 0.5 * (C + C.transpose());
   why << "global localization: " << hyps_.size() << " hypotheses, best matched " << best.lamps.size()
       << " lamps, lead " << lead << " (needs " << params_.commit_margin << ")";

@@ -777,7 +777,7 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, const 
     // The lamps contradict the prediction: carried, slipped, or a wrong start. Search the whole
     // map rather than the neighbourhood (evenly spaced lamps would lock onto the wrong one).
     global_active_ = true;
-    global_.reset();
+    global_.reset(true);
     last_used_.clear();
     global_cause_ = health_.reason();
     health_.forceLost(t, global_cause_ + "; global localization started");

@@ -22,8 +22,8 @@
 //!    are merged. When none explains the lamps for `reseed_images` images, it starts again.
 //!  - Commit: the best leads the runner-up by `commit_margin` and has matched at least
 //!    `commit_min_lamps` distinct map lamps, one of them in this image. Until then no lamp is
-//!    labelled; the pose published is the plausible hypothesis (within commit_margin of the best)
-//!    nearest the dead-reckoned pose, with a covariance that covers every hypothesis around it.
+//!    labelled; the pose published is the dead-reckoned one (or, with no pose before, the best
+//!    hypothesis), with a covariance that covers every hypothesis still in the running around it.
 
 #include "ceiling_lamp_nav/geometry/pose2d.h"
 #include "ceiling_lamp_nav/localization/lamp_association.h"
@@ -72,7 +72,7 @@ struct PoseHypothesis
 struct GlobalStep
 {
   bool committed = false;     //!< a hypothesis won: `pose`, `covariance` are its
-  Pose2d pose;                //!< the winner, else the plausible hypothesis nearest the fallback
+  Pose2d pose;                //!< the winner, else the dead-reckoned pose (or the best hypothesis)
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  //!< of the winner / the mixture
   std::size_t hypotheses = 0;
   std::string reason;         //!< the state of the search, for localization/status
@@ -93,8 +93,10 @@ public:
   };
   void setParams(const GlobalLocalizationParams& p, const OdometryNoise& noise);
 
-  //! @brief Forgets every hypothesis (the next lamp seeds them again).
-  void reset();
+  //! @brief Forgets every hypothesis (the next lamp seeds them again). `prior_known`: there was a
+  //! pose before (kidnap, long dark stretch): until a hypothesis wins, the pose published is the
+  //! dead-reckoned one, else the best hypothesis.
+  void reset(bool prior_known = false);
   //! @brief Map lamps known to be dark (learnt while localized: expected in view many times,
   //! never seen), per map lamp. A dark lamp explains no lamp and is not missed, so a lit lamp
   //! where a hypothesis puts a dark one counts against it: a missing lamp is information.
@@ -144,6 +146,7 @@ private:
   Pose2d last_odom_;
   int unexplained_streak_ = 0;
   int seed_obs_ = -1;  // observation of the last seed
+  bool prior_known_ = false;
   std::vector<char> dark_;
   bool dark(int j) const { return j >= 0 && static_cast<std::size_t>(j) < dark_.size() && dark_[j]; }
 };
