@@ -115,6 +115,7 @@ cln_library(vision
   SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp
           src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
           src/vision/error_map.cpp
+          src/vision/rectifier.cpp src/vision/image_motion.cpp src/vision/visp_camera_xml.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
   LINK geometry config capture cln_opencv cln_visp)
 cln_library(map

@@ -5,6 +5,7 @@
 #include "ceiling_lamp_nav/map/topological_map.h"
 #include "ceiling_lamp_nav/ros/conversions.h"
 #include "ceiling_lamp_nav/ros/param_reader.h"
+#include "ceiling_lamp_nav/vision/image_motion.h"
 
 #include <image_transport/camera_common.h>
 #include <ros/package.h>
@@ -141,7 +142,8 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
   if (!pipeline_.shapeFromMap() && (params_.lamp_length <= 0.0 || params_.lamp_width <= 0.0))
     ROS_WARN_STREAM("[" << name_ << "] ~lamp_length " << params_.lamp_length << " / ~lamp_width "
                         << params_.lamp_width << " m not positive: partial lamps will not be recovered");
-  if (pipeline_.shapeFromMap())
+  // tf: the camera height for map lamp sizes, and the odometric prediction of the tracker.
+  if (pipeline_.shapeFromMap() || !params_.odom_frame.empty())
   {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
@@ -184,6 +186,8 @@ void VisionRos::advertiseAndSubscribe()
     std::lock_guard<std::mutex> lock(connect_mutex_);
     auto cb = [this](const image_transport::SingleSubscriberPublisher&) { debugConnectCb(); };
     debug_pub_ = it_.advertise("vision/debug_image", 1, cb, cb);
+    // Polled per frame (getNumSubscribers) before any work.
+    rect_pub_ = it_.advertise("camera/image_rect", 1);
   }
   const uint32_t queue_size = static_cast<uint32_t>(params_.queue_size);
   image_topic_ = nh_.resolveName("camera/image_raw");
@@ -222,6 +226,7 @@ void VisionRos::loadMapShape(const std::string& path)
     return;
   }
   pipeline_.setMapLampSizes(sizes.sizes, sizes.plane_height);
+  map_plane_height_ = sizes.plane_height;
   std::ostringstream others;
   for (std::size_t i = 1; i < sizes.sizes.size(); ++i)
     others << ", also " << sizes.sizes[i].first << " x " << sizes.sizes[i].second << " m";
@@ -324,20 +329,78 @@ std::optional<double> VisionRos::cameraHeight(const std_msgs::Header& header)
   // Camera height above the floor (base_link on the floor plane) from tf: at the image time
   // when tf has it, else the latest transform. The mount is rigid, so a fixed joint published
   // on /tf at a low rate (older bags, some robots) serves as well as one on /tf_static.
-  try
-  {
-    const ros::Time when =
-        tf_buffer_->canTransform(params_.base_frame, header.frame_id, header.stamp) ? header.stamp : ros::Time(0);
-    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(params_.base_frame, header.frame_id, when);
-    return t.transform.translation.z;
-  }
-  catch (const tf2::TransformException& e)
+  std::string why;
+  const auto t = lookup(params_.base_frame, header.frame_id, header.stamp, true, &why);
+  if (!t)
   {
     ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": no tf " << params_.base_frame << " -> "
-                                      << header.frame_id << " at all (" << e.what()
+                                      << header.frame_id << " at all (" << why
                                       << "); partial lamps not recovered until the camera mount is published");
     return std::nullopt;
   }
+  return t->translation().z();
+}
+
+std::optional<Eigen::Isometry3d> VisionRos::lookup(const std::string& target, const std::string& source,
+                                                   const ros::Time& stamp, bool latest_ok, std::string* why)
+{
+  try
+  {
+    const ros::Time when = (!latest_ok || tf_buffer_->canTransform(target, source, stamp)) ? stamp : ros::Time(0);
+    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(target, source, when);
+    const auto& q = t.transform.rotation;
+    const auto& p = t.transform.translation;
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    out.linear() = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+    out.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+    return out;
+  }
+  catch (const tf2::TransformException& e)
+  {
+    *why = e.what();
+    return std::nullopt;
+  }
+}
+
+void VisionRos::predictFromOdometry(const std_msgs::Header& header, int width, int height)
+{
+  if (params_.odom_frame.empty() || !tf_buffer_)
+    return;
+  std::string why;
+  const std::optional<Eigen::Isometry3d> odom_base = lookup(params_.odom_frame, params_.base_frame, header.stamp,
+                                                            false, &why);
+  const bool have_prev = prev_odom_base_ && prev_stamp_ < header.stamp;
+  const std::optional<Eigen::Isometry3d> prev = prev_odom_base_;
+  prev_odom_base_ = odom_base;
+  prev_stamp_ = header.stamp;
+  if (!have_prev || !odom_base)
+  {
+    if (!odom_base)
+      ROS_WARN_STREAM_THROTTLE(10.0, "[" << name_ << "] no tf " << params_.odom_frame << " -> " << params_.base_frame
+                                         << " at the image time (" << why
+                                         << "); the lamp tracker extrapolates image velocity instead of odometry");
+    return;
+  }
+  const std::optional<Eigen::Isometry3d> mount = lookup(params_.base_frame, header.frame_id, header.stamp, true, &why);
+  // Camera to lamp plane: the map's plane height above the camera, or the configured distance.
+  const double distance = mount && pipeline_.shapeFromMap() ? map_plane_height_ - mount->translation().z()
+                                                            : params_.lamp_distance;
+  if (!mount || !(distance > 0.0))
+  {
+    ROS_WARN_STREAM_THROTTLE(10.0, "[" << name_ << "] no odometric prediction for the lamp tracker: "
+                                       << (mount ? "camera-to-lamp-plane distance unknown (no map, ~lamp_distance 0)"
+                                                 : "no tf " + params_.base_frame + " -> " + header.frame_id + " (" +
+                                                       why + ")")
+                                       << "; it extrapolates image velocity");
+    return;
+  }
+  // The pixel frame the lamps of this frame are measured in (the error map's ideal one or P).
+  const ErrorMap* map = pipeline_.errorMapFor(width, height);
+  const CameraModel frame = map ? map->idealCamera() : *last_camera_;
+  pipeline_.setTrackerPrediction(imageMotion(cameraMotion(*prev, *odom_base, *mount), distance, frame.pfx, frame.pfy,
+                                             frame.pcx, frame.pcy));
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.odom_predictions;
 }
 
 const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const sensor_msgs::CameraInfo& info,
@@ -414,6 +477,7 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
     }
     const FrameView frame{ format, image->data.data(), static_cast<int>(image->width), static_cast<int>(image->height),
                            image->step };
+    predictFromOdometry(image->header, frame.width, frame.height);
     pipeline_.process(frame, *camera, image->header.stamp.toSec(), cameraHeight(image->header));
     publishLamps(image);
     recordFrame(*image, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
@@ -444,8 +508,38 @@ void VisionRos::publishLamps(const sensor_msgs::ImageConstPtr& image)
                 reinterpret_cast<uint64_t>(pipeline_.lastView().data), pipeline_.lastFrame().in_place ? 1u : 0u };
     address_pub_.publish(a);
   }
+  const bool rect_wanted = rect_pub_.getNumSubscribers() > 0;
+  if (rect_wanted || debug_wanted_)
+    publishRectified(pipeline_.lastView(), *image, rect_wanted);
+}
+
+void VisionRos::publishRectified(const GrayView& view, const sensor_msgs::Image& image, bool publish)
+{
+  // Maps built once per lens: the error map of this size, else the frame's camera model.
+  const ErrorMap* map = pipeline_.errorMapFor(view.width, view.height);
+  if (map)
+    rectifier_.build(*map);
+  else
+    rectifier_.build(pipeline_.pixelFrame());
+  // A fresh message per frame: once published it belongs to the subscribers. ViSP writes the
+  // rectified pixels straight into its data.
+  sensor_msgs::ImagePtr out = boost::make_shared<sensor_msgs::Image>();
+  out->header = image.header;
+  out->encoding = sensor_msgs::image_encodings::MONO8;
+  out->width = static_cast<uint32_t>(rectifier_.width());
+  out->height = static_cast<uint32_t>(rectifier_.height());
+  out->step = out->width;
+  out->is_bigendian = 0;
+  out->data.resize(static_cast<size_t>(out->step) * out->height);
+  rectifier_.rectify(view, out->data.data());
+  if (publish)
+  {
+    rect_pub_.publish(out);
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++stats_.rect_published;
+  }
   if (debug_wanted_)
-    publishDebug(pipeline_.lastView(), *image);
+    publishDebug(*out);  // only reads the (now shared, const) message
 }
 
 void VisionRos::recordFrame(const sensor_msgs::Image& image, double us)
@@ -471,12 +565,9 @@ void VisionRos::recordFrame(const sensor_msgs::Image& image, double us)
   stats_.error_map = f.error_map;
 }
 
-void VisionRos::publishDebug(const GrayView& view, const sensor_msgs::Image& image)
+void VisionRos::publishDebug(const sensor_msgs::Image& image)
 {
-  const int w = view.width, h = view.height;
-  if (rectified_.size() != static_cast<size_t>(w) * h)
-    rectified_.assign(static_cast<size_t>(w) * h, 0);
-  pipeline_.detector().rectify(view, rectified_.data(), static_cast<size_t>(w));
+  const int w = static_cast<int>(image.width), h = static_cast<int>(image.height);
 
   // A fresh message per frame: once published it belongs to the subscribers.
   sensor_msgs::ImagePtr out = boost::make_shared<sensor_msgs::Image>();
@@ -487,7 +578,8 @@ void VisionRos::publishDebug(const GrayView& view, const sensor_msgs::Image& ima
   out->step = static_cast<uint32_t>(3 * w);
   out->is_bigendian = 0;
   out->data.resize(static_cast<size_t>(out->step) * h);
-  const cv::Mat grey(h, w, CV_8UC1, rectified_.data(), static_cast<size_t>(w));
+  // cv::Mat has no const constructor; grey is only read (cvtColor's source).
+  const cv::Mat grey(h, w, CV_8UC1, const_cast<uint8_t*>(image.data.data()), image.step);
   cv::Mat bgr(h, w, CV_8UC3, out->data.data(), out->step);
   cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
 
@@ -584,6 +676,8 @@ void VisionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("Tracks ended (lamp disappeared)", stats_.tracks_ended);
   stat.add("Debug image subscribed", debug_wanted_ ? "true" : "false");
   stat.add("Debug images published", stats_.debug_published);
+  stat.add("Rectified images published (camera/image_rect)", stats_.rect_published);
+  stat.add("Tracker predictions from odometry", stats_.odom_predictions);
   stat.add("Partial lamp recovery", stats_.recovery_on ? "on" : "off (no lamp shape)");
   std::string maps;
   for (const std::string& f : error_map_files_)

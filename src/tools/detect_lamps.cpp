@@ -12,6 +12,7 @@
 #include "ceiling_lamp_nav/vision/camera_model.h"
 #include "ceiling_lamp_nav/vision/error_map.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
+#include "ceiling_lamp_nav/vision/visp_camera_xml.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -38,7 +39,9 @@ const char* const kUsage =
     "  u, v: centre of the lamp rectangle in undistorted pixels (the frame of the projection matrix,\n"
     "  or of the error map's ideal intrinsics for images measured through it);\n"
     "  theta: long axis from +u toward +v (rad); area: visible pixels in the raw image.\n"
-    "  --camera-info CAMERA.yaml   calibration in camera_calibration's format (plumb_bob)\n"
+    "  --camera-info CAMERA.yaml   calibration in camera_calibration's format (plumb_bob), or ViSP's\n"
+    "                              camera XML (vpXmlParserCamera; FILE.xml, its first camera: kud is\n"
+    "                              plumb_bob's k1 exactly)\n"
     "  --error-map ERROR_MAP.yaml  the grid calibration's per-pixel error matrix E (calibrate_grid):\n"
     "                              images of its size are measured through E instead of CAMERA.yaml's\n"
     "                              distortion, and u, v are in the pixel frame of its ideal intrinsics\n"
@@ -288,7 +291,7 @@ bool loadLenses(const Arguments& a, Lenses& lenses, LampPipeline& pipeline)
   {
     if (!a.camera_file.empty())
     {
-      lenses.camera = loadCameraYaml(a.camera_file);
+      lenses.camera = loadCameraFile(a.camera_file);  // .xml: ViSP's camera file
       pipeline.setCamera(*lenses.camera);
     }
     file = &a.error_map_file;

@@ -100,7 +100,9 @@ ParamTable<C> makeTable()
       .add(rosOnly(paramSpec("map_file", "path", "when set, lamp sizes and heights come from this map and the camera height from tf base_frame -> the image's frame_id (at the image time, else the latest: a rigid mount)")),
            [](C& c) -> std::string& { return c.map_file; })
       .add(rosOnly(paramSpec("base_frame", "frame", "robot frame (on the floor) for the camera height")),
-           [](C& c) -> std::string& { return c.base_frame; });
+           [](C& c) -> std::string& { return c.base_frame; })
+      .add(rosOnly(paramSpec("odom_frame", "frame", "odometry frame: tf odom_frame -> base_frame at the previous and current image stamps predicts the tracker's image motion (doc/vision.md); \"\" or no tf: image-velocity extrapolation")),
+           [](C& c) -> std::string& { return c.odom_frame; });
   t.section("Lamp tracker (track_id in vision/lamps)")
       .add(paramSpec("tracker_gate_px", "px", "max distance between a track's prediction and a detection for them to be the same lamp", ParamRange::above(0.0)),
            [](C& c) -> double& { return c.tracker.gate_px; })

@@ -6,8 +6,17 @@
 //!
 //! Subscribes `camera/image_raw` + `camera/camera_info` (image_transport, exact stamps), publishes
 //! `vision/lamps` (one LampArray per processed image, the image's header) and, only while someone
-//! subscribes, `vision/debug_image` (rectified frame with the detections drawn). See
+//! subscribes, `vision/debug_image` (rectified frame with the detections drawn) and
+//! `camera/image_rect` (mono8, the rectified luminance, the image's header). Both are rectified
+//! through ViSP (Rectifier: vpImageTools::remap, maps built once per lens, the frame's memory
+//! wrapped without a copy); no work is done for them without a subscriber. See
 //! config/vision.yaml for every parameter.
+//!
+//! Tracker prediction from odometry: with tf ~odom_frame -> ~base_frame at the previous and the
+//! current image stamps, the camera mount (~base_frame -> the image's frame_id) and the
+//! camera-to-lamp-plane distance (map plane height - camera height, or ~lamp_distance), the
+//! tracker gets the rigid motion of the rectified image (image_motion.h); when any of them is
+//! missing it extrapolates image velocity as before (throttled warning).
 //!
 //! Grid error maps (`~error_map_url`: a URL or a list, one map per resolution): a frame whose
 //! size matches a map is measured through E instead of camera_info's distortion, and its
@@ -18,6 +27,7 @@
 #include "ceiling_lamp_nav/VisionConfig.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
+#include "ceiling_lamp_nav/vision/rectifier.h"
 #include "ceiling_lamp_nav/vision/vision_params.h"
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -87,6 +97,8 @@ private:
     uint64_t lamps_total = 0;
     uint64_t tracks_started = 0, tracks_ended = 0;
     uint64_t debug_published = 0;
+    uint64_t rect_published = 0;
+    uint64_t odom_predictions = 0;  //!< frames whose tracker prediction came from odometry
     size_t tracks_active = 0;
     int width = 0, height = 0;
     std::string encoding;
@@ -105,9 +117,17 @@ private:
                                  PixelFormat* format);
   //! (m) camera height above the floor from tf at the image time (map lamp sizes only).
   std::optional<double> cameraHeight(const std_msgs::Header& header);
+  //! tf target <- source at `stamp` (or the latest when `latest_ok` and the stamp is not there).
+  std::optional<Eigen::Isometry3d> lookup(const std::string& target, const std::string& source,
+                                          const ros::Time& stamp, bool latest_ok, std::string* why);
+  //! Gives the tracker the odometric image motion since the previous frame (see the file comment).
+  void predictFromOdometry(const std_msgs::Header& header, int width, int height);
+  //! The rectified luminance of the last frame (through rectifier_), published on
+  //! camera/image_rect when `publish`; the debug image is drawn on it when wanted.
+  void publishRectified(const GrayView& view, const sensor_msgs::Image& image, bool publish);
   void publishLamps(const sensor_msgs::ImageConstPtr& image);
   void recordFrame(const sensor_msgs::Image& image, double us);
-  void publishDebug(const GrayView& view, const sensor_msgs::Image& image);
+  void publishDebug(const sensor_msgs::Image& rectified);
   void loadMapShape(const std::string& path);
   //! Reads ~error_map_url (a URL or a list) into the pipeline; problems go to errors_.
   void loadErrorMaps();
@@ -124,7 +144,11 @@ private:
   // The per-frame path and its buffers (allocated once, re-allocated on size change only).
   std::mutex process_mutex_;
   LampPipeline pipeline_;
-  std::vector<uint8_t> rectified_;
+  Rectifier rectifier_;
+  double map_plane_height_ = 0.0;  //!< (m) the map's lamp plane above the floor (with map sizes)
+  // The odometric prediction: the robot pose at the previous frame.
+  std::optional<Eigen::Isometry3d> prev_odom_base_;
+  ros::Time prev_stamp_;
   std::optional<CameraModel> last_camera_;  //!< last valid model converted (skip re-conversion)
   sensor_msgs::CameraInfo last_info_;       //!< its message (cheap comparison per frame)
 
@@ -147,6 +171,7 @@ private:
   std::mutex connect_mutex_;  //!< held across advertise so debugConnectCb sees a valid publisher
   image_transport::Publisher debug_pub_;
   std::atomic<bool> debug_wanted_{ false };
+  image_transport::Publisher rect_pub_;  //!< camera/image_rect (on demand)
   bool report_address_ = false;
   ros::Publisher address_pub_;
 

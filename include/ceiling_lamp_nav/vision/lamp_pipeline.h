@@ -80,6 +80,10 @@ public:
   //! frame, rebuilding tables only when the model changes). @throws std::invalid_argument.
   void setCamera(const CameraModel& camera) { detector_.setCamera(camera); }
   void setTrackerParams(const LampTrackerParams& params) { tracker_.setParams(params); }
+  //! @brief Motion of the rectified image from the previous processed frame to the next one
+  //! (odometry, image_motion.h), consumed by the next process(); without one the tracker
+  //! extrapolates each track's image velocity (LampTracker::setPrediction).
+  void setTrackerPrediction(const Eigen::Isometry2d& prev_to_current) { tracker_.setPrediction(prev_to_current); }
   //! @brief Lamp sizes (length, width; m) of the map, the most common first, and the height (m)
   //! of the most common lamp plane above the floor. Empty `sizes`: back to the fallback shape.
   void setMapLampSizes(const std::vector<std::pair<double, double>>& sizes, double plane_height);

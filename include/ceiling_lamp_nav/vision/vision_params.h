@@ -30,6 +30,7 @@ struct VisionNodeParams
   //! resolution), the row documents it.
   std::string error_map_url;
   std::string base_frame = "base_link";
+  std::string odom_frame = "odom";  //!< odometry frame of the tracker's prediction ("" = off)
   int queue_size = 5;
   double diagnostic_period = 1.0;
   double expected_rate_min = 5.0;
