@@ -118,6 +118,9 @@ cln_library(vision
           src/vision/rectifier.cpp src/vision/image_motion.cpp src/vision/visp_camera_xml.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
   LINK geometry config capture cln_opencv cln_visp)
+# ViSP's remap is an OpenMP loop: the Rectifier sets its thread count (omp_set_num_threads).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(${PROJECT_NAME}_vision PRIVATE ${OpenMP_CXX_LIBRARIES})
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)

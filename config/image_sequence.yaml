@@ -3,7 +3,8 @@
 files: []                     # (list of paths, default empty) images published in this order
 pattern: ""                   # (glob, default empty) e.g. /data/ceiling/*.png, sorted, appended
                               # to files; with neither, synthetic frames are published
-camera_info_file: ""          # (path, default empty) camera_calibration YAML published as
+camera_info_file: ""          # (path, default empty) camera_calibration YAML (or ViSP's camera
+                              # XML, *.xml: vpXmlParserCamera, kud = k1) published as
                               # camera_info; empty: a distortion-free model (focal_px)
 focal_px: 0.0                 # (px, default 0 = 0.8 x width) focal length without camera_info_file
 encoding: mono8               # (string, default mono8) mono8, yuv422, yuv422_yuy2, rgb8 or bgr8

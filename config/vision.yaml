@@ -57,6 +57,9 @@ map_file: ""                  # (path, default empty) when set, lamp size and ce
                               # image's frame_id (at the image time when tf has it, else the latest:
                               # a rigid mount may come on /tf at a low rate; base_frame on the floor)
 base_frame: base_link         # (frame, default base_link) robot frame for the camera height
+odom_frame: odom              # (frame, default odom) tf odom_frame -> base_frame at the previous and
+                              # current image stamps predicts the tracker's image motion (with the
+                              # mount and the lamp distance); "" or no tf: image-velocity extrapolation
 # --- lens: grid error map (paper's E, written by calibrate_grid) ------------------------------
 error_map_url: ""             # (URL or list of URLs, default empty = camera_info only) error map
                               # file(s), file://, package:// or a path, one per resolution, e.g.

@@ -1,6 +1,7 @@
 #include "ceiling_lamp_nav/ros/image_sequence_ros.h"
 
 #include "ceiling_lamp_nav/ros/conversions.h"
+#include "ceiling_lamp_nav/vision/visp_camera_xml.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -102,7 +103,7 @@ ImageSequenceRos::ImageSequenceRos(ros::NodeHandle nh, ros::NodeHandle pnh, cons
   const std::string camera_file = pnh_.param<std::string>("camera_info_file", "");
   if (!camera_file.empty())
   {
-    camera_ = loadCameraYaml(camera_file);  // throws naming the file and key
+    camera_ = loadCameraFile(camera_file);  // YAML or ViSP XML; throws naming the file and key
     camera_from_file_ = true;
   }
   else if (synthetic_)

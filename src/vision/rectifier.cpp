@@ -3,6 +3,8 @@
 #include <visp3/core/vpImage.h>
 #include <visp3/core/vpImageTools.h>
 
+#include <omp.h>
+
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -103,7 +105,10 @@ void Rectifier::rectify(const GrayView& raw, uint8_t* out)
   const vpImage<unsigned char> input(const_cast<unsigned char*>(src), h, w, false);
   // remap's resize() of an image of the same size keeps the wrapped buffer: it writes `out`.
   vpImage<unsigned char> output(out, h, w, false);
+  const int caller_threads = omp_get_max_threads();
+  omp_set_num_threads(threads_);  // this thread's next parallel regions only
   vpImageTools::remap(input, map_u_, map_v_, map_du_, map_dv_, output);
+  omp_set_num_threads(caller_threads);
 }
 
 }  // namespace ceiling_lamp_nav

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 namespace ceiling_lamp_nav
@@ -37,23 +38,44 @@ double fitKdu(const CameraModel& c)
   return den > 0.0 ? num / den : 0.0;
 }
 
+//! The <name> of the file's first <camera> (vpXmlParserCamera matches names exactly, "" none).
+std::string firstCameraName(const std::string& path)
+{
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t camera = text.find("<camera>");
+  const std::size_t open = camera == std::string::npos ? camera : text.find("<name>", camera);
+  const std::size_t close = open == std::string::npos ? open : text.find("</name>", open);
+  if (close == std::string::npos)
+    throw std::runtime_error(path + ": no <camera> with a <name> (not a ViSP camera file?)");
+  std::string name = text.substr(open + 6, close - open - 6);
+  const auto blank = [](char ch) { return ch == ' ' || ch == '\n' || ch == '\t' || ch == '\r'; };
+  while (!name.empty() && blank(name.back()))
+    name.pop_back();
+  std::size_t first = 0;
+  while (first < name.size() && blank(name[first]))
+    ++first;
+  return name.substr(first);
+}
+
 }  // namespace
 
 CameraModel loadVispCameraXml(const std::string& path, const std::string& camera_name, unsigned int width,
                               unsigned int height)
 {
-  const std::string where = path + ": " + cameraLabel(camera_name);
   if (!std::ifstream(path))
     throw std::runtime_error(path + ": cannot open ViSP camera file");
+  const std::string name = camera_name.empty() ? firstCameraName(path) : camera_name;
+  const std::string where = path + ": " + cameraLabel(camera_name) + (camera_name.empty() ? " ('" + name + "')" : "");
   vpXmlParserCamera parser;
   vpCameraParameters cam;
   bool found = false;
   try
   {
-    found = parser.parse(cam, path, camera_name, vpCameraParameters::perspectiveProjWithDistortion, width, height) ==
+    found = parser.parse(cam, path, name, vpCameraParameters::perspectiveProjWithDistortion, width, height) ==
                 vpXmlParserCamera::SEQUENCE_OK ||
-            parser.parse(cam, path, camera_name, vpCameraParameters::perspectiveProjWithoutDistortion, width,
-                         height) == vpXmlParserCamera::SEQUENCE_OK;
+            parser.parse(cam, path, name, vpCameraParameters::perspectiveProjWithoutDistortion, width, height) ==
+                vpXmlParserCamera::SEQUENCE_OK;
   }
   catch (const std::exception& e)
   {

@@ -7,6 +7,7 @@
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/ros/conversions.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
+#include "ceiling_lamp_nav/vision/rectifier.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
@@ -337,6 +338,81 @@ TEST(VisionNodelet, MalformedAndUnsupportedFramesAreDroppedAndCounted)
   EXPECT_EQ(fx.lamps[key].lamps.size(), 1u);
   for (uint64_t s : bad_stamps)
     EXPECT_EQ(fx.lamps.count(s), 0u) << "a dropped frame was published (stamp " << s << " ns)";
+}
+
+TEST(VisionNodelet, ImageRectOnlyWhileSubscribedWithTheRectifiersPixels)
+{
+  Fixture& fx = *g_fx;
+  ASSERT_TRUE(fx.connected());
+  const Scene& sc = scene();
+  auto processOne = [&]() {
+    sensor_msgs::ImagePtr img = sc.image(PixelFormat::Mono8, 0, fx.nextStamp());
+    fx.publish(img, sc.info());
+    const uint64_t key = img->header.stamp.toNSec();
+    return fx.waitFor([&] { return fx.lamps.count(key) > 0; }) ? img : sensor_msgs::ImagePtr();
+  };
+  auto diagCaughtUp = [&] { return fx.diagValue("Frames processed") >= fx.lamps.size(); };
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(processOne());
+  ASSERT_TRUE(fx.waitFor(diagCaughtUp));
+  uint64_t before = 0;
+  {
+    std::lock_guard<std::mutex> l(fx.mutex);
+    before = fx.diagValue("Rectified images published (camera/image_rect)");
+  }
+  EXPECT_EQ(before, 0u) << "image_rect made with nobody subscribed";
+
+  std::vector<sensor_msgs::ImageConstPtr> rect;
+  std::mutex rect_mutex;
+  ros::Subscriber sub = fx.nh.subscribe<sensor_msgs::Image>("camera/image_rect", 10, [&](const sensor_msgs::ImageConstPtr& m) {
+    std::lock_guard<std::mutex> l(rect_mutex);
+    rect.push_back(m);
+  });
+  ASSERT_TRUE(fx.waitFor([&] { return sub.getNumPublishers() > 0; }));
+  // The publisher side may see the connection a moment later: frames until one comes back.
+  sensor_msgs::ImageConstPtr got, sent;
+  for (int i = 0; i < 50 && !got; ++i)
+  {
+    sensor_msgs::ImagePtr img = processOne();
+    ASSERT_TRUE(img);
+    fx.waitFor([&] {
+      std::lock_guard<std::mutex> l(rect_mutex);
+      for (const auto& r : rect)
+        if (r->header.stamp == img->header.stamp)
+          got = r;
+      return got != nullptr;
+    }, 0.5);
+    sent = img;
+  }
+  ASSERT_TRUE(got) << "no camera/image_rect while subscribed";
+  EXPECT_EQ(got->header.frame_id, sent->header.frame_id);
+  EXPECT_EQ(got->encoding, "mono8");
+  EXPECT_EQ(got->width, sent->width);
+  EXPECT_EQ(got->height, sent->height);
+  ASSERT_EQ(got->step, got->width);
+  // The pixels of ViSP's remap with the maps of the camera_info's lens.
+  Rectifier r;
+  r.build(sc.camera);
+  std::vector<uint8_t> expected(static_cast<size_t>(sc.camera.width) * sc.camera.height);
+  r.rectify(GrayView{ sc.grey.data(), sc.camera.width, sc.camera.height, static_cast<size_t>(sc.camera.width) },
+            expected.data());
+  EXPECT_TRUE(got->data == expected);
+
+  sub.shutdown();
+  ASSERT_TRUE(fx.waitFor([&] { return sub.getNumPublishers() == 0; }));
+  ros::WallDuration(0.3).sleep();  // let the nodelet see the disconnection (not a verdict)
+  ASSERT_TRUE(processOne());
+  ASSERT_TRUE(fx.waitFor(diagCaughtUp));
+  uint64_t after = 0;
+  {
+    std::lock_guard<std::mutex> l(fx.mutex);
+    after = fx.diagValue("Rectified images published (camera/image_rect)");
+  }
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(processOne());
+  ASSERT_TRUE(fx.waitFor(diagCaughtUp));
+  std::lock_guard<std::mutex> l(fx.mutex);
+  EXPECT_EQ(fx.diagValue("Rectified images published (camera/image_rect)"), after);
 }
 
 TEST(VisionNodelet, DebugImageOnlyWhileSubscribed)

@@ -77,15 +77,26 @@ TEST(Rectifier, ReadsEachRectifiedPixelFromItsRawSourceAlongV)
 
 TEST(Rectifier, OutsideTheRawImageIsBlack)
 {
-  // The reference lens's P keeps the raw corners: the rectified corners come from outside.
-  const CameraModel cam = referenceWideLens();
+  // A rectified frame wider than the lens sees (P's focal length halved): its border comes
+  // from outside the raw image.
+  CameraModel cam = referenceWideLens();
+  cam.pfx *= 0.5;
+  cam.pfy *= 0.5;
   Rectifier r;
   r.build(cam);
   std::vector<uint8_t> raw(static_cast<size_t>(cam.width) * cam.height, 200), out(raw.size(), 1);
   r.rectify(GrayView{ raw.data(), cam.width, cam.height, static_cast<size_t>(cam.width) }, out.data());
-  const Point2d s = cam.rectifiedToRaw({ 0.0, 0.0 });
-  if (s.x < 0.0 || s.y < 0.0)
-    EXPECT_EQ(out[0], 0);
+  int outside = 0;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u)
+    {
+      const Point2d s = cam.rectifiedToRaw({ double(u), double(v) });
+      if (s.x >= 0.0 && s.y >= 0.0 && s.x <= cam.width - 1.0 && s.y <= cam.height - 1.0)
+        continue;
+      ++outside;
+      EXPECT_EQ(out[static_cast<size_t>(v) * cam.width + u], 0) << u << ", " << v;
+    }
+  EXPECT_GT(outside, 1000);
   EXPECT_EQ(out[static_cast<size_t>(cam.height / 2) * cam.width + cam.width / 2], 200);
 }
 
@@ -165,7 +176,7 @@ TEST(Rectifier, AgreesWithOpenCvRemapAndReportsTheTime)
   const std::vector<uint8_t> raw = rampImage(cam.width, cam.height, 0.45, 0.35, cam.width);
   const GrayView view{ raw.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
   std::vector<uint8_t> visp(raw.size()), cv(raw.size());
-  const int n = 200;
+  const int n = 100;
   auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < n; ++i)
     r.rectify(view, visp.data());
@@ -175,7 +186,14 @@ TEST(Rectifier, AgreesWithOpenCvRemapAndReportsTheTime)
   auto t2 = std::chrono::steady_clock::now();
   const double us_visp = std::chrono::duration<double, std::micro>(t1 - t0).count() / n;
   const double us_cv = std::chrono::duration<double, std::micro>(t2 - t1).count() / n;
-  std::printf("352x288 rectification: vpImageTools::remap %.0f us/frame, cv::remap %.0f us/frame\n", us_visp, us_cv);
+  r.setThreads(2);
+  auto t3 = std::chrono::steady_clock::now();
+  for (int i = 0; i < n; ++i)
+    r.rectify(view, visp.data());
+  const double us_visp2 =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t3).count() / n;
+  std::printf("352x288 rectification: vpImageTools::remap %.0f us/frame (1 thread), %.0f us/frame (2 threads), "
+              "cv::remap %.0f us/frame\n", us_visp, us_visp2, us_cv);
   // Same geometry: both from rectifiedToRaw. They differ in rounding (ViSP truncates, OpenCV
   // rounds with 5-bit fractions) and at the last raw row/column (ViSP gives 0 there).
   int differ = 0, interior = 0;

@@ -17,6 +17,11 @@
 //! (copyData = false), and the output vpImage wraps the caller's buffer (e.g. the outgoing
 //! message's data), so remap reads and writes the final memory. A view with padded rows is
 //! first packed into a scratch buffer (counted by lastInPlace()).
+//!
+//! Threads: ViSP's remap is an OpenMP loop with dynamic scheduling. On a loaded machine (two
+//! cores shared with other nodes) its threads wait for each other: 16 ms per 352x288 frame with
+//! two threads under load against 1.7 ms with one. The Rectifier therefore runs it with
+//! setThreads() threads (default 1) and restores the calling thread's OpenMP setting after.
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/vision/camera_model.h"
@@ -50,6 +55,8 @@ public:
   //! is only read. @throws std::logic_error without maps, std::invalid_argument when the size
   //! of `raw` differs or a pointer is null.
   void rectify(const GrayView& raw, uint8_t* out);
+  //! @brief OpenMP threads of remap (>= 1; default 1, see the file comment).
+  void setThreads(int threads) { threads_ = threads < 1 ? 1 : threads; }
   //! @brief The last rectify() read the view's memory directly (no packing copy).
   bool lastInPlace() const { return last_in_place_; }
 
@@ -69,6 +76,7 @@ private:
   bool from_camera_ = false;
   std::vector<uint8_t> packed_;  //!< scratch for views with padded rows
   bool last_in_place_ = false;
+  int threads_ = 1;
 };
 
 }  // namespace ceiling_lamp_nav
