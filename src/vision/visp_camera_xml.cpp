@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 #include <iterator>
 #include <stdexcept>
 
@@ -38,6 +40,20 @@ double fitKdu(const CameraModel& c)
   return den > 0.0 ? num / den : 0.0;
 }
 
+//! vpXmlParserCamera prints to std::cout ("Found camera with name ..."); a tool's standard output
+//! is its result (detect_lamps: JSON lines), so the parser's chatter is captured while it runs.
+class CaptureCout
+{
+public:
+  CaptureCout() : old_(std::cout.rdbuf(text_.rdbuf())) {}
+  ~CaptureCout() { std::cout.rdbuf(old_); }
+  std::string text() const { return text_.str(); }
+
+private:
+  std::ostringstream text_;
+  std::streambuf* old_;
+};
+
 //! The <name> of the file's first <camera> (vpXmlParserCamera matches names exactly, "" none).
 std::string firstCameraName(const std::string& path)
 {
@@ -70,6 +86,7 @@ CameraModel loadVispCameraXml(const std::string& path, const std::string& camera
   vpXmlParserCamera parser;
   vpCameraParameters cam;
   bool found = false;
+  CaptureCout chatter;
   try
   {
     found = parser.parse(cam, path, name, vpCameraParameters::perspectiveProjWithDistortion, width, height) ==
@@ -83,7 +100,7 @@ CameraModel loadVispCameraXml(const std::string& path, const std::string& camera
   }
   if (!found)
     throw std::runtime_error(where + " of size " + std::to_string(width) + "x" + std::to_string(height) +
-                             " (0 = any) not found (vpXmlParserCamera)");
+                             " (0 = any) not found (vpXmlParserCamera: " + chatter.text() + ")");
   CameraModel m;
   m.width = static_cast<int>(width ? width : parser.getWidth());
   m.height = static_cast<int>(height ? height : parser.getHeight());
@@ -113,6 +130,7 @@ void saveVispCameraXml(const CameraModel& camera, const std::string& path, const
   plain.initPersProjWithoutDistortion(camera.fx, camera.fy, camera.cx, camera.cy);
   const unsigned int w = static_cast<unsigned int>(camera.width), h = static_cast<unsigned int>(camera.height);
   vpXmlParserCamera parser;
+  CaptureCout chatter;
   if (parser.save(plain, path, camera_name, w, h) != vpXmlParserCamera::SEQUENCE_OK ||
       parser.save(cam, path, camera_name, w, h) != vpXmlParserCamera::SEQUENCE_OK)
     throw std::runtime_error(path + ": vpXmlParserCamera could not write camera '" + camera_name + "'");

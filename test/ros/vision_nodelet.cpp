@@ -415,6 +415,45 @@ TEST(VisionNodelet, ImageRectOnlyWhileSubscribedWithTheRectifiersPixels)
   EXPECT_EQ(fx.diagValue("Rectified images published (camera/image_rect)"), after);
 }
 
+TEST(VisionNodelet, TrackerPredictionComesFromOdometryWhenTfHasIt)
+{
+  // tf odom -> base_link at each image stamp and the mount base_link -> the image frame: the
+  // nodelet predicts the tracker's image motion from odometry (counted in diagnostics); the
+  // robot stands still, so the lamp keeps its track id.
+  Fixture& fx = *g_fx;
+  ASSERT_TRUE(fx.connected());
+  const Scene& sc = scene();
+  tf2_ros::TransformBroadcaster broadcaster;
+  auto transform = [](const std::string& parent, const std::string& child, const ros::Time& stamp, double z) {
+    geometry_msgs::TransformStamped t;
+    t.header.frame_id = parent;
+    t.header.stamp = stamp;
+    t.child_frame_id = child;
+    t.transform.translation.z = z;
+    t.transform.rotation.w = 1.0;
+    return t;
+  };
+  uint64_t predicted = 0;
+  std::vector<uint32_t> ids;
+  for (int i = 0; i < 60 && predicted < 3; ++i)
+  {
+    sensor_msgs::ImagePtr img = sc.image(PixelFormat::Mono8, 0, fx.nextStamp());
+    broadcaster.sendTransform(transform("odom", "base_link", img->header.stamp, 0.0));
+    broadcaster.sendTransform(transform("base_link", img->header.frame_id, img->header.stamp, 0.4));
+    ros::WallDuration(0.05).sleep();  // tf before the image (a miss only costs a frame)
+    fx.publish(img, sc.info());
+    const uint64_t key = img->header.stamp.toNSec();
+    ASSERT_TRUE(fx.waitFor([&] { return fx.lamps.count(key) > 0 && fx.diagValue("Frames processed") >= fx.lamps.size(); }));
+    std::lock_guard<std::mutex> l(fx.mutex);
+    predicted = fx.diagValue("Tracker predictions from odometry");
+    if (!fx.lamps[key].lamps.empty())
+      ids.push_back(fx.lamps[key].lamps.front().track_id);
+  }
+  EXPECT_GE(predicted, 3u) << "no tracker prediction from odometry although tf had it";
+  ASSERT_GE(ids.size(), 3u);
+  EXPECT_EQ(ids.back(), ids[ids.size() - 2]);
+}
+
 TEST(VisionNodelet, DebugImageOnlyWhileSubscribed)
 {
   Fixture& fx = *g_fx;

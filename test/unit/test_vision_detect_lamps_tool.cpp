@@ -185,6 +185,27 @@ TEST_F(DetectLampsTool, OneJsonLinePerLampWithTheContractFields)
   EXPECT_NE(r.err.find("1 lamp"), std::string::npos) << "logs go to stderr: " << r.err;
 }
 
+TEST_F(DetectLampsTool, VispCameraXmlIsALensSource)
+{
+  // The same distortion-free camera as camera.yaml, written by ViSP: the same lamp, and
+  // standard output stays JSON lines only (ViSP's parser prints to std::cout).
+  const std::string xml = dir_ + "/camera.xml";
+  {
+    std::ofstream f(xml);
+    f << "<?xml version=\"1.0\"?>\n<root>\n  <camera>\n    <name>test</name>\n    <image_width>" << kW
+      << "</image_width>\n    <image_height>" << kH << "</image_height>\n    <model>\n"
+      << "      <type>perspectiveProjWithoutDistortion</type>\n      <px>" << kF << "</px>\n      <py>" << kF
+      << "</py>\n      <u0>" << 0.5 * (kW - 1) << "</u0>\n      <v0>" << 0.5 * (kH - 1)
+      << "</v0>\n    </model>\n  </camera>\n</root>\n";
+  }
+  const std::string a = write("xml.png", frame(160.25, 130.5, 0.3));
+  const ToolRun by_xml = run("--camera-info " + xml + " " + a), by_yaml = run("--camera-info " + camera_ + " " + a);
+  ASSERT_EQ(by_xml.status, 0) << by_xml.err;
+  ASSERT_EQ(by_xml.lines.size(), 1u) << by_xml.out;
+  ASSERT_EQ(by_yaml.lines.size(), 1u) << by_yaml.out;
+  EXPECT_EQ(by_xml.lines[0], by_yaml.lines[0]);
+}
+
 TEST_F(DetectLampsTool, ColourGreyAndPgmGiveTheSameLamp)
 {
   const cv::Mat grey = frame(180.0, 150.0, -0.7);
