@@ -115,8 +115,12 @@ cln_library(vision
   SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp
           src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
           src/vision/error_map.cpp
+          src/vision/rectifier.cpp src/vision/image_motion.cpp src/vision/visp_camera_xml.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
   LINK geometry config capture cln_opencv cln_visp)
+# ViSP's remap is an OpenMP loop: the Rectifier sets its thread count (omp_set_num_threads).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(${PROJECT_NAME}_vision PRIVATE ${OpenMP_CXX_LIBRARIES})
 # calibration: the paper's grid calibration (III-A): grid nodes, ideal image, error matrix E,
 # plumb_bob and ViSP fits of the same nodes, synthetic grid images for the tests
 cln_library(calibration
