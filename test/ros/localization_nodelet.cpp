@@ -433,6 +433,28 @@ public:
 
   }
 
+  //! One more frame at `t_new`: the robot stands (the odometry pose of `last_odom`, twice), the
+  //! clock moves on, then an empty vision/lamps frame (no lamp in view).
+  static void publishStandingFrame(ros::Publisher& odom_pub, ros::Publisher& lamps_pub, ros::Publisher& clock_pub,
+                                   const nav_msgs::Odometry& last_odom, const ros::Time& t_new,
+                                   const std::string& image_frame)
+  {
+    for (const ros::Time& t : { t_new, t_new + ros::Duration(0.05) })
+    {
+      auto o = boost::make_shared<nav_msgs::Odometry>(last_odom);
+      o->header.stamp = t;
+      odom_pub.publish(o);
+    }
+    auto clock = boost::make_shared<rosgraph_msgs::Clock>();
+    clock->clock = t_new + ros::Duration(0.05);
+    clock_pub.publish(clock);
+    ros::WallDuration(0.3).sleep();
+    auto frame = boost::make_shared<LampArray>();
+    frame->header.stamp = t_new;
+    frame->header.frame_id = image_frame;
+    lamps_pub.publish(frame);
+  }
+
   void checkInitialPose()
   {
     Collected& c = c_;
@@ -481,20 +503,7 @@ public:
         << "the nodelet did not log the re-initialisation";
     // One more frame: the robot stands (same odometry pose), no lamp in view.
     const ros::Time t_new = last_odom.header.stamp + ros::Duration(0.2);
-    for (const ros::Time& t : { t_new, t_new + ros::Duration(0.05) })
-    {
-      auto o = boost::make_shared<nav_msgs::Odometry>(last_odom);
-      o->header.stamp = t;
-      odom_pub.publish(o);
-    }
-    auto clock = boost::make_shared<rosgraph_msgs::Clock>();
-    clock->clock = t_new + ros::Duration(0.05);
-    clock_pub.publish(clock);
-    ros::WallDuration(0.3).sleep();
-    auto frame = boost::make_shared<LampArray>();
-    frame->header.stamp = t_new;
-    frame->header.frame_id = image_frame;
-    lamps_pub.publish(frame);
+    publishStandingFrame(odom_pub, lamps_pub, clock_pub, last_odom, t_new, image_frame);
     geometry_msgs::PoseWithCovarianceStamped::ConstPtr after;
     const bool got_pose = waitFor(
         [&] {
@@ -542,20 +551,7 @@ public:
     ros::Publisher clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     ASSERT_TRUE(waitFor([&] { return odom_pub.getNumSubscribers() > 0 && lamps_pub.getNumSubscribers() > 0; }, 10.0));
     const ros::Time t_new = last_odom.header.stamp + ros::Duration(1.0);
-    for (const ros::Time& t : { t_new, t_new + ros::Duration(0.05) })
-    {
-      auto o = boost::make_shared<nav_msgs::Odometry>(last_odom);
-      o->header.stamp = t;
-      odom_pub.publish(o);
-    }
-    auto clock = boost::make_shared<rosgraph_msgs::Clock>();
-    clock->clock = t_new + ros::Duration(0.05);
-    clock_pub.publish(clock);
-    ros::WallDuration(0.3).sleep();
-    auto frame = boost::make_shared<LampArray>();
-    frame->header.stamp = t_new;
-    frame->header.frame_id = image_frame;
-    lamps_pub.publish(frame);
+    publishStandingFrame(odom_pub, lamps_pub, clock_pub, last_odom, t_new, image_frame);
     LocalizationStatus::ConstPtr status;
     geometry_msgs::PoseWithCovarianceStamped::ConstPtr pose;
     ASSERT_TRUE(waitFor(
