@@ -30,7 +30,7 @@ set(CLN_CATKIN_COMPONENTS
   tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-find_package(VISP REQUIRED COMPONENTS visp_core)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_blob)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 # For catkin_package(DEPENDS): the <NAME>_INCLUDE_DIRS / <NAME>_LIBRARIES it exports downstream.
@@ -116,7 +116,8 @@ cln_library(vision
           src/vision/lamp_tracker.cpp src/vision/lens_tables.cpp src/vision/reference_lenses.cpp
           src/vision/error_map.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
-  LINK geometry config capture cln_opencv cln_visp)
+          src/vision/visp_dot_tracker.cpp
+  LINK geometry config capture cln_opencv cln_visp visp_blob)
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)

@@ -81,6 +81,9 @@ tracker_gate_px: 30.0         # (px, default 30) max distance between a track's 
                               # detection for them to be the same lamp
 tracker_partial_gate_px: 60.0 # (px, default 60) same for partial, unrecovered lamps
 tracker_max_coast_frames: 2   # (frames, default 2) a track survives this many frames unseen
+tracker_backend: lamp_tracker # (default lamp_tracker) lamp_tracker: nearest neighbour on the
+                              # detections; visp_dot2: one ViSP vpDot2 per lamp on the raw image
+                              # (doc/vision.md, Tracking back ends)
 # --- diagnostics ---------------------------------------------------------------------------------
 diagnostic_period: 1.0        # (s, default 1) period of the /diagnostics status
 expected_rate_min: 5.0        # (Hz, default 5) frame rate below this is a diagnostics warning

@@ -94,6 +94,7 @@ public:
 
     pipeline_.setDetectorParams(options.vision.detector);
     pipeline_.setTrackerParams(options.vision.tracker);
+    pipeline_.setTrackerBackend(options.vision.tracker_backend);
     pipeline_.setPlausibleLamps(options.vision.plausible);
     pipeline_.setFallbackShape(options.vision.lamp_length, options.vision.lamp_width, options.vision.lamp_distance);
     const MapLampSizes sizes = mapLampSizes(scenario_.map);

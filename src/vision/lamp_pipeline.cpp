@@ -74,6 +74,52 @@ ExpectedLampSize LampPipeline::expectedFor(const CameraModel& camera, std::optio
   return expectedLampSize(camera, fallback_sizes_, z_min, z_max, plausible_);
 }
 
+const char* toString(TrackerBackend backend)
+{
+  return backend == TrackerBackend::VispDot2 ? "visp_dot2" : "lamp_tracker";
+}
+
+std::optional<TrackerBackend> parseTrackerBackend(const std::string& name)
+{
+  for (TrackerBackend b : { TrackerBackend::LampTracker, TrackerBackend::VispDot2 })
+    if (name == toString(b))
+      return b;
+  return std::nullopt;
+}
+
+void LampPipeline::setTrackerParams(const LampTrackerParams& params)
+{
+  tracker_.setParams(params);
+  if (visp_)
+    visp_->setParams(params);
+}
+
+void LampPipeline::setVispDotParams(const VispDotParams& params)
+{
+  visp_params_ = params;
+  if (visp_)
+    visp_->setDotParams(params);
+}
+
+void LampPipeline::setTrackerBackend(TrackerBackend backend)
+{
+  if (backend == backend_)
+    return;
+  backend_ = backend;
+  if (backend == TrackerBackend::VispDot2 && !visp_)
+  {
+    visp_ = std::make_unique<VispDotTracker>(tracker_.params());
+    visp_->setDotParams(visp_params_);
+    visp_->reserve(64);
+  }
+  tracker_width_ = tracker_height_ = -1;  // restart the tracks on the next frame
+}
+
+const std::vector<LampTrack>& LampPipeline::tracks() const
+{
+  return backend_ == TrackerBackend::VispDot2 ? visp_->tracks() : tracker_.tracks();
+}
+
 LampPipeline::LampPipeline()
 {
   tracker_.reserve(64);
@@ -94,6 +140,37 @@ void LampPipeline::setFallbackShape(double length, double width, double distance
   fallback_length_ = length;
   fallback_width_ = width;
   fallback_distance_ = distance;
+}
+
+//! Track ids from the back end in use: a new resolution or time going backwards (a bag
+//! restarted) starts afresh.
+void LampPipeline::track(const std::shared_ptr<const ErrorMap>* map, const CameraModel& frame_camera, double stamp)
+{
+  const CameraModel& camera = detector_.camera();
+  if (backend_ == TrackerBackend::VispDot2)
+  {
+    if (map)
+      visp_->setErrorMap(*map);  // the raw -> pixel-frame tables, built once per lens
+    else
+      visp_->setCamera(frame_camera);
+  }
+  if (camera.width != tracker_width_ || camera.height != tracker_height_ || stamp < last_stamp_)
+  {
+    tracker_.reset();
+    tracker_.setImageSize(camera.width, camera.height);
+    if (visp_)
+    {
+      visp_->reset();
+      visp_->setImageSize(camera.width, camera.height);
+    }
+    tracker_width_ = camera.width;
+    tracker_height_ = camera.height;
+  }
+  last_stamp_ = stamp;
+  if (backend_ == TrackerBackend::VispDot2)
+    visp_->update(view_, detector_.lastStats().threshold_used, lamps_, stamp, &events_);
+  else
+    tracker_.update(lamps_, stamp, &events_);
 }
 
 std::vector<LampShape> LampPipeline::shapesFor(const CameraModel& camera, std::optional<double> camera_height) const
@@ -201,16 +278,7 @@ const std::vector<LampDetection>& LampPipeline::process(const FrameView& frame, 
   }
   detector_.detect(view_, lamps_);
 
-  // Track ids: a new resolution or time going backwards (a bag restarted) starts afresh.
-  if (camera.width != tracker_width_ || camera.height != tracker_height_ || stamp < last_stamp_)
-  {
-    tracker_.reset();
-    tracker_.setImageSize(camera.width, camera.height);
-    tracker_width_ = camera.width;
-    tracker_height_ = camera.height;
-  }
-  last_stamp_ = stamp;
-  tracker_.update(lamps_, stamp, &events_);
+  track(map, frame_camera, stamp);
   for (const TrackEvent& e : events_)
     (e.type == TrackEvent::kAppeared ? frame_stats_.tracks_started : frame_stats_.tracks_ended) += 1;
   frame_stats_.recovery_on = !shapes_.empty();

@@ -108,6 +108,10 @@ ParamTable<C> makeTable()
            [](C& c) -> double& { return c.tracker.partial_gate_px; })
       .add(paramSpec("tracker_max_coast_frames", "frames", "a track survives this many frames unseen", ParamRange::atLeast(0)),
            [](C& c) -> int& { return c.tracker.max_coast_frames; });
+  ParamSpec backend = paramSpec("tracker_backend", "", "lamp_tracker: nearest neighbour on the detections; visp_dot2: one ViSP vpDot2 per lamp on the raw image, seeded by the detector (doc/vision.md, Tracking back ends)");
+  backend.choices = { "lamp_tracker", "visp_dot2" };
+  t.addChoice(backend, [](const C& c) { return std::string(toString(c.tracker_backend)); },
+              [](C& c, const std::string& s) { c.tracker_backend = parseTrackerBackend(s).value_or(c.tracker_backend); });
   t.section("Diagnostics and test hooks")
       .add(rosOnly([] {
              ParamSpec s = paramSpec("diagnostic_period", "s", "period of the /diagnostics status", ParamRange::atLeast(0.1));

@@ -22,10 +22,12 @@
 #include "ceiling_lamp_nav/vision/camera_model.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 #include "ceiling_lamp_nav/vision/lamp_tracker.h"
+#include "ceiling_lamp_nav/vision/visp_dot_tracker.h"
 
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -60,6 +62,17 @@ struct PlausibleLamps
 ExpectedLampSize expectedLampSize(const CameraModel& camera, const std::vector<std::pair<double, double>>& sizes,
                                   double distance_min, double distance_max, const PlausibleLamps& plausible);
 
+//! @brief Which tracker gives the lamps their track ids (doc/vision.md, "Tracking back ends").
+enum class TrackerBackend : uint8_t
+{
+  LampTracker = 0,  //!< nearest neighbour on the detections (default)
+  VispDot2 = 1,     //!< one ViSP vpDot2 per lamp on the raw frame (VispDotTracker)
+};
+//! @brief "lamp_tracker" | "visp_dot2".
+const char* toString(TrackerBackend backend);
+//! @brief The backend named `name`; nullopt when it is none of toString()'s names.
+std::optional<TrackerBackend> parseTrackerBackend(const std::string& name);
+
 //! @brief What one process() call did, for diagnostics.
 struct PipelineFrameStats
 {
@@ -79,7 +92,12 @@ public:
   //! @brief Prepares the detector for `camera` ahead of the first frame (process() does it per
   //! frame, rebuilding tables only when the model changes). @throws std::invalid_argument.
   void setCamera(const CameraModel& camera) { detector_.setCamera(camera); }
-  void setTrackerParams(const LampTrackerParams& params) { tracker_.setParams(params); }
+  void setTrackerParams(const LampTrackerParams& params);
+  //! @brief The tracker process() uses from the next frame on (a change restarts the tracks).
+  void setTrackerBackend(TrackerBackend backend);
+  TrackerBackend trackerBackend() const { return backend_; }
+  //! @brief vpDot2 settings of the ViSP back end (kept for when it is selected).
+  void setVispDotParams(const VispDotParams& params);
   //! @brief Lamp sizes (length, width; m) of the map, the most common first, and the height (m)
   //! of the most common lamp plane above the floor. Empty `sizes`: back to the fallback shape.
   void setMapLampSizes(const std::vector<std::pair<double, double>>& sizes, double plane_height);
@@ -124,19 +142,29 @@ public:
 
   const std::vector<LampDetection>& lamps() const { return lamps_; }
   const PipelineFrameStats& lastFrame() const { return frame_stats_; }
+  //! @brief The appear / disappear events of the last process() call.
+  const std::vector<TrackEvent>& lastEvents() const { return events_; }
   //! @brief The luminance the detector read in the last process() call (the frame itself or the
   //! converted copy); valid until the next call.
   const GrayView& lastView() const { return view_; }
   const std::vector<LampShape>& currentShapes() const { return shapes_; }
   const LampDetector& detector() const { return detector_; }
   const LampTracker& tracker() const { return tracker_; }
+  //! @brief The ViSP back end (null unless setTrackerBackend(VispDot2) was called).
+  const VispDotTracker* vispTracker() const { return visp_.get(); }
+  //! @brief The tracks of the back end in use.
+  const std::vector<LampTrack>& tracks() const;
 
 private:
   void computeShapes(const CameraModel& camera, std::optional<double> camera_height, std::vector<LampShape>& out) const;
+  void track(const std::shared_ptr<const ErrorMap>* map, const CameraModel& frame_camera, double stamp);
 
   LampDetector detector_;
   std::vector<std::shared_ptr<const ErrorMap>> error_maps_;  //!< one per image size
   LampTracker tracker_;
+  TrackerBackend backend_ = TrackerBackend::LampTracker;
+  std::unique_ptr<VispDotTracker> visp_;  //!< made by setTrackerBackend(VispDot2)
+  VispDotParams visp_params_;
   std::vector<LampDetection> lamps_;
   std::vector<TrackEvent> events_;
   std::vector<uint8_t> luma_;

@@ -20,6 +20,7 @@ struct VisionNodeParams
 {
   LampDetectorParams detector;   //!< live-tunable (dynamic_reconfigure)
   LampTrackerParams tracker;
+  TrackerBackend tracker_backend = TrackerBackend::LampTracker;  //!< LampPipeline::setTrackerBackend
   double lamp_length = 1.2;      //!< (m) used when no map gives lamp sizes; <= 0 disables recovery
   double lamp_width = 0.3;       //!< (m)
   double lamp_distance = 0.0;    //!< (m) camera to lamp plane without a map (0 = unknown: no recovery)
