@@ -147,13 +147,14 @@ void VispDotTracker::update(const GrayView& raw, int threshold, std::vector<Lamp
                                 std::to_string(tables_.height));
   if (events)
     events->clear();
+  const int grey_min = std::clamp(threshold, 1, 255);
   wrap(raw);
   predictTracks();
-  trackDots(std::clamp(threshold, 1, 255));
+  trackDots(grey_min);
   associate(lamps);
-  updateMatched(lamps, std::clamp(threshold, 1, 255), stamp);
+  updateMatched(lamps, grey_min, stamp);
   endLost(stamp, events);
-  startNew(lamps, std::clamp(threshold, 1, 255), stamp, events);
+  startNew(lamps, grey_min, stamp, events);
 }
 
 //! Zero copy: vpImage points at the frame's own pixels (it only reads them); padded rows, which

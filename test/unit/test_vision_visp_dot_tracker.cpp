@@ -23,6 +23,7 @@ struct BackendRun
   double ms_per_frame = 0.0;
   int appeared = 0;
   size_t dots_tracked = 0;  //!< ViSP only: dots vpDot2 followed (the rest were re-seeded)
+  size_t lamp_frames = 0;   //!< lamps reported, summed over the frames
 };
 
 BackendRun runPipeline(const TrackerSequence& seq, TrackerBackend backend, bool dot_centre = false)
@@ -46,6 +47,7 @@ BackendRun runPipeline(const TrackerSequence& seq, TrackerBackend backend, bool 
     const std::vector<LampDetection>& lamps = p.process(f, seq.camera, i / 15.0, std::nullopt);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.appeared += static_cast<int>(p.lastFrame().tracks_started);
+    r.lamp_frames += lamps.size();
     if (p.vispTracker())
       r.dots_tracked += p.vispTracker()->dotsTracked();
     scoreFrame(seq.truth[i], lamps, p.lastEvents(), r.score);
@@ -57,9 +59,9 @@ BackendRun runPipeline(const TrackerSequence& seq, TrackerBackend backend, bool 
 void print(const char* name, const char* backend, const BackendRun& r, size_t frames)
 {
   std::printf("[figures] %-10s %-14s centre err mean %.3f max %.3f px (%d lamps, %d missed), id switches %d, "
-              "lost tracks %d, tracks started %d, untracked %d, dots followed %zu, %.3f ms/frame (%zu frames)\n",
+              "lost tracks %d, tracks started %d, untracked %d, dots followed %zu (lamps reported %zu), %.3f ms/frame (%zu frames)\n",
               name, backend, r.score.centre_err_mean, r.score.centre_err_max, r.score.measured, r.score.missed,
-              r.score.id_switches, r.score.lost_tracks, r.appeared, r.score.untracked, r.dots_tracked, r.ms_per_frame, frames);
+              r.score.id_switches, r.score.lost_tracks, r.appeared, r.score.untracked, r.dots_tracked, r.lamp_frames, r.ms_per_frame, frames);
 }
 }  // namespace
 
@@ -131,4 +133,59 @@ TEST(VispDotTracker, FastTurningDriveFigures)
   EXPECT_LE(visp.score.id_switches, ours.score.id_switches + 1);
   EXPECT_LT(visp.score.centre_err_mean, 0.2);
   EXPECT_LT(visp.score.lost_tracks, 1);
+  // 0.2 m per frame (3 m/s at 15 Hz, ~20 px per frame) straight: figures only, and ids for all
+  const TrackerSequence rush = renderTrackerSequence(352, 30, 0.2, 0.0);
+  const BackendRun ours_rush = runPipeline(rush, TrackerBackend::LampTracker);
+  const BackendRun visp_rush = runPipeline(rush, TrackerBackend::VispDot2);
+  print("rush", "lamp_tracker", ours_rush, rush.frames.size());
+  print("rush", "visp_dot2", visp_rush, rush.frames.size());
+  EXPECT_EQ(visp_rush.score.untracked, 0);
+}
+
+// The odometric prediction moves the dots: at 0.3 m per frame (~30 px, the gate) with the image
+// motion given, vpDot2 finds every dot where the prediction put it and no id switches.
+TEST(VispDotTracker, PredictionMovesTheDots)
+{
+  const TrackerSequence seq = renderTrackerSequence(352, 16, 0.3, 0.0, -2.0);
+  LampDetector det;
+  det.setCamera(seq.camera);
+  det.setLampShape(LampShape{ 1.2 / 2.5 * seq.camera.pfx, 0.3 / 2.5 * seq.camera.pfy });
+  VispDotTracker tr;
+  tr.setCamera(seq.camera);
+  tr.setImageSize(seq.camera.width, seq.camera.height);
+  std::vector<LampDetection> lamps;
+  std::vector<TrackEvent> events;
+  TrackingScore score;
+  size_t followed = 0, dots = 0;
+  for (size_t i = 0; i < seq.frames.size(); ++i)
+  {
+    if (i > 0)
+    {
+      // straight drive: the rectified image translates; the mean truth motion of the lamps in view
+      Eigen::Vector2d shift(0, 0);
+      int n = 0;
+      for (size_t k = 0; k < seq.truth[i].size(); ++k)
+        if (seq.truth[i][k].in_view && seq.truth[i - 1][k].in_view)
+        {
+          shift += Eigen::Vector2d(seq.truth[i][k].u - seq.truth[i - 1][k].u, seq.truth[i][k].v - seq.truth[i - 1][k].v);
+          ++n;
+        }
+      Eigen::Isometry2d m = Eigen::Isometry2d::Identity();
+      m.translation() = shift / std::max(1, n);
+      tr.setPrediction(m);
+    }
+    const GrayView v{ seq.frames[i].data(), seq.camera.width, seq.camera.height, static_cast<size_t>(seq.camera.width) };
+    det.detect(v, lamps);
+    const size_t before = tr.tracks().size();
+    tr.update(v, det.lastStats().threshold_used, lamps, i / 15.0, &events);
+    followed += tr.dotsTracked();
+    dots += before;
+    scoreFrame(seq.truth[i], lamps, events, score);
+  }
+  std::printf("[figures] predicted  visp_dot2      %zu of %zu dots followed at 0.3 m/frame, id switches %d, lost %d\n",
+              followed, dots, score.id_switches, score.lost_tracks);
+  EXPECT_EQ(score.id_switches, 0);
+  EXPECT_EQ(score.untracked, 0);
+  EXPECT_GT(dots, 10u);
+  EXPECT_GE(followed, dots * 6 / 10);
 }
