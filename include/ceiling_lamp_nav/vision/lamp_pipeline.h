@@ -149,6 +149,7 @@ public:
   const GrayView& lastView() const { return view_; }
   const std::vector<LampShape>& currentShapes() const { return shapes_; }
   const LampDetector& detector() const { return detector_; }
+  //! @brief The default back end (no tracks while visp_dot2 is in use: see tracks()).
   const LampTracker& tracker() const { return tracker_; }
   //! @brief The ViSP back end (null unless setTrackerBackend(VispDot2) was called).
   const VispDotTracker* vispTracker() const { return visp_.get(); }
