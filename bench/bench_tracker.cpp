@@ -3,7 +3,7 @@
 // lamps (2-3 lamps in view, moving 0.04 m per frame, reference wide lens). Detection is done once
 // beforehand: only the tracker's update() is timed, one frame per iteration, cycling through the
 // sequence. Counters: the accuracy of each back end on the same frames (tracker_sequence.h).
-// Run: build/devel/lib/ceiling_lamp_nav/bench_tracker (or scripts/bench.sh)
+// Run: cmake --build build --target bench_tracker && build/devel/lib/ceiling_lamp_nav/bench_tracker
 
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
 #include "ceiling_lamp_nav/vision/lamp_tracker.h"
