@@ -30,7 +30,7 @@ set(CLN_CATKIN_COMPONENTS
   tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-find_package(VISP REQUIRED COMPONENTS visp_core)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_blob)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 # For catkin_package(DEPENDS): the <NAME>_INCLUDE_DIRS / <NAME>_LIBRARIES it exports downstream.
@@ -117,7 +117,8 @@ cln_library(vision
           src/vision/error_map.cpp
           src/vision/rectifier.cpp src/vision/image_motion.cpp src/vision/visp_camera_xml.cpp
           src/vision/run_components.cpp src/vision/shape_recovery.cpp src/vision/vision_params.cpp
-  LINK geometry config capture cln_opencv cln_visp)
+          src/vision/visp_dot_tracker.cpp
+  LINK geometry config capture cln_opencv cln_visp visp_blob)
 # ViSP's remap is an OpenMP loop: the Rectifier sets its thread count (omp_set_num_threads).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(${PROJECT_NAME}_vision PRIVATE ${OpenMP_CXX_LIBRARIES})

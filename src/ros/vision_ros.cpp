@@ -133,6 +133,7 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
   if (!errors_.empty())
     return;  // the nodelet logs every problem (NODELET_FATAL); nothing is subscribed
   pipeline_.setTrackerParams(params_.tracker);
+  pipeline_.setTrackerBackend(params_.tracker_backend);
   // The configured lamp size narrows the detector's bounds only with lamp_distance (a default
   // size is no knowledge of this ceiling); the plausible ranges cover the rest.
   pipeline_.setFallbackShape(params_.lamp_length, params_.lamp_width, params_.lamp_distance);
@@ -557,7 +558,7 @@ void VisionRos::recordFrame(const sensor_msgs::Image& image, double us)
   stats_.lamps_total += pipeline_.lamps().size();
   stats_.tracks_started += f.tracks_started;
   stats_.tracks_ended += f.tracks_ended;
-  stats_.tracks_active = pipeline_.tracker().tracks().size();
+  stats_.tracks_active = pipeline_.tracks().size();
   stats_.width = static_cast<int>(image.width);
   stats_.height = static_cast<int>(image.height);
   stats_.encoding = image.encoding;
