@@ -123,6 +123,25 @@ void LampTracker::associate(const std::vector<LampDetection>& lamps)
   }
 }
 
+void takeDetection(LampTrack& t, LampDetection& l, double stamp, double velocity_gain)
+{
+  const double g = std::clamp(velocity_gain, 0.0, 1.0);
+  const int frames = std::max(1, t.missed + 1);
+  if (t.hits > 0)
+  {
+    t.vel_u = (1.0 - g) * t.vel_u + g * (l.u - t.seen_u) / frames;
+    t.vel_v = (1.0 - g) * t.vel_v + g * (l.v - t.seen_v) / frames;
+  }
+  t.seen_u = t.u = l.u;
+  t.seen_v = t.v = l.v;
+  t.theta = l.theta;
+  t.partial = l.partial && !l.recovered;
+  ++t.hits;
+  t.missed = 0;
+  t.last_seen = stamp;
+  l.track_id = t.id;
+}
+
 //! Matched tracks take their detection (and smooth their image velocity); the detections take
 //! the track ids.
 void LampTracker::updateMatchedTracks(std::vector<LampDetection>& lamps, double stamp)
@@ -134,23 +153,7 @@ void LampTracker::updateMatchedTracks(std::vector<LampDetection>& lamps, double 
       continue;
     LampTrack& t = tracks_[ti];
     LampDetection& l = lamps[li];
-    const double g = std::clamp(params_.velocity_gain, 0.0, 1.0);
-    const int frames = std::max(1, t.missed + 1);
-    if (t.hits > 0)
-    {
-      t.vel_u = (1.0 - g) * t.vel_u + g * (l.u - t.seen_u) / frames;
-      t.vel_v = (1.0 - g) * t.vel_v + g * (l.v - t.seen_v) / frames;
-    }
-    t.seen_u = l.u;
-    t.seen_v = l.v;
-    t.u = l.u;
-    t.v = l.v;
-    t.theta = l.theta;
-    t.partial = l.partial && !l.recovered;
-    ++t.hits;
-    t.missed = 0;
-    t.last_seen = stamp;
-    l.track_id = t.id;
+    takeDetection(t, l, stamp, params_.velocity_gain);
   }
 }
 

@@ -396,21 +396,7 @@ void VispDotTracker::updateMatched(std::vector<LampDetection>& lamps, int thresh
       l.u = d.rect_u;
       l.v = d.rect_v;
     }
-    const double g = std::clamp(params_.velocity_gain, 0.0, 1.0);
-    const int frames = std::max(1, t.missed + 1);
-    if (t.hits > 0)
-    {
-      t.vel_u = (1.0 - g) * t.vel_u + g * (l.u - t.seen_u) / frames;
-      t.vel_v = (1.0 - g) * t.vel_v + g * (l.v - t.seen_v) / frames;
-    }
-    t.seen_u = t.u = l.u;
-    t.seen_v = t.v = l.v;
-    t.theta = l.theta;
-    t.partial = l.partial && !l.recovered;
-    ++t.hits;
-    t.missed = 0;
-    t.last_seen = stamp;
-    l.track_id = t.id;
+    takeDetection(t, l, stamp, params_.velocity_gain);
   }
 }
 

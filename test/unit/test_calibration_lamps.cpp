@@ -1,5 +1,5 @@
 // End to end, as a user would do it: calibrate the webcam from grid images (calibrate_grid's
-// core), then measure lamps through the error map E it produced. Issue 11's bound: lamp centres
+// core), then measure lamps through the error map E it produced. The bound: lamp centres
 // through E within 0.3 px mean and 1 px max of the truth in the true camera's pixel frame (the
 // truth projects through the true K; E's lamps are in E's ideal intrinsics, which the calibration
 // recovers). The same lamps through the plumb_bob fit of the same calibration are printed beside.
@@ -7,6 +7,7 @@
 #include "ceiling_lamp_nav/calibration/grid_synth.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "calibration_test_support.h"
 #include "vision_test_support.h"
 
 #include <gtest/gtest.h>
@@ -22,22 +23,6 @@ using namespace ceiling_lamp_nav;
 
 namespace
 {
-
-// The paper's webcam at 352x288: barrel k1 -0.28 with k2 and tangential terms, decentred.
-CameraModel trueLens()
-{
-  CameraModel c;
-  c.width = 352;
-  c.height = 288;
-  c.fx = c.fy = c.pfx = c.pfy = 330.0;
-  c.cx = c.pcx = 174.3;
-  c.cy = c.pcy = 145.1;
-  c.k1 = -0.28;
-  c.k2 = 0.07;
-  c.p1 = 1.0e-3;
-  c.p2 = -8.0e-4;
-  return c;
-}
 
 struct Figures
 {
@@ -57,24 +42,12 @@ struct Figures
 
 TEST(CalibrationEndToEnd, LampsThroughTheCalibratedErrorMapAreWithinAThirdOfAPixel)
 {
-  const CameraModel lens = trueLens();
-  GridSpec spec;
-  spec.rows = 8;
-  spec.cols = 12;
-  spec.spacing = 0.04;
-  spec.distance = 0.45;
+  const CameraModel lens = trueLens(1.0);
+  const GridSpec spec = paperGrid();
   // Three views, the board about 1 deg off and a few cm off-centre, blur, noise, vignetting.
   std::vector<cv::Mat> views;
   for (int k = 0; k < 3; ++k)
-  {
-    GridImageOptions o;
-    o.board_yaw = 0.017 * std::cos(1.3 * k);
-    o.board_x = 0.03 * std::cos(2.1 * k);
-    o.board_y = -0.02 * std::sin(2.1 * k + 0.5);
-    o.hidden_nodes = 3;
-    o.seed = 11 + k;
-    views.push_back(renderGridImage(spec, lens, o));
-  }
+    views.push_back(renderGridImage(spec, lens, calibrationView(k)));
   const GridCalibration cal = calibrateGrid(views, spec);
   ASSERT_TRUE(cal.problem.empty()) << cal.problem;
   const auto map = std::make_shared<const ErrorMap>(cal.error_map);

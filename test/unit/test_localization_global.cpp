@@ -1,8 +1,8 @@
 // Global localization and kidnap (GlobalLocalizer through LampLocalizer) on the L corridor of
 // evenly spaced lamps: start without a pose, carried along the corridor by a non-multiple of the
-// lamp spacing with a lateral offset and a turn, carried onto the other corridor. Bounds (issue:
-// reliability): LOST within 3 lamps of the kidnap, no wrong label at any time, re-localized within
-// 2 lamps after the first distinguishing feature of the ceiling, then the normal accuracy.
+// lamp spacing with a lateral offset and a turn, carried onto the other corridor. Bounds: LOST
+// within 3 lamps of the kidnap, no wrong label at any time, re-localized within 2 lamps after the
+// first distinguishing feature of the ceiling, then the normal accuracy.
 #include "localization_test_support.h"
 
 #include <gtest/gtest.h>

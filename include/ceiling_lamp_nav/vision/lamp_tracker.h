@@ -44,6 +44,11 @@ struct LampTrack
   bool partial = false;                  //!< last detection was partial
 };
 
+//! @brief A track takes its matched detection at `stamp`: the image velocity smoothed with
+//! `velocity_gain` (over the frames it coasted), the position, axis and partial flag taken, and
+//! the detection takes the track's id. Shared by every tracker back end.
+void takeDetection(LampTrack& t, LampDetection& l, double stamp, double velocity_gain);
+
 //! @brief Appear / disappear notification.
 struct TrackEvent
 {
