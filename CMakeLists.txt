@@ -210,6 +210,7 @@ cln_executable(lamp_printer src/nodes/lamp_printer.cpp ROS)
 cln_executable(replay_player src/nodes/replay_player.cpp LINK bag ROS)
 
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES bench/bench_nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bench)
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config maps rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -55,5 +55,6 @@
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+    <nodelet plugin="${prefix}/bench/bench_nodelets.xml"/>
   </export>
 </package>

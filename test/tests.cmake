@@ -171,6 +171,18 @@ foreach(b bench_vision bench_sim_renderer bench_tracker)
   add_dependencies(tests ${b})
   add_test(NAME ${b}_smoke COMMAND ${b} --benchmark_min_time=0.001)
 endforeach()
+# the latency benchmark (test/bench/latency.test, run by scripts/bench.sh): a probe nodelet plays a
+# rendered drive into vision + localization in one manager; CI runs its smoke, which asserts no figure
+add_library(${PROJECT_NAME}_bench_nodelets SHARED bench/latency_probe.cpp)
+target_compile_options(${PROJECT_NAME}_bench_nodelets PRIVATE ${CLN_WARNINGS})
+target_include_directories(${PROJECT_NAME}_bench_nodelets SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${CLN_GENERATED_INCLUDE})
+target_link_libraries(${PROJECT_NAME}_bench_nodelets ${PROJECT_NAME}_bag ${PROJECT_NAME}_sim ${catkin_LIBRARIES})
+catkin_add_executable_with_gtest(latency_bench test/bench/latency.cpp EXCLUDE_FROM_ALL)
+target_compile_options(latency_bench PRIVATE ${CLN_WARNINGS})
+target_include_directories(latency_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(latency_bench ${catkin_LIBRARIES})
+add_dependencies(latency_bench ${PROJECT_NAME}_bench_nodelets ${PROJECT_NAME}_nodelets)
+add_rostest(test/bench/latency_smoke.test DEPENDENCIES latency_bench)
 
 # navigation and base control (ROS-free cores)
 cln_unit_test(test_navigation_mission LINK navigation map)
