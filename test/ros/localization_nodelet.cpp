@@ -357,9 +357,35 @@ public:
 
   void checkDiagnostics()
   {
+    // --- 5. /diagnostics --------------------------------------------------------------------------
+    // The updater publishes once per second of sim time; a short lock-step replay on a loaded
+    // machine may end before its first status reached us. Let the clock run on a little (less
+    // than the 1 s step 6 leaves before its own frame) until one arrives.
+    ros::Time last_stamp;
+    {
+      std::lock_guard<std::mutex> guard(c_.m);
+      ASSERT_FALSE(c_.odom.empty()) << "no odom received";
+      last_stamp = c_.odom.back()->header.stamp;
+      if (!c_.poses.empty())
+        last_stamp = std::max(last_stamp, c_.poses.back()->header.stamp);
+    }
+    ros::Publisher clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    for (int k = 1; k <= 9; ++k)
+    {
+      const bool got = waitFor(
+          [&] {
+            std::lock_guard<std::mutex> l(c_.m);
+            return !c_.diagnostics.empty();
+          },
+          1.0);
+      if (got)
+        break;
+      auto clock = boost::make_shared<rosgraph_msgs::Clock>();
+      clock->clock = last_stamp + ros::Duration(0.1 * k);
+      clock_pub.publish(clock);
+    }
     std::lock_guard<std::mutex> guard(c_.m);
     Collected& c = c_;
-    // --- 5. /diagnostics --------------------------------------------------------------------------
     ASSERT_FALSE(c.diagnostics.empty()) << "no /diagnostics status whose name mentions localization";
     const auto& d = c.diagnostics.back();
     EXPECT_TRUE(d.level == diagnostic_msgs::DiagnosticStatus::OK || d.level == diagnostic_msgs::DiagnosticStatus::WARN)
