@@ -192,7 +192,7 @@ def summary(rows):
 
 def write_svg(rows, path):
     w, h, pad = 900, 170, 50
-    out = ['<svg xmlns="http://www.w3.org/2000/svg" width="%d" height="%d" font-family="sans-serif" font-size="12">'
+    out = ['<svg xmlns="http://www.w3.org/2000/svg" width="%d" height="%d" font-family="DejaVu Sans, sans-serif" font-size="12">'
            % (w, h * len(SERIES))]
     t0, t1 = rows[0]["sim_s"], max(rows[-1]["sim_s"], rows[0]["sim_s"] + 1)
     for k, (key, label) in enumerate(SERIES):
