@@ -30,7 +30,7 @@ set(CLN_CATKIN_COMPONENTS
   tf2 tf2_ros tf2_msgs rosbag topic_tools rosgraph_msgs actionlib actionlib_msgs tf2_geometry_msgs std_srvs)
 find_package(catkin REQUIRED COMPONENTS ${CLN_CATKIN_COMPONENTS} message_generation)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-find_package(VISP REQUIRED COMPONENTS visp_core visp_blob)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_blob visp_me)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 # For catkin_package(DEPENDS): the <NAME>_INCLUDE_DIRS / <NAME>_LIBRARIES it exports downstream.
@@ -126,8 +126,8 @@ target_link_libraries(${PROJECT_NAME}_vision PRIVATE ${OpenMP_CXX_LIBRARIES})
 # plumb_bob and ViSP fits of the same nodes, synthetic grid images for the tests
 cln_library(calibration
   SOURCES src/calibration/grid_calibration.cpp src/calibration/grid_detection.cpp src/calibration/grid_synth.cpp
-          src/calibration/visp_calibration.cpp
-  LINK geometry config vision cln_opencv cln_visp visp_vision)
+          src/calibration/visp_calibration.cpp src/calibration/grid_detection_me.cpp
+  LINK geometry config vision cln_opencv cln_visp visp_vision visp_me)
 cln_library(map
   SOURCES src/map/map_derived.cpp src/map/map_planner.cpp src/map/map_queries.cpp src/map/topological_map.cpp
   LINK geometry config)

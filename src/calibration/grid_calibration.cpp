@@ -487,7 +487,7 @@ GridCalibration calibrateGrid(const std::vector<cv::Mat>& greys, const GridSpec&
     return out;
   std::vector<GridDetection> detections;
   for (const cv::Mat& grey : greys)
-    detections.push_back(detectGrid(grey, spec));
+    detections.push_back(detectGrid(grey, spec, options.detection));
   return calibrateDetections(detections, spec, options);
 }
 

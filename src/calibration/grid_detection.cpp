@@ -12,6 +12,7 @@
 //     the two curves intersected (Newton). A node is found only when both lines have centres on
 //     both sides close to it (a stain over the crossing is not bridged).
 #include "ceiling_lamp_nav/calibration/grid_calibration.h"
+#include "grid_detection_internal.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -25,25 +26,10 @@
 
 namespace ceiling_lamp_nav
 {
+using namespace grid_detail;
 
 namespace
 {
-
-struct Vec
-{
-  double x = 0.0, y = 0.0;
-};
-Vec operator+(Vec a, Vec b) { return { a.x + b.x, a.y + b.y }; }
-Vec operator-(Vec a, Vec b) { return { a.x - b.x, a.y - b.y }; }
-Vec operator*(double s, Vec a) { return { s * a.x, s * a.y }; }
-double dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y; }
-double norm(Vec a) { return std::hypot(a.x, a.y); }
-Vec unit(Vec a)
-{
-  const double n = norm(a);
-  return n > 0.0 ? Vec{ a.x / n, a.y / n } : Vec{ 1.0, 0.0 };
-}
-Vec perp(Vec a) { return { -a.y, a.x }; }
 
 struct Candidate
 {
@@ -294,50 +280,18 @@ Profile measureProfile(const cv::Mat& f, Vec p, Vec n, double h)
   return out;
 }
 
-struct LineSample
-{
-  Vec p;
-  double depth = 0.0;
-};
-
 // Centres along one line, through its coarse crossings `pts` (in order), away from the crossings.
 std::vector<LineSample> followLine(const cv::Mat& f, const std::vector<Vec>& pts, double h, double exclusion,
                                    double overhang)
 {
   std::vector<LineSample> out;
-  if (pts.size() < 2)
-    return out;
-  std::vector<Vec> path = pts;
-  path.insert(path.begin(), pts[0] + overhang * (pts[0] - pts[1]));
-  path.push_back(pts.back() + overhang * (pts.back() - pts[pts.size() - 2]));
-  for (size_t s = 0; s + 1 < path.size(); ++s)
+  for (const PathPoint& s : linePath(pts, exclusion, overhang))
   {
-    const Vec a = path[s], b = path[s + 1];
-    const double len = norm(b - a);
-    const Vec dir = unit(b - a), n = perp(dir);
-    for (double t = 0.5; t < len; t += 1.0)
-    {
-      const bool near_a = s > 0 && t < exclusion;
-      const bool near_b = s + 2 < path.size() && len - t < exclusion;
-      if (near_a || near_b)
-        continue;
-      const Vec q = a + t * dir;
-      const Profile pr = measureProfile(f, q, n, h);
-      if (pr.ok)
-        out.push_back({ q + pr.offset * n, pr.depth });
-    }
+    const Profile pr = measureProfile(f, s.q, s.n, h);
+    if (pr.ok)
+      out.push_back({ s.q + pr.offset * s.n, pr.depth });
   }
-  // drop faint centres (a stain, the board edge): below half the line's median depth
-  std::vector<double> depths;
-  for (const LineSample& s : out)
-    depths.push_back(s.depth);
-  if (!depths.empty())
-  {
-    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-    const double keep = 0.5 * depths[depths.size() / 2];
-    out.erase(std::remove_if(out.begin(), out.end(), [keep](const LineSample& s) { return s.depth < keep; }),
-              out.end());
-  }
+  dropFaintSamples(out);
   return out;
 }
 
@@ -526,7 +480,93 @@ std::vector<Vec> coarseLine(const Lattice& lat, int index, bool horizontal, int 
 
 }  // namespace
 
-GridDetection detectGrid(const cv::Mat& grey_in, const GridSpec& spec)
+namespace grid_detail
+{
+
+std::vector<PathPoint> linePath(const std::vector<Vec>& pts, double exclusion, double overhang)
+{
+  std::vector<PathPoint> out;
+  if (pts.size() < 2)
+    return out;
+  std::vector<Vec> path = pts;
+  path.insert(path.begin(), pts[0] + overhang * (pts[0] - pts[1]));
+  path.push_back(pts.back() + overhang * (pts.back() - pts[pts.size() - 2]));
+  for (size_t s = 0; s + 1 < path.size(); ++s)
+  {
+    const Vec a = path[s], b = path[s + 1];
+    const double len = norm(b - a);
+    const Vec dir = unit(b - a), n = perp(dir);
+    for (double t = 0.5; t < len; t += 1.0)
+    {
+      const bool near_a = s > 0 && t < exclusion;
+      const bool near_b = s + 2 < path.size() && len - t < exclusion;
+      if (!near_a && !near_b)
+        out.push_back({ a + t * dir, n });
+    }
+  }
+  return out;
+}
+
+void dropFaintSamples(std::vector<LineSample>& samples)
+{
+  std::vector<double> depths;
+  for (const LineSample& s : samples)
+    depths.push_back(s.depth);
+  if (depths.empty())
+    return;
+  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+  const double keep = 0.5 * depths[depths.size() / 2];
+  samples.erase(std::remove_if(samples.begin(), samples.end(), [keep](const LineSample& s) { return s.depth < keep; }),
+                samples.end());
+}
+
+}  // namespace grid_detail
+
+std::string GridDetectionParams::validate() const
+{
+  if (line_backend != "profile" && line_backend != "visp_me")
+    return "line_backend \"" + line_backend + "\": expected \"profile\" or \"visp_me\"";
+  return "";
+}
+
+namespace
+{
+
+// Centres along every line (rows: horizontal lines, cols: vertical), by the back end of `params`;
+// returns the exclusion around the crossings (px) the followers kept to.
+double followLines(const cv::Mat& grey, const cv::Mat& f, const Lattice& lat, const GridSpec& spec, int r0, int c0,
+                 const GridDetectionParams& params, double spacing, std::vector<std::vector<LineSample>>& rows,
+                 std::vector<std::vector<LineSample>>& cols)
+{
+  const double width = lineWidth(f, lat, spacing);
+  const double h = std::min(0.35 * spacing, 1.2 * width + 3.0);
+  const double exclusion = 0.6 * width + 2.5;
+  if (params.line_backend == "visp_me")
+  {
+    // ViSP reads the pixels in place (never writes them)
+    const cv::Mat g = grey.isContinuous() ? grey : grey.clone();
+    const vpImage<unsigned char> image(const_cast<unsigned char*>(g.ptr<unsigned char>(0)),
+                                       static_cast<unsigned int>(g.rows), static_cast<unsigned int>(g.cols), false);
+    for (int r = 0; r < spec.rows; ++r)
+      rows[r] = followLineMovingEdges(image, coarseLine(lat, r, true, spec.cols, r0, c0), width, exclusion, 0.4,
+                                      params.me_interpolate);
+    for (int c = 0; c < spec.cols; ++c)
+      cols[c] = followLineMovingEdges(image, coarseLine(lat, c, false, spec.rows, r0, c0), width, exclusion, 0.4,
+                                      params.me_interpolate);
+  }
+  else
+  {
+    for (int r = 0; r < spec.rows; ++r)
+      rows[r] = followLine(f, coarseLine(lat, r, true, spec.cols, r0, c0), h, exclusion, 0.4);
+    for (int c = 0; c < spec.cols; ++c)
+      cols[c] = followLine(f, coarseLine(lat, c, false, spec.rows, r0, c0), h, exclusion, 0.4);
+  }
+  return exclusion;
+}
+
+}  // namespace
+
+GridDetection detectGrid(const cv::Mat& grey_in, const GridSpec& spec, const GridDetectionParams& params)
 {
   GridDetection det;
   det.width = grey_in.cols;
@@ -540,6 +580,12 @@ GridDetection detectGrid(const cv::Mat& grey_in, const GridSpec& spec)
   if (!why.empty())
   {
     det.problem = "grid: " + why;
+    return det;
+  }
+  const std::string bad_params = params.validate();
+  if (!bad_params.empty())
+  {
+    det.problem = "detection: " + bad_params;
     return det;
   }
   cv::Mat grey = grey_in;
@@ -558,15 +604,8 @@ GridDetection detectGrid(const cv::Mat& grey_in, const GridSpec& spec)
   cv::Mat f;
   grey.convertTo(f, CV_32F);
   const double spacing = medianSpacing(lat);
-  const double width = lineWidth(f, lat, spacing);
-  const double h = std::min(0.35 * spacing, 1.2 * width + 3.0);
-  const double exclusion = 0.6 * width + 2.5;
   std::vector<std::vector<LineSample>> rows(spec.rows), cols(spec.cols);
-  for (int r = 0; r < spec.rows; ++r)
-    rows[r] = followLine(f, coarseLine(lat, r, true, spec.cols, r0, c0), h, exclusion, 0.4);
-  for (int c = 0; c < spec.cols; ++c)
-    cols[c] = followLine(f, coarseLine(lat, c, false, spec.rows, r0, c0), h, exclusion, 0.4);
-
+  const double exclusion = followLines(grey, f, lat, spec, r0, c0, params, spacing, rows, cols);
   const double evidence = std::max(0.25 * spacing, exclusion + 3.0);
   for (GridNode& node : det.nodes)
   {

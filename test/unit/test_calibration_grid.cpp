@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <functional>
 #include <random>
 #include <vector>
@@ -103,6 +104,71 @@ TEST(GridDetection, NodesSubPixelAndHiddenNodesMissing)
     RecordProperty("node_rms_px_" + std::to_string(lens.width), std::to_string(rms));
     EXPECT_LT(rms, 0.06) << lens.width << "x" << lens.height;
     EXPECT_LT(mx, 0.2) << lens.width << "x" << lens.height;
+  }
+}
+
+struct NodeFigures
+{
+  int found = 0;
+  double rms = 0.0, max = 0.0;
+  double mean_dx = 0.0, mean_dy = 0.0;
+  double cpu_ms = 0.0;  // detectGrid's CPU time per image (the machine's cores are shared)
+};
+
+// detectGrid with `params` on the calibration views 0..count-1 of `lens`, against the true nodes.
+NodeFigures measureNodes(const GridSpec& g, const CameraModel& lens, const GridDetectionParams& params, int count)
+{
+  NodeFigures out;
+  double s = 0.0;
+  for (int k = 0; k < count; ++k)
+  {
+    const GridImageOptions o = calibrationView(k);
+    const cv::Mat image = renderGridImage(g, lens, o);
+    timespec t0{}, t1{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+    const GridDetection det = detectGrid(image, g, params);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+    out.cpu_ms += 1e3 * (t1.tv_sec - t0.tv_sec) + 1e-6 * (t1.tv_nsec - t0.tv_nsec);
+    EXPECT_TRUE(det.problem.empty()) << det.problem;
+    for (const GridNode& n : det.nodes)
+      if (n.found)
+      {
+        const Point2d t = trueNode(g, o, lens, n.row, n.col);
+        const double e = std::hypot(n.measured.x - t.x, n.measured.y - t.y);
+        s += e * e;
+        out.max = std::max(out.max, e);
+        ++out.found;
+        out.mean_dx += (n.measured.x - t.x);
+        out.mean_dy += (n.measured.y - t.y);
+      }
+  }
+  out.rms = out.found ? std::sqrt(s / out.found) : 0.0;
+  out.mean_dx /= std::max(1, out.found);
+  out.mean_dy /= std::max(1, out.found);
+  out.cpu_ms /= count;
+  return out;
+}
+
+// The visp_me back end (ViSP moving edges on both edges of each line) finds the visible nodes of
+// the calibration views at every resolution; its accuracy is printed beside the default's.
+TEST(GridDetection, MovingEdgeBackEndFindsTheNodes)
+{
+  const GridSpec g = paperGrid();
+  const int views = 3;
+  for (double scale : { -1.0, 1.0, 0.5 })
+  {
+    const CameraModel lens = trueLens(scale);
+    GridDetectionParams profile, me, me_whole;
+    me.line_backend = me_whole.line_backend = "visp_me";
+    me_whole.me_interpolate = false;
+    const NodeFigures a = measureNodes(g, lens, profile, views);
+    const NodeFigures b = measureNodes(g, lens, me, views);
+    const NodeFigures c = measureNodes(g, lens, me_whole, views);
+    for (const auto& [name, f] : { std::make_pair("profile", a), std::make_pair("visp_me", b),
+                                   std::make_pair("visp_me whole-sample", c) })
+      std::printf("[calib] nodes %dx%d %-22s %d of %d found, error RMS %.3f max %.3f px, %.1f ms CPU per image\n",
+                  lens.width, lens.height, name, f.found, views * (96 - 3), f.rms, f.max, f.cpu_ms);
+    EXPECT_EQ(b.found, views * (96 - 3)) << lens.width << "x" << lens.height;
   }
 }
 

@@ -49,6 +49,20 @@ struct GridDetection
   int foundCount() const;
 };
 
+//! @brief How detectGrid follows the lines between the crossings (doc/calibration.md, "Finding the
+//! nodes"); the crossings, the lattice and the node step (cubic per line, Newton intersection) are
+//! the same for both back ends.
+struct GridDetectionParams
+{
+  //! @brief "profile": centroid of the line's darkness across cross-section profiles (default);
+  //! "visp_me": ViSP moving edges (vpMeSite) on the two edges of each line, the centre their mean.
+  std::string line_backend = "profile";
+  //! @brief visp_me only: refine each moving-edge site by a parabola through ViSP's mask responses
+  //! at the site and one sample either side along the normal (vpMeSite alone is whole-sample).
+  bool me_interpolate = true;
+  std::string validate() const;  //!< empty when usable
+};
+
 struct GridCalibrationOptions
 {
   int min_nodes = 12;  //!< fewer found nodes in an image: that image is refused
@@ -60,6 +74,7 @@ struct GridCalibrationOptions
   //! k3 is nearly degenerate with k2 over a webcam's field and loosens the principal point.
   int radial_coefficients = 2;
   bool visp = true;  //!< also fit ViSP's one-coefficient model (vpCalibration)
+  GridDetectionParams detection;  //!< how calibrateGrid finds the nodes
 };
 
 //! @brief Where the board sits: rotation about the optical axis and offset of its centre (m).
@@ -100,8 +115,8 @@ struct GridCalibration
   std::string problem;           //!< empty on success
 };
 
-//! @brief Finds the grid's nodes in one grey image (CV_8UC1).
-GridDetection detectGrid(const cv::Mat& grey, const GridSpec& spec);
+//! @brief Finds the grid's nodes in one grey image (CV_8UC1). Invalid `params`: `problem` says which.
+GridDetection detectGrid(const cv::Mat& grey, const GridSpec& spec, const GridDetectionParams& params = {});
 
 //! @brief Calibrates from one or more images of one resolution (detectGrid on each, then
 //! calibrateDetections). `problem` names the image ("image N: ...") and what was wrong.
