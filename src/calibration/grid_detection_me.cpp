@@ -7,8 +7,8 @@
 // centre is their mean, which is unbiased for the symmetric blurred line as the profile centroid
 // is. vpMeSite's choice is a whole sample (one pixel along the normal): with `interpolate` a
 // parabola through the mask responses at the chosen sample and either side refines it.
-// Two passes: the second reseeds on the first pass's centre and width (the path between two
-// coarse crossings is a chord of the curved line).
+// Two passes per site, the second reseeded on the first's centre and width; each site starts where
+// the previous one found the line (the path between two coarse crossings is a chord of the curve).
 #include "grid_detection_internal.h"
 
 #include <visp3/me/vpMe.h>
@@ -33,14 +33,15 @@ struct EdgeHit
 };
 
 // ViSP's moving-edge parameters for lines of `width` px: a 3 px mask for lines narrower than 2.5 px
-// (a 5 px mask would straddle both edges), 5 px (ViSP's default) otherwise; a range that cannot
-// reach the opposite edge of the line from the seed; every tangent angle (180 masks).
+// (a 5 px mask would straddle both edges), 5 px (ViSP's default) otherwise; a range (samples either
+// side of the seed) that cannot reach the opposite edge of the line, which vpMeSite::track would
+// take when stronger, whatever its sign; every tangent angle (180 masks).
 vpMe movingEdgeParams(double width)
 {
   vpMe me;
   me.setMaskNumber(180);
   me.setMaskSize(width < 2.5 ? 3 : 5);
-  me.setRange(static_cast<unsigned int>(std::max(1.0, std::ceil(0.5 * width))));
+  me.setRange(static_cast<unsigned int>(std::max(1.0, std::floor(0.5 * width))));
   me.setThreshold(0.0);  // faint sites are dropped per line (dropFaintSamples), relative to the line
   me.setMu1(0.5);
   me.setMu2(0.5);
@@ -142,11 +143,22 @@ std::vector<LineSample> followLineMovingEdges(const vpImage<unsigned char>& imag
   std::vector<LineSample> out;
   std::vector<int> signs;
   const std::vector<PathPoint> path = linePath(pts, exclusion, overhang);
+  // each site is seeded where the previous one on the same chord found the line (the chord between
+  // two crossings departs from the curved line by up to a few pixels), as a moving-edge tracker
+  // carries its sites from frame to frame
+  BandHit previous;
+  Vec last{ -1e9, -1e9 };
   for (const PathPoint& s : path)
   {
-    BandHit hit = trackBand(image, me, s.q, s.n, 0.0, width, interpolate);
+    if (norm(s.q - last) > 1.5)
+      previous = BandHit{};
+    last = s.q;
+    const double seed = previous.ok ? previous.centre : 0.0;
+    const double seed_width = previous.ok ? previous.width : width;
+    BandHit hit = trackBand(image, me, s.q, s.n, seed, seed_width, interpolate);
     if (hit.ok)
       hit = trackBand(image, me, s.q, s.n, hit.centre, hit.width, interpolate);
+    previous = hit;
     if (!hit.ok)
       continue;
     out.push_back({ s.q + hit.centre * s.n, hit.strength });

@@ -155,7 +155,7 @@ TEST(GridDetection, MovingEdgeBackEndFindsTheNodes)
 {
   const GridSpec g = paperGrid();
   const int views = 3;
-  for (double scale : { -1.0, 1.0, 0.5 })
+  for (double scale : { 0.5, -1.0, 1.0 })
   {
     const CameraModel lens = trueLens(scale);
     GridDetectionParams profile, me, me_whole;
