@@ -1,7 +1,8 @@
 // calibrate_grid: the paper's grid calibration (section III-A) on image files, without a ROS master.
 //
 //   calibrate_grid --rows R --cols C --spacing S --distance Z -o ERROR_MAP.yaml
-//                  [--plumb-bob-out CAMERA.yaml] [--visp-xml FILE.xml] [--debug-image FILE.png] IMAGE...
+//                  [--plumb-bob-out CAMERA.yaml] [--visp-xml FILE.xml] [--debug-image FILE.png]
+//                  [--line-backend profile|visp_me] IMAGE...
 //
 // Standard output: the residual summary; standard error: what went wrong. Exit 0 on success,
 // 1 when an image cannot be read or used (grid not found, too few nodes, sizes differ) or an output
@@ -26,7 +27,8 @@ namespace
 
 const char* const kUsage =
     "usage: calibrate_grid --rows R --cols C --spacing S --distance Z -o ERROR_MAP.yaml\n"
-    "                      [--plumb-bob-out CAMERA.yaml] [--visp-xml FILE.xml] [--debug-image FILE.png] IMAGE...\n"
+    "                      [--plumb-bob-out CAMERA.yaml] [--visp-xml FILE.xml] [--debug-image FILE.png]\n"
+    "                      [--line-backend profile|visp_me] IMAGE...\n"
     "  The paper's grid calibration (section III-A). Each IMAGE (grey or colour PNG/JPEG/PGM, all of one\n"
     "  size) shows a grid of R horizontal x C vertical straight dark lines on a light board, S metres\n"
     "  apart, fronto-parallel at Z metres from the camera; the board may be slightly rotated and\n"
@@ -43,12 +45,17 @@ const char* const kUsage =
     "  --debug-image FILE      the first image with the detected nodes (green) and arrows toward their\n"
     "                          ideal positions (red; scaled so that the longest is 15 px, 10x at most)\n"
     "  --camera-name NAME      camera_name in the output files (default ceiling_webcam)\n"
+    "  --line-backend NAME     how the lines are followed between their crossings: profile (default;\n"
+    "                          centroid of the line's darkness across profiles) or visp_me (ViSP moving\n"
+    "                          edges on both edges of each line; measured less accurate on the principal\n"
+    "                          point, doc/calibration.md)\n"
     "  Prints both models' residuals at the nodes (E: leave-one-out, each node predicted from the\n"
     "  others). Exit status: 0 done, 1 an image or output could not be used, 2 usage.\n";
 
 struct Arguments
 {
   GridSpec spec;
+  GridCalibrationOptions options;
   std::string out, plumb_bob, visp_xml, debug_image, camera_name = "ceiling_webcam";
   std::vector<std::string> images;
 };
@@ -96,6 +103,13 @@ bool parseOption(int argc, char** argv, int& i, Arguments& a, int& status)
     a.debug_image = v;
   else if (o == "--camera-name")
     a.camera_name = v;
+  else if (o == "--line-backend")
+  {
+    a.options.detection.line_backend = v;
+    const std::string why = a.options.detection.validate();
+    if (!why.empty())
+      return (status = usageError("--line-backend " + std::string(v) + ": " + why)), false;
+  }
   else
     return (status = usageError("unknown option " + o)), false;
   return true;
@@ -196,7 +210,7 @@ int main(int argc, char** argv)
     }
     greys.push_back(g);
   }
-  const GridCalibration c = calibrateGrid(greys, a.spec);
+  const GridCalibration c = calibrateGrid(greys, a.spec, a.options);
   if (!c.problem.empty())
   {
     // "image N: ..." -> the file's name

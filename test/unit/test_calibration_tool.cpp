@@ -153,11 +153,28 @@ TEST_F(CalibrateGridTool, WritesEveryOutputAndTheResiduals)
   EXPECT_EQ(picture.rows, 288);
 }
 
+// --line-backend visp_me: the same calibration with ViSP's moving edges following the lines; an
+// unknown back end is a usage error naming it.
+TEST_F(CalibrateGridTool, LineBackendVispMe)
+{
+  const std::string a = gridImage("a.png", 1);
+  const std::string em = dir_ + "/em_me.yaml";
+  const ToolRun r = run(gridArgs() + " --line-backend visp_me -o " + shellQuote(em) + " " + shellQuote(a));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const ErrorMap map = loadErrorMap(em);
+  EXPECT_NEAR(map.fx, lens_.fx, 0.002 * lens_.fx);
+  EXPECT_GT(map.grid.nodes_used, 80);
+  const ToolRun bad = run(gridArgs() + " --line-backend nurbs -o " + shellQuote(em) + " " + shellQuote(a));
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--line-backend nurbs: line_backend \"nurbs\""), std::string::npos) << bad.err;
+}
+
 TEST_F(CalibrateGridTool, HelpAndUsage)
 {
   const ToolRun h = run("--help");
   EXPECT_EQ(h.status, 0);
   EXPECT_NE(h.out.find("usage: calibrate_grid"), std::string::npos);
+  EXPECT_NE(h.out.find("--line-backend NAME"), std::string::npos);
   const ToolRun none = run("");
   EXPECT_EQ(none.status, 2);
   EXPECT_NE(none.err.find("--rows and --cols are required"), std::string::npos) << none.err;
