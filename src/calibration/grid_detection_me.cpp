@@ -46,6 +46,7 @@ vpMe movingEdgeParams(double width)
   me.setMu1(0.5);
   me.setMu2(0.5);
   me.setSampleStep(1.0);
+  me.setStrip(0);  // no margin beyond the mask's own at the image border (ViSP's default 2 loses outer nodes)
   me.initMask();
   return me;
 }
@@ -121,8 +122,11 @@ struct BandHit
 BandHit trackBand(const vpImage<unsigned char>& image, vpMe& me, Vec q, Vec n, double centre, double width,
                   bool interpolate)
 {
-  const EdgeHit a = trackEdge(image, me, q, n, centre - 0.5 * width, interpolate);
-  const EdgeHit b = trackEdge(image, me, q, n, centre + 0.5 * width, interpolate);
+  // seeds half a width either side, but at least range + 0.5 samples from the centre: the two sites
+  // then search disjoint pixels (vpMeSite takes the strongest response in range whatever its sign)
+  const double half = std::max(0.5 * width, me.getRange() + 0.5);
+  const EdgeHit a = trackEdge(image, me, q, n, centre - half, interpolate);
+  const EdgeHit b = trackEdge(image, me, q, n, centre + half, interpolate);
   BandHit out;
   if (!a.ok || !b.ok || a.response * b.response >= 0.0)
     return out;  // both edges, of opposite contrast

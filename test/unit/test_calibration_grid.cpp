@@ -129,6 +129,9 @@ NodeFigures measureNodes(const GridSpec& g, const CameraModel& lens, const GridD
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
     out.cpu_ms += 1e3 * (t1.tv_sec - t0.tv_sec) + 1e-6 * (t1.tv_nsec - t0.tv_nsec);
     EXPECT_TRUE(det.problem.empty()) << det.problem;
+    if (getenv("MEDBG"))
+      for (const GridNode& n : det.nodes)
+        if (!n.found) { const Point2d t = trueNode(g, o, lens, n.row, n.col); std::printf("missing %s %d r %d c %d at (%.1f %.1f)\n", params.line_backend.c_str(), lens.width, n.row, n.col, t.x, t.y); }
     for (const GridNode& n : det.nodes)
       if (n.found)
       {
@@ -146,8 +149,8 @@ NodeFigures measureNodes(const GridSpec& g, const CameraModel& lens, const GridD
 
 // The visp_me back end (ViSP moving edges on both edges of each line) finds at least 90 % of the
 // visible nodes of three calibration views at every resolution, within 0.03 px RMS and 0.1 px max
-// of the truth (0.06 / 0.15 px at 176x144). Measured: 278, 268, 260 of 279 nodes; 0.016 / 0.054,
-// 0.021 / 0.065, 0.038 / 0.093 px at 640x480, 352x288, 176x144. Its figures are printed beside the
+// of the truth (0.06 / 0.15 px at 176x144). Measured: 278, 272, 275 of 279 nodes; 0.016 / 0.054,
+// 0.021 / 0.065, 0.039 / 0.105 px at 640x480, 352x288, 176x144. Its figures are printed beside the
 // default's and those of ViSP's whole-sample sites alone (doc/calibration.md).
 TEST(GridDetection, MovingEdgeBackEndFindsTheNodes)
 {
@@ -239,8 +242,8 @@ TEST(GridCalibration, IdealIntrinsicsAndSecondImage176x144) { checkResolution(0.
 TEST(GridCalibration, IdealIntrinsicsAndSecondImage640x480) { checkResolution(-1.0, 3, 1); }
 
 // The same through the visp_me line follower (ViSP moving edges), the same bounds. At 352x288 and
-// 176x144 its principal point misses 0.5 px by more than the default's (0.70 and 1.90 px over the
-// three sets, doc/calibration.md), so only 640x480 is run here.
+// 176x144 its principal point misses 0.5 px by more than the default's (0.75 and 2.04 px over the
+// three sets, against 0.54 and 0.96 px for the default; doc/calibration.md), so only 640x480 is run here.
 GridDetectionParams movingEdges()
 {
   GridDetectionParams p;
