@@ -7,7 +7,9 @@
 //  3. line following: along every line, cross-section profiles every pixel between the crossings;
 //     the sub-pixel centre of the dark line is the centroid of its darkness above a linear
 //     baseline fitted to the profile ends (unbiased for the symmetric blurred line, insensitive to
-//     vignetting and uneven light), re-centred twice;
+//     vignetting and uneven light), re-centred twice (GridDetectionParams::line_backend "profile",
+//     the default; "visp_me" follows the line's two edges with ViSP's moving edges instead,
+//     grid_detection_me.cpp, measured side by side in doc/calibration.md);
 //  4. nodes: per node a cubic fitted to each of its two lines' centres within 2.5 spacings, and
 //     the two curves intersected (Newton). A node is found only when both lines have centres on
 //     both sides close to it (a stain over the crossing is not bridged).
