@@ -110,6 +110,7 @@ cln_library(config SOURCES src/config/json.cpp src/config/param_table.cpp src/co
 cln_library(capture
   SOURCES src/capture/capture_session.cpp src/capture/exposure_controller.cpp src/capture/pixel_format.cpp
           src/capture/v4l2_camera.cpp
+          src/capture/v4l2_io.cpp src/capture/frame_age.cpp
   LINK cln_opencv)
 cln_library(vision
   SOURCES src/vision/camera_model.cpp src/vision/lamp_detector.cpp src/vision/lamp_pipeline.cpp

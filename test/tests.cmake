@@ -31,6 +31,12 @@ function(cln_unit_test name)
   endforeach()
 endfunction()
 
+# The fake UVC webcam behind V4l2Io (test/support/fake_uvc_device.*): the capture gtests and rostest.
+add_library(cln_fake_uvc STATIC test/support/fake_uvc_device.cpp)
+target_include_directories(cln_fake_uvc PUBLIC ${PROJECT_SOURCE_DIR}/test/support)
+target_link_libraries(cln_fake_uvc PUBLIC ${PROJECT_NAME}_capture)
+target_compile_options(cln_fake_uvc PRIVATE ${CLN_WARNINGS})
+
 # --- gtests on the core ---------------------------------------------------------------------------
 cln_unit_test(test_calibration_grid LINK calibration)
 cln_unit_test(test_calibration_tool LINK calibration TOOLS calibrate_grid)
@@ -40,7 +46,8 @@ cln_unit_test(test_config_param_table LINK config)
 cln_unit_test(test_capture_exposure_controller LINK capture)
 cln_unit_test(test_capture_pixel_format LINK capture)
 cln_unit_test(test_capture_session LINK capture)
-cln_unit_test(test_capture_v4l2_camera LINK capture)
+cln_unit_test(test_capture_v4l2_camera LINK capture EXTRA cln_fake_uvc)
+cln_unit_test(test_capture_uvc_faults LINK capture EXTRA cln_fake_uvc)
 cln_unit_test(test_control_wheel_odometry LINK control)
 cln_unit_test(test_localization_chi_square LINK localization)
 cln_unit_test(test_localization_association LINK localization)

@@ -83,6 +83,9 @@ std::vector<std::string> validateCaptureConfig(const CaptureConfig& c)
     errors.push_back(p + "buffers " + std::to_string(c.buffers) + " not in [2, 32]");
   if (!(c.timestamp_latency >= 0.0 && c.timestamp_latency < 1.0))
     errors.push_back(p + "timestamp_latency " + formatFixed(c.timestamp_latency, 3) + " s not in [0, 1)");
+  if (!(c.timestamp_max_latency >= c.timestamp_latency && c.timestamp_max_latency <= 2.0))
+    errors.push_back(p + "timestamp_max_latency " + formatFixed(c.timestamp_max_latency, 3) + " s not in [" + p +
+                     "timestamp_latency (" + formatFixed(c.timestamp_latency, 3) + " s), 2]");
   if (!(c.frame_timeout > 0.0))
     errors.push_back(p + "frame_timeout " + formatFixed(c.frame_timeout) + " s must be > 0");
   if (!(c.reconnect_period > 0.0))
@@ -101,6 +104,7 @@ CaptureSession::CaptureSession(CaptureConfig config, CaptureSink* sink, DeviceFa
   , sink_(sink ? sink : &default_sink_)
   , factory_(std::move(factory))
   , clock_(std::move(clock))
+  , frame_age_(config_.timestamp_latency, config_.timestamp_max_latency)
   , running_(problems_.empty())
 {
   for (const std::string& f : config_.pixel_formats)
@@ -281,6 +285,7 @@ void CaptureSession::applyMode(size_t mode_index, ModeSwitchResult* result)
     device_->startStreaming(static_cast<unsigned>(config_.buffers));
     last_frame_time_ = clock_();
     have_sequence_ = false;
+    frame_age_.reset();  // a new stream may bring a new driver clock offset
     if (exposure_)
       exposure_->reset();
     format_ = f;
@@ -532,9 +537,17 @@ void CaptureSession::processFrame(const CapturedFrame& f)
     up = exposure_->update(makeLumaView(format_.format, f.data, w, h, format_.bytes_per_line), exposure_value_);
     have_update = true;
   }
+  const double age = frame_age_.age(f);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stats_.stamp_source = frame_age_.source();
+    stats_.driver_clock_offset = frame_age_.offset();
+    stats_.driver_least_delay = frame_age_.leastDelay();
+    stats_.offset_frames += frame_age_.source() == FrameAgeSource::Corrected;
+  }
   if (sink_->wantsFrame())
   {
-    sink_->frame(f, format_, frameAge(f, config_.timestamp_latency));
+    sink_->frame(f, format_, age);
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.published;
   }

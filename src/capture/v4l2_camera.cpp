@@ -3,11 +3,9 @@
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <poll.h>
-#include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -82,6 +80,11 @@ std::unique_ptr<CaptureDevice> openV4l2Camera(const std::string& device)
   return std::make_unique<V4l2Camera>(device);
 }
 
+std::unique_ptr<CaptureDevice> openV4l2CameraWithIo(const std::string& device, std::shared_ptr<V4l2Io> io)
+{
+  return std::make_unique<V4l2Camera>(device, std::move(io));
+}
+
 void V4l2Camera::fail(const char* ioctl_name, int err, const std::string& hint) const
 {
   std::ostringstream s;
@@ -93,20 +96,26 @@ void V4l2Camera::fail(const char* ioctl_name, int err, const std::string& hint) 
   throw std::runtime_error(s.str());
 }
 
-void V4l2Camera::xioctl(unsigned long request, void* arg, const char* name) const
+int V4l2Camera::retryIoctl(unsigned long request, void* arg) const
 {
   int r;
   do
-    r = ioctl(fd_, request, arg);
+    r = io_->ioctl(fd_, request, arg);
   while (r == -1 && errno == EINTR);
-  if (r == -1)
+  return r;
+}
+
+void V4l2Camera::xioctl(unsigned long request, void* arg, const char* name) const
+{
+  if (retryIoctl(request, arg) == -1)
     fail(name, errno, "");
 }
 
-V4l2Camera::V4l2Camera(const std::string& device) : device_(device)
+V4l2Camera::V4l2Camera(const std::string& device, std::shared_ptr<V4l2Io> io)
+  : io_(io ? std::move(io) : systemV4l2Io()), device_(device)
 {
   struct stat st{};
-  if (stat(device_.c_str(), &st) == -1)
+  if (io_->stat(device_, st) == -1)
   {
     const int err = errno;
     throw std::runtime_error(device_ + ": cannot open: " + std::strerror(err) +
@@ -114,7 +123,7 @@ V4l2Camera::V4l2Camera(const std::string& device) : device_(device)
   }
   if (!S_ISCHR(st.st_mode))
     throw std::runtime_error(device_ + ": not a video device (not a character device; " + kListHint + ")");
-  fd_ = open(device_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
+  fd_ = io_->open(device_, O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ == -1)
   {
     const int err = errno;
@@ -127,40 +136,41 @@ V4l2Camera::V4l2Camera(const std::string& device) : device_(device)
   }
   try
   {
-    v4l2_capability cap{};
-    int r;
-    do
-      r = ioctl(fd_, VIDIOC_QUERYCAP, &cap);
-    while (r == -1 && errno == EINTR);
-    if (r == -1)
-    {
-      const int err = errno;
-      if (err == ENOTTY || err == EINVAL)
-        throw std::runtime_error(device_ + ": VIDIOC_QUERYCAP failed: " + std::strerror(err) +
-                                 " (this is not a V4L2 video device; " + kListHint + ")");
-      fail("VIDIOC_QUERYCAP", err, kListHint);
-    }
-    const uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
-    description_ = cstr(cap.card, sizeof(cap.card)) + " / " + cstr(cap.driver, sizeof(cap.driver));
-    if (!(caps & V4L2_CAP_VIDEO_CAPTURE))
-    {
-      std::string what = (caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE) ? "only multi-planar capture, which is not supported"
-                                                                  : "no video capture";
-      throw std::runtime_error(device_ + " (" + description_ + "): VIDIOC_QUERYCAP: the device offers " + what +
-                               " (UVC webcams usually have a second node for metadata: try the other " +
-                               "/dev/videoN; v4l2-ctl --list-devices)");
-    }
-    if (!(caps & V4L2_CAP_STREAMING))
-      throw std::runtime_error(device_ + " (" + description_ +
-                               "): VIDIOC_QUERYCAP: the device does not support streaming I/O (mmap), "
-                               "which this driver needs");
+    checkCapabilities();
   }
   catch (...)
   {
-    close(fd_);
+    io_->close(fd_);
     fd_ = -1;
     throw;
   }
+}
+
+void V4l2Camera::checkCapabilities()
+{
+  v4l2_capability cap{};
+  if (retryIoctl(VIDIOC_QUERYCAP, &cap) == -1)
+  {
+    const int err = errno;
+    if (err == ENOTTY || err == EINVAL)
+      throw std::runtime_error(device_ + ": VIDIOC_QUERYCAP failed: " + std::strerror(err) +
+                               " (this is not a V4L2 video device; " + kListHint + ")");
+    fail("VIDIOC_QUERYCAP", err, kListHint);
+  }
+  const uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+  description_ = cstr(cap.card, sizeof(cap.card)) + " / " + cstr(cap.driver, sizeof(cap.driver));
+  if (!(caps & V4L2_CAP_VIDEO_CAPTURE))
+  {
+    std::string what = (caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE) ? "only multi-planar capture, which is not supported"
+                                                                : "no video capture";
+    throw std::runtime_error(device_ + " (" + description_ + "): VIDIOC_QUERYCAP: the device offers " + what +
+                             " (UVC webcams usually have a second node for metadata: try the other " +
+                             "/dev/videoN; v4l2-ctl --list-devices)");
+  }
+  if (!(caps & V4L2_CAP_STREAMING))
+    throw std::runtime_error(device_ + " (" + description_ +
+                             "): VIDIOC_QUERYCAP: the device does not support streaming I/O (mmap), "
+                             "which this driver needs");
 }
 
 V4l2Camera::~V4l2Camera()
@@ -174,7 +184,7 @@ V4l2Camera::~V4l2Camera()
     // The device may be gone; the buffers are unmapped by stopStreaming() before it can throw.
   }
   if (fd_ != -1)
-    close(fd_);
+    io_->close(fd_);
 }
 
 std::vector<uint32_t> V4l2Camera::offeredFourccs() const
@@ -185,18 +195,34 @@ std::vector<uint32_t> V4l2Camera::offeredFourccs() const
     v4l2_fmtdesc d{};
     d.index = i;
     d.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    if (ioctl(fd_, VIDIOC_ENUM_FMT, &d) == -1)
+    if (retryIoctl(VIDIOC_ENUM_FMT, &d) == -1)
     {
-      if (errno == EINTR)
-      {
-        --i;
-        continue;
-      }
       if (errno != EINVAL)
         fail("VIDIOC_ENUM_FMT", errno, "");
-      break;
+      break;  // EINVAL: past the last format
     }
     out.push_back(d.pixelformat);
+  }
+  return out;
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> V4l2Camera::offeredSizes(uint32_t fourcc) const
+{
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t i = 0;; ++i)
+  {
+    v4l2_frmsizeenum e{};
+    e.index = i;
+    e.pixel_format = fourcc;
+    if (retryIoctl(VIDIOC_ENUM_FRAMESIZES, &e) == -1)
+    {
+      if (errno != EINVAL)
+        fail("VIDIOC_ENUM_FRAMESIZES", errno, "");
+      break;
+    }
+    if (e.type != V4L2_FRMSIZE_TYPE_DISCRETE)
+      break;  // stepwise or continuous: any size in a range, the driver adjusts S_FMT to it
+    out.emplace_back(e.discrete.width, e.discrete.height);
   }
   return out;
 }
@@ -206,77 +232,88 @@ CaptureFormat V4l2Camera::setFormat(uint32_t width, uint32_t height, double fram
 {
   stopStreaming();
   const std::vector<uint32_t> offered = offeredFourccs();
-  std::optional<PixelFormat> chosen;
+  auto wantedFourcc = [&](uint32_t fcc) -> std::optional<PixelFormat> {
+    for (PixelFormat p : preferred)
+      if (fourccOf(p) == fcc)
+        return p;
+    return std::nullopt;
+  };
+  std::string off, want, answers;
+  for (uint32_t o : offered)
+    off += (off.empty() ? "" : " ") + fourccToString(o);
   for (PixelFormat p : preferred)
   {
     const auto fcc = fourccOf(p);
     if (!fcc)
       continue;
-    for (uint32_t o : offered)
-      if (o == *fcc)
-      {
-        chosen = p;
-        break;
-      }
-    if (chosen)
-      break;
+    want += (want.empty() ? "" : " ") + fourccToString(*fcc);
+    if (std::find(offered.begin(), offered.end(), *fcc) == offered.end())
+      continue;
+    v4l2_format fmt{};
+    trySetFormat(*fcc, width, height, fmt);
+    // Drivers answer S_FMT with what they can do; another wanted format is as good as the one asked.
+    const auto got = wantedFourcc(fmt.fmt.pix.pixelformat);
+    if (!got)
+    {
+      answers += "; asked " + fourccToString(*fcc) + ", the driver chose " + fourccToString(fmt.fmt.pix.pixelformat);
+      continue;
+    }
+    CaptureFormat f;
+    f.width = fmt.fmt.pix.width;
+    f.height = fmt.fmt.pix.height;
+    f.format = *got;
+    f.fourcc = fmt.fmt.pix.pixelformat;
+    const uint32_t min_line = f.width * static_cast<uint32_t>(bytesPerPixel(*got));
+    f.bytes_per_line = std::max(fmt.fmt.pix.bytesperline, min_line);
+    f.size_image = std::max(fmt.fmt.pix.sizeimage, f.bytes_per_line * f.height);
+    if (f.width == 0 || f.height == 0)
+      throw std::runtime_error(device_ + ": VIDIOC_S_FMT: the driver answered a " + std::to_string(f.width) + "x" +
+                               std::to_string(f.height) + " image (driver bug; reconnect the camera)");
+    f.frame_rate = setFrameRate(frame_rate);
+    format_ = f;
+    return f;
   }
-  if (!chosen)
-  {
-    std::string off, want;
-    for (uint32_t o : offered)
-      off += (off.empty() ? "" : " ") + fourccToString(o);
-    for (PixelFormat p : preferred)
-      if (auto f = fourccOf(p))
-        want += (want.empty() ? "" : " ") + fourccToString(*f);
-    throw std::runtime_error(device_ + " (" + description_ + "): none of the wanted pixel formats [" + want +
-                             "] is offered (the device offers [" + off +
-                             "]; compressed-only cameras (MJPG) are not supported)");
-  }
-  v4l2_format fmt{};
+  throw std::runtime_error(device_ + " (" + description_ + "): none of the wanted pixel formats [" + want +
+                           "] is offered (the device offers [" + off + "]" + answers +
+                           "; compressed-only cameras (MJPG) are not supported)");
+}
+
+void V4l2Camera::trySetFormat(uint32_t fourcc, uint32_t width, uint32_t height, v4l2_format& fmt)
+{
+  fmt = v4l2_format{};
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   fmt.fmt.pix.width = width;
   fmt.fmt.pix.height = height;
-  fmt.fmt.pix.pixelformat = *fourccOf(*chosen);
+  fmt.fmt.pix.pixelformat = fourcc;
   fmt.fmt.pix.field = V4L2_FIELD_NONE;
-  int r;
-  do
-    r = ioctl(fd_, VIDIOC_S_FMT, &fmt);
-  while (r == -1 && errno == EINTR);
-  if (r == -1)
+  if (retryIoctl(VIDIOC_S_FMT, &fmt) == -1)
     fail("VIDIOC_S_FMT", errno,
-         "cannot set " + fourccToString(*fourccOf(*chosen)) + " " + std::to_string(width) + "x" +
-             std::to_string(height) + "; is the camera in use by another program? list its sizes with "
-                                      "v4l2-ctl -d " + device_ + " --list-formats-ext");
-  if (fmt.fmt.pix.pixelformat != *fourccOf(*chosen))
-    throw std::runtime_error(device_ + ": VIDIOC_S_FMT: asked for " + fourccToString(*fourccOf(*chosen)) +
-                             ", the driver chose " + fourccToString(fmt.fmt.pix.pixelformat));
-  CaptureFormat f;
-  f.width = fmt.fmt.pix.width;
-  f.height = fmt.fmt.pix.height;
-  f.format = *chosen;
-  f.fourcc = fmt.fmt.pix.pixelformat;
-  const uint32_t min_line = f.width * static_cast<uint32_t>(bytesPerPixel(*chosen));
-  f.bytes_per_line = std::max(fmt.fmt.pix.bytesperline, min_line);
-  f.size_image = std::max(fmt.fmt.pix.sizeimage, f.bytes_per_line * f.height);
+         "cannot set " + fourccToString(fourcc) + " " + std::to_string(width) + "x" + std::to_string(height) +
+             "; is the camera in use by another program? list its sizes with v4l2-ctl -d " + device_ +
+             " --list-formats-ext");
+}
 
+double V4l2Camera::setFrameRate(double frame_rate)
+{
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  if (ioctl(fd_, VIDIOC_G_PARM, &parm) == 0)
+  if (retryIoctl(VIDIOC_G_PARM, &parm) == -1)
   {
-    has_timeperframe_ = (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME) != 0;
-    if (has_timeperframe_ && frame_rate > 0.0)
-    {
-      parm.parm.capture.timeperframe.numerator = 1000;
-      parm.parm.capture.timeperframe.denominator = static_cast<uint32_t>(std::lround(frame_rate * 1000.0));
-      xioctl(VIDIOC_S_PARM, &parm, "VIDIOC_S_PARM");
-    }
-    const auto& tpf = parm.parm.capture.timeperframe;
-    if (tpf.numerator > 0 && tpf.denominator > 0)
-      f.frame_rate = static_cast<double>(tpf.denominator) / static_cast<double>(tpf.numerator);
+    if (errno == ENODEV || errno == ENXIO)
+      fail("VIDIOC_G_PARM", errno, "");
+    return 0.0;  // the driver does not report frame intervals
   }
-  format_ = f;
-  return f;
+  has_timeperframe_ = (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME) != 0;
+  if (has_timeperframe_ && frame_rate > 0.0)
+  {
+    parm.parm.capture.timeperframe.numerator = 1000;
+    parm.parm.capture.timeperframe.denominator = static_cast<uint32_t>(std::lround(frame_rate * 1000.0));
+    xioctl(VIDIOC_S_PARM, &parm, "VIDIOC_S_PARM");
+  }
+  const auto& tpf = parm.parm.capture.timeperframe;
+  if (tpf.numerator > 0 && tpf.denominator > 0)
+    return static_cast<double>(tpf.denominator) / static_cast<double>(tpf.numerator);
+  return 0.0;
 }
 
 void V4l2Camera::startStreaming(unsigned n_buffers)
@@ -302,7 +339,7 @@ void V4l2Camera::startStreaming(unsigned n_buffers)
       b.memory = V4L2_MEMORY_MMAP;
       b.index = i;
       xioctl(VIDIOC_QUERYBUF, &b, "VIDIOC_QUERYBUF");
-      void* p = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
+      void* p = io_->mmap(b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
       if (p == MAP_FAILED)
         fail("mmap", errno, "out of memory or the driver refuses mmap");
       buffers_.push_back(Buffer{p, b.length});
@@ -326,16 +363,16 @@ void V4l2Camera::stopStreaming()
     return;
   streaming_ = false;
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  const bool off_ok = ioctl(fd_, VIDIOC_STREAMOFF, &type) == 0;
+  const bool off_ok = retryIoctl(VIDIOC_STREAMOFF, &type) == 0;
   const int off_err = errno;
   for (Buffer& b : buffers_)
-    munmap(b.start, b.length);
+    io_->munmap(b.start, b.length);
   buffers_.clear();
   v4l2_requestbuffers req{};
   req.count = 0;
   req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   req.memory = V4L2_MEMORY_MMAP;
-  (void)ioctl(fd_, VIDIOC_REQBUFS, &req);  // frees the driver's buffers; harmless when it fails
+  (void)retryIoctl(VIDIOC_REQBUFS, &req);  // frees the driver's buffers; harmless when it fails
   if (!off_ok && off_err != ENODEV)
     fail("VIDIOC_STREAMOFF", off_err, "");
 }
@@ -348,7 +385,7 @@ bool V4l2Camera::waitFrame(double timeout, CapturedFrame& frame)
   p.fd = fd_;
   p.events = POLLIN;
   const int ms = static_cast<int>(std::ceil(std::max(0.0, timeout) * 1000.0));
-  const int r = poll(&p, 1, ms);
+  const int r = io_->poll(&p, 1, ms);
   if (r == 0)
     return false;
   if (r < 0)
@@ -362,11 +399,7 @@ bool V4l2Camera::waitFrame(double timeout, CapturedFrame& frame)
   v4l2_buffer b{};
   b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   b.memory = V4L2_MEMORY_MMAP;
-  int d;
-  do
-    d = ioctl(fd_, VIDIOC_DQBUF, &b);
-  while (d == -1 && errno == EINTR);
-  if (d == -1)
+  if (retryIoctl(VIDIOC_DQBUF, &b) == -1)
   {
     if (errno == EAGAIN && !(p.revents & (POLLERR | POLLHUP)))
       return false;
@@ -381,7 +414,7 @@ bool V4l2Camera::waitFrame(double timeout, CapturedFrame& frame)
   frame.sequence = b.sequence;
   frame.timestamp = static_cast<double>(b.timestamp.tv_sec) + 1e-6 * static_cast<double>(b.timestamp.tv_usec);
   frame.timestamp_monotonic = (b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
-  frame.dequeue_monotonic = monotonicNow();
+  frame.dequeue_monotonic = io_->monotonicNow();
   frame.error_flag = (b.flags & V4L2_BUF_FLAG_ERROR) != 0;
   return true;
 }
@@ -401,11 +434,7 @@ std::optional<ControlRange> V4l2Camera::queryControl(uint32_t id) const
 {
   v4l2_queryctrl q{};
   q.id = id;
-  int r;
-  do
-    r = ioctl(fd_, VIDIOC_QUERYCTRL, &q);
-  while (r == -1 && errno == EINTR);
-  if (r == -1)
+  if (retryIoctl(VIDIOC_QUERYCTRL, &q) == -1)
   {
     if (errno == EINVAL)
       return std::nullopt;  // the device has no such control
@@ -436,14 +465,11 @@ void V4l2Camera::setControl(uint32_t id, int32_t value)
   v4l2_control c{};
   c.id = id;
   c.value = value;
-  int r;
-  do
-    r = ioctl(fd_, VIDIOC_S_CTRL, &c);
-  while (r == -1 && errno == EINTR);
-  if (r == -1)
+  if (retryIoctl(VIDIOC_S_CTRL, &c) == -1)
   {
-    const auto range = (errno == ENODEV) ? std::nullopt : queryControl(id);
-    fail("VIDIOC_S_CTRL", errno,
+    const int err = errno;
+    const auto range = (err == ENODEV) ? std::nullopt : queryControl(id);
+    fail("VIDIOC_S_CTRL", err,
          "control " + (range ? "'" + range->name + "'" : "0x" + std::to_string(id)) + " = " + std::to_string(value) +
              (range ? " (range " + std::to_string(range->minimum) + ".." + std::to_string(range->maximum) + ")" : "") +
              "; see v4l2-ctl -d " + device_ + " --list-ctrls");

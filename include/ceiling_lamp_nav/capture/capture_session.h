@@ -26,6 +26,7 @@
 
 #include "ceiling_lamp_nav/capture/capture_device.h"
 #include "ceiling_lamp_nav/capture/exposure_controller.h"
+#include "ceiling_lamp_nav/capture/frame_age.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 #include "ceiling_lamp_nav/capture/v4l2_camera.h"
 
@@ -52,6 +53,9 @@ struct CaptureConfig
   std::vector<std::string> pixel_formats{"yuyv", "uyvy", "grey"};
   int buffers = 4;                    //!< driver buffers, 2..32
   double timestamp_latency = 0.05;    //!< s, frame age when the driver's stamp is not usable, [0, 1)
+  //! @brief s, largest plausible least delay between the driver's stamp and the dequeue; beyond it
+  //! (or below 0) the driver's clock is offset and corrected (FrameAgeEstimator), [timestamp_latency, 2]
+  double timestamp_max_latency = 0.25;
   double frame_timeout = 2.0;         //!< s without a frame: a timeout; 3x this: the device is reopened
   double reconnect_period = 1.0;      //!< s between attempts to open a missing device
   double mode_switch_timeout = 5.0;   //!< s that requestMode() waits for the camera to restart
@@ -129,6 +133,10 @@ struct CaptureStats
   uint64_t device_errors = 0;  //!< failures of an open device (unplugged, stalled, ioctl errors)
   uint64_t opens = 0;          //!< successful opens (every one after the first is a reconnect)
   uint64_t exposure_writes = 0;  //!< exposure control writes
+  FrameAgeSource stamp_source = FrameAgeSource::Fallback;  //!< where the last frame's age came from
+  double driver_clock_offset = 0.0;  //!< s, estimated offset of the driver's stamps (when corrected)
+  double driver_least_delay = 0.0;   //!< s, least (dequeue - driver stamp) of the recent frames
+  uint64_t offset_frames = 0;        //!< frames whose stamp was corrected for a driver clock offset
   double background = -1.0;    //!< last measured background, levels (-1: none yet)
   double exposure = -1.0;      //!< exposure applied, device units (-1: not regulated)
   bool exposure_settled = false;  //!< the controller is within its hysteresis band
@@ -247,6 +255,7 @@ private:
   // capture thread only
   std::unique_ptr<CaptureDevice> device_;
   std::unique_ptr<ExposureController> exposure_;
+  FrameAgeEstimator frame_age_;
   std::optional<ControlRange> exposure_range_;
   double exposure_value_ = 0.0;  // device units
   CaptureFormat format_;         // the running format
