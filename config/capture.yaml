@@ -48,6 +48,12 @@ mode_switch_timeout: 5.0
 # Time stamps: the V4L2 buffer time when the driver stamps with CLOCK_MONOTONIC (uvcvideo does: the
 # start of the frame), converted to ROS time; otherwise the dequeue time minus timestamp_latency (s).
 timestamp_latency: 0.05
+# (s) largest plausible least delay between the driver's stamp and the dequeue (exposure + readout
+# + USB transfer of the quickest recent frame; >= timestamp_latency, <= 2). When even the least
+# delayed of the last 32 frames is older than this, or stamped in the future, the driver's clock is
+# offset (the classic UVC stamp bug, hundreds of ms): the offset is estimated and removed, the least
+# delayed frame being given timestamp_latency; /diagnostics shows "time stamps" and the offset.
+timestamp_max_latency: 0.25
 # (s) no frame for this long: warning on /diagnostics; for 3x this long: the device is reopened.
 frame_timeout: 2.0
 # (s) period of the attempts to (re)open a missing or failed device.

@@ -205,3 +205,6 @@ endforeach()
 # the ViSP tracking back end beside LampTracker on rendered drives (bench/tracker_sequence.h)
 cln_unit_test(test_vision_visp_dot_tracker LINK sim)
 target_include_directories(test_vision_visp_dot_tracker PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+# The capture nodelet's ROS layer on the fake UVC driver (unplug, replug, clock offset, mode switch).
+cln_rostest(capture_nodelet_fake_uvc LINK nodelets)
+target_link_libraries(capture_nodelet_fake_uvc cln_fake_uvc)

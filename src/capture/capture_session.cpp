@@ -83,7 +83,8 @@ std::vector<std::string> validateCaptureConfig(const CaptureConfig& c)
     errors.push_back(p + "buffers " + std::to_string(c.buffers) + " not in [2, 32]");
   if (!(c.timestamp_latency >= 0.0 && c.timestamp_latency < 1.0))
     errors.push_back(p + "timestamp_latency " + formatFixed(c.timestamp_latency, 3) + " s not in [0, 1)");
-  if (!(c.timestamp_max_latency >= c.timestamp_latency && c.timestamp_max_latency <= 2.0))
+  const bool latency_ok = c.timestamp_latency >= 0.0 && c.timestamp_latency < 1.0;  // else reported above
+  if (latency_ok && !(c.timestamp_max_latency >= c.timestamp_latency && c.timestamp_max_latency <= 2.0))
     errors.push_back(p + "timestamp_max_latency " + formatFixed(c.timestamp_max_latency, 3) + " s not in [" + p +
                      "timestamp_latency (" + formatFixed(c.timestamp_latency, 3) + " s), 2]");
   if (!(c.frame_timeout > 0.0))

@@ -40,13 +40,14 @@ bool cameraInfoForSize(const sensor_msgs::CameraInfo& calibrated, uint32_t width
 }
 
 
-CaptureRos::CaptureRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+CaptureRos::CaptureRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name,
+                       CaptureSession::DeviceFactory factory)
   : nh_(std::move(nh)), pnh_(std::move(pnh)), name_(name), it_(nh_), updater_(nh_, pnh_, name)
 {
   CaptureConfig config = readConfig();
   const std::string device = config.device;
   CaptureSink* sink = this;  // the base is private: converted here, where it is accessible
-  session_ = std::make_unique<CaptureSession>(std::move(config), sink);
+  session_ = std::make_unique<CaptureSession>(std::move(config), sink, std::move(factory));
   for (const std::string& e : session_->problems())
     param_error_ += (param_error_.empty() ? "" : "; ") + e;
   advertise(device);
@@ -71,6 +72,7 @@ CaptureConfig CaptureRos::readConfig()
   output_mono8_ = pnh_.param("output_mono8", true);
   c.buffers = pnh_.param("buffers", 4);
   c.timestamp_latency = pnh_.param("timestamp_latency", 0.05);
+  c.timestamp_max_latency = pnh_.param("timestamp_max_latency", c.timestamp_max_latency);
   c.frame_timeout = pnh_.param("frame_timeout", 2.0);
   c.reconnect_period = pnh_.param("reconnect_period", 1.0);
   c.mode_switch_timeout = pnh_.param("mode_switch_timeout", 5.0);
@@ -345,6 +347,9 @@ void CaptureRos::diagnoseValues(diagnostic_updater::DiagnosticStatusWrapper& sta
   stat.add("frames dropped: corrupt", s.error_frames);
   stat.add("frames dropped: short", s.short_frames);
   stat.add("frame timeouts", s.timeouts);
+  stat.add("time stamps", std::string(frameAgeSourceName(s.stamp_source)));
+  stat.add("driver clock offset (s)", formatFixed(s.driver_clock_offset, 3));
+  stat.add("frames with offset-corrected stamps", s.offset_frames);
   stat.add("device errors", s.device_errors);
   stat.add("reconnects", s.reconnects());
   stat.add("exposure control", c.exposure_control ? "on" : "off");

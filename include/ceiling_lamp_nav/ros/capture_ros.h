@@ -39,8 +39,10 @@ class CaptureRos : private CaptureSink
 {
 public:
   //! @brief Reads parameters, advertises, starts the capture thread; never blocks (the device is
-  //! opened by the thread, and reopened every ~reconnect_period s while it is missing).
-  CaptureRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name = "capture");
+  //! opened by the thread, and reopened every ~reconnect_period s while it is missing). `factory`
+  //! makes the device (a V4L2 camera; tests pass one on a fake driver).
+  CaptureRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name = "capture",
+             CaptureSession::DeviceFactory factory = openV4l2Camera);
   //! @brief Stops the capture thread and joins it (at most one frame wait, 0.1 s, plus an ioctl).
   ~CaptureRos() override;
   CaptureRos(const CaptureRos&) = delete;
