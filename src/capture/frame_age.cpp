@@ -1,6 +1,8 @@
 #include "ceiling_lamp_nav/capture/frame_age.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace ceiling_lamp_nav
 {
@@ -33,6 +35,24 @@ void FrameAgeEstimator::reset()
   source_ = FrameAgeSource::Fallback;
 }
 
+double FrameAgeEstimator::leastOfLast(size_t n) const
+{
+  double least = std::numeric_limits<double>::infinity();
+  for (size_t i = 1; i <= n; ++i)
+    least = std::min(least, delays_[(next_ + kWindow - i) % kWindow]);
+  return least;
+}
+
+void FrameAgeEstimator::restartFromRecent()
+{
+  std::array<double, kMinFrames> recent{};
+  for (size_t i = 0; i < kMinFrames; ++i)
+    recent[i] = delays_[(next_ + kWindow - kMinFrames + i) % kWindow];
+  std::copy(recent.begin(), recent.end(), delays_.begin());
+  count_ = kMinFrames;
+  next_ = kMinFrames;
+}
+
 double FrameAgeEstimator::age(const CapturedFrame& f)
 {
   if (!f.timestamp_monotonic || !(f.timestamp > 0.0))
@@ -46,21 +66,28 @@ double FrameAgeEstimator::age(const CapturedFrame& f)
   delays_[next_] = delay;
   next_ = (next_ + 1) % kWindow;
   ++count_;
-  const size_t n = std::min(count_, kWindow);
-  least_ = *std::min_element(delays_.begin(), delays_.begin() + static_cast<std::ptrdiff_t>(n));
-  const bool plausible = least_ >= 0.0 && least_ <= max_latency_;
-  if (plausible)
+  const double recent = leastOfLast(std::min(count_, kMinFrames));
+  if (plausible(recent))
   {
     source_ = FrameAgeSource::Driver;
     offset_ = 0.0;
+    least_ = leastOfLast(std::min(count_, kWindow));
     return std::max(0.0, delay);
   }
   if (count_ < kMinFrames)
   {
-    // Too few frames to tell an offset clock from one late frame.
+    // Too few frames to tell an offset clock from a few late ones.
     source_ = FrameAgeSource::Fallback;
     offset_ = 0.0;
+    least_ = recent;
     return fallback_latency_;
+  }
+  least_ = leastOfLast(std::min(count_, kWindow));
+  if (plausible(least_) || std::abs(recent - least_) > max_latency_)
+  {
+    // The offset appeared or jumped within the window: the older frames had another one.
+    restartFromRecent();
+    least_ = recent;
   }
   // The least delayed frame of the window had the best-case latency; the others are older by what
   // the driver's own (consistent) clock says.

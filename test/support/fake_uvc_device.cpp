@@ -439,6 +439,13 @@ int FakeUvcDevice::handleIoctl(unsigned long request, void* arg)
       c.capabilities = c.device_caps | V4L2_CAP_META_CAPTURE | V4L2_CAP_DEVICE_CAPS;
       return 0;
     }
+    case VIDIOC_G_FMT:
+    case VIDIOC_S_FMT:
+    case VIDIOC_TRY_FMT:
+      return doFormatIoctl(request, *static_cast<v4l2_format*>(arg));
+    case VIDIOC_STREAMON:
+    case VIDIOC_STREAMOFF:
+      return doStream(request, *static_cast<int*>(arg));
     case VIDIOC_ENUM_FMT:
     {
       auto& d = *static_cast<v4l2_fmtdesc*>(arg);
@@ -451,32 +458,6 @@ int FakeUvcDevice::handleIoctl(unsigned long request, void* arg)
     }
     case VIDIOC_ENUM_FRAMESIZES:
       return doEnumFramesizes(*static_cast<v4l2_frmsizeenum*>(arg));
-    case VIDIOC_G_FMT:
-    {
-      auto& f = *static_cast<v4l2_format*>(arg);
-      if (f.type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
-        break;
-      f.fmt.pix = pix_;
-      return 0;
-    }
-    case VIDIOC_S_FMT:
-    case VIDIOC_TRY_FMT:
-    {
-      auto& f = *static_cast<v4l2_format*>(arg);
-      if (request == VIDIOC_TRY_FMT)
-      {
-        const v4l2_pix_format keep = pix_;
-        const int r = doSetFormat(f);
-        pix_ = keep;
-        return r;
-      }
-      if (!buffers_.empty())
-      {
-        errno = EBUSY;  // uvc_v4l2_s_fmt(): buffers are allocated
-        return -1;
-      }
-      return doSetFormat(f);
-    }
     case VIDIOC_G_PARM:
     case VIDIOC_S_PARM:
       return doParm(request, *static_cast<v4l2_streamparm*>(arg));
@@ -488,26 +469,6 @@ int FakeUvcDevice::handleIoctl(unsigned long request, void* arg)
       return doQbuf(*static_cast<v4l2_buffer*>(arg));
     case VIDIOC_DQBUF:
       return doDqbuf(*static_cast<v4l2_buffer*>(arg));
-    case VIDIOC_STREAMON:
-      if (*static_cast<int*>(arg) != V4L2_BUF_TYPE_VIDEO_CAPTURE || buffers_.empty())
-        break;
-      if (!streaming_)
-      {
-        streaming_ = true;
-        sequence_ = 0;
-        capture_times_.clear();
-        next_frame_ = nowLocked() + period();
-      }
-      return 0;
-    case VIDIOC_STREAMOFF:
-      if (*static_cast<int*>(arg) != V4L2_BUF_TYPE_VIDEO_CAPTURE)
-        break;
-      streaming_ = false;
-      queued_.clear();
-      done_.clear();
-      for (auto& b : buffers_)
-        b->queued = b->done = false;
-      return 0;
     case VIDIOC_QUERYCTRL:
       return doQueryctrl(*static_cast<v4l2_queryctrl*>(arg));
     case VIDIOC_G_CTRL:
@@ -519,6 +480,59 @@ int FakeUvcDevice::handleIoctl(unsigned long request, void* arg)
   }
   errno = EINVAL;
   return -1;
+}
+
+int FakeUvcDevice::doFormatIoctl(unsigned long request, v4l2_format& f)
+{
+  if (f.type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
+  {
+    errno = EINVAL;
+    return -1;
+  }
+  if (request == VIDIOC_G_FMT)
+  {
+    f.fmt.pix = pix_;
+    return 0;
+  }
+  if (request == VIDIOC_TRY_FMT)
+  {
+    const v4l2_pix_format keep = pix_;
+    const int r = doSetFormat(f);
+    pix_ = keep;
+    return r;
+  }
+  if (!buffers_.empty())
+  {
+    errno = EBUSY;  // uvc_v4l2_s_fmt(): buffers are allocated
+    return -1;
+  }
+  return doSetFormat(f);
+}
+
+int FakeUvcDevice::doStream(unsigned long request, int type)
+{
+  if (type != V4L2_BUF_TYPE_VIDEO_CAPTURE || (request == VIDIOC_STREAMON && buffers_.empty()))
+  {
+    errno = EINVAL;
+    return -1;
+  }
+  if (request == VIDIOC_STREAMON)
+  {
+    if (!streaming_)
+    {
+      streaming_ = true;
+      sequence_ = 0;
+      capture_times_.clear();
+      next_frame_ = nowLocked() + period();
+    }
+    return 0;
+  }
+  streaming_ = false;  // STREAMOFF: every buffer back to the application
+  queued_.clear();
+  done_.clear();
+  for (auto& b : buffers_)
+    b->queued = b->done = false;
+  return 0;
 }
 
 const FakeFormat* FakeUvcDevice::findFormat(uint32_t fourcc) const

@@ -172,6 +172,8 @@ private:
   void fillImage(std::vector<uint8_t>& data);
   double period() const;
   int handleIoctl(unsigned long request, void* arg);
+  int doFormatIoctl(unsigned long request, v4l2_format& f);
+  int doStream(unsigned long request, int type);
   int doSetFormat(v4l2_format& f);
   int doParm(unsigned long request, v4l2_streamparm& p);
   int doReqbufs(v4l2_requestbuffers& r);

@@ -427,6 +427,31 @@ TEST(CaptureTimestamps, OffsetIsEstimatedAfreshAfterAReplug)
   EXPECT_LT(rig.maxAbsStampError(), 0.0201);
 }
 
+TEST(CaptureTimestamps, AJumpOfTheDriverClockMidStreamIsFollowed)
+{
+  Rig rig;
+  rig.run(3.0);
+  for (double offset : {-0.5, -0.9, 0.4, 0.0})
+  {
+    rig.fake->setClockOffset(offset);
+    rig.sink.stamp_errors.clear();
+    rig.run(5.0);
+    int wrong = 0;  // frames stamped more than the 20 ms anchor error off
+    for (double e : rig.sink.stamp_errors)
+      wrong += std::abs(e) > 0.0201;
+    EXPECT_LE(wrong, static_cast<int>(FrameAgeEstimator::kMinFrames) - 1) << "offset " << offset;
+    EXPECT_GE(rig.sink.stamp_errors.size(), 28u);
+    const CaptureStats s = rig.session->stats();
+    EXPECT_EQ(s.stamp_source, offset == 0.0 ? FrameAgeSource::Driver : FrameAgeSource::Corrected) << offset;
+    if (offset != 0.0)
+    {
+      EXPECT_NEAR(s.driver_clock_offset, offset + 0.02, 1e-3);
+    }
+    std::printf("[ figures ] driver clock jumps to %+.1f s mid-stream: %d frame(s) stamped > 20 ms off\n", offset,
+                wrong);
+  }
+}
+
 TEST(FrameAgeEstimatorTest, OneLateFrameIsNotAnOffset)
 {
   FrameAgeEstimator est(0.05, 0.25);

@@ -7,7 +7,10 @@
 //! exposure + readout + transfer, nor younger than 0; when even the least delayed frame of a recent
 //! window breaks those bounds the driver's clock is offset, and the estimator corrects it: the
 //! least delayed frame is given the configured best-case latency and the others keep the driver's
-//! (jitter-free) spacing. ROS-free, no allocation per frame.
+//! (jitter-free) spacing. The decision is taken on the last kMinFrames frames (so that a jump of the
+//! driver's clock mid-stream is followed within kMinFrames frames, and one late dequeue is not an
+//! offset: the frames after it are prompt again); the offset on the whole window (less jitter),
+//! which restarts from the recent frames when the offset jumps. ROS-free, no allocation per frame.
 
 #include <array>
 #include <cstddef>
@@ -36,8 +39,8 @@ class FrameAgeEstimator
 public:
   //! @brief Frames in the sliding window whose least delay tells the driver clock's offset.
   static constexpr size_t kWindow = 32;
-  //! @brief Frames needed before an offset is trusted (before: plausible stamps as they are, others
-  //! the fallback latency).
+  //! @brief Recent frames whose least delay decides between the driver's clock and an offset one;
+  //! also the frames needed before an offset is trusted (before: the fallback latency).
   static constexpr size_t kMinFrames = 4;
 
   //! @param fallback_latency s, the age of a frame whose stamp is unusable, and the best-case age
@@ -60,6 +63,10 @@ public:
   double leastDelay() const { return least_; }
 
 private:
+  bool plausible(double least) const { return least >= 0.0 && least <= max_latency_; }
+  double leastOfLast(size_t n) const;
+  void restartFromRecent();
+
   double fallback_latency_;
   double max_latency_;
   std::array<double, kWindow> delays_{};
