@@ -1,4 +1,5 @@
-// Speed of the ceiling camera renderer (the scenario recorder renders thousands of frames per bag).
+// Speed of the ceiling camera renderer (the scenario recorder renders thousands of frames per bag),
+// the fast path (BM_Render*) against the reference path it replaced (BM_Reference*) in one run.
 // Run: /tmp/build/devel/lib/ceiling_lamp_nav/bench_sim_renderer (or scripts/bench.sh)
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/reference_lenses.h"
@@ -34,9 +35,10 @@ CeilingScene corridor()
   return s;
 }
 
-void renderFrame(benchmark::State& state, double scale, int supersample, double blur)
+//! `reference`: CeilingRenderer::renderReference (every sub-sample of every pixel, the renderer
+//! before the fast path), shown in the same run as the baseline of the speed-up.
+void renderFrame(benchmark::State& state, const CameraModel& cam, int supersample, double blur, bool reference = false)
 {
-  const CameraModel cam = referenceWideLens().scaled(scale);
   CeilingRenderer renderer(cam, supersample);
   const CeilingScene scene = corridor();
   RenderOptions opt;
@@ -48,7 +50,11 @@ void renderFrame(benchmark::State& state, double scale, int supersample, double 
   for (auto _ : state)
   {
     // the robot drives under the lamps: one or two lamps and their halos in view
-    renderer.render(scene, upwardCameraPose(x, 0.05, 0.02, 0.4), opt, rng, img.data(), cam.width);
+    const Eigen::Isometry3d pose = upwardCameraPose(x, 0.05, 0.02, 0.4);
+    if (reference)
+      renderer.renderReference(scene, pose, opt, rng, img.data(), cam.width);
+    else
+      renderer.render(scene, pose, opt, rng, img.data(), cam.width);
     benchmark::DoNotOptimize(img.data());
     x += 0.05;
     if (x > 90.0)
@@ -56,11 +62,17 @@ void renderFrame(benchmark::State& state, double scale, int supersample, double 
   }
 }
 
-void BM_Render176x144_ss3(benchmark::State& s) { renderFrame(s, 0.5, 3, 0.0); }
-void BM_Render352x288_ss1(benchmark::State& s) { renderFrame(s, 1.0, 1, 0.0); }
-void BM_Render352x288_ss2(benchmark::State& s) { renderFrame(s, 1.0, 2, 0.0); }
-void BM_Render352x288_ss3(benchmark::State& s) { renderFrame(s, 1.0, 3, 0.0); }
-void BM_Render352x288_ss3_blur6(benchmark::State& s) { renderFrame(s, 1.0, 3, 6.0); }
+void BM_Render176x144_ss3(benchmark::State& s) { renderFrame(s, referenceWideLens().scaled(0.5), 3, 0.0); }
+void BM_Render352x288_ss1(benchmark::State& s) { renderFrame(s, referenceWideLens(), 1, 0.0); }
+void BM_Render352x288_ss2(benchmark::State& s) { renderFrame(s, referenceWideLens(), 2, 0.0); }
+void BM_Render352x288_ss3(benchmark::State& s) { renderFrame(s, referenceWideLens(), 3, 0.0); }
+void BM_Render352x288_ss3_blur6(benchmark::State& s) { renderFrame(s, referenceWideLens(), 3, 6.0); }
+void BM_Render640x480_ss3(benchmark::State& s) { renderFrame(s, referenceWideLens(640, 480), 3, 0.0); }
+void BM_Reference176x144_ss3(benchmark::State& s) { renderFrame(s, referenceWideLens().scaled(0.5), 3, 0.0, true); }
+void BM_Reference352x288_ss1(benchmark::State& s) { renderFrame(s, referenceWideLens(), 1, 0.0, true); }
+void BM_Reference352x288_ss3(benchmark::State& s) { renderFrame(s, referenceWideLens(), 3, 0.0, true); }
+void BM_Reference352x288_ss3_blur6(benchmark::State& s) { renderFrame(s, referenceWideLens(), 3, 6.0, true); }
+void BM_Reference640x480_ss3(benchmark::State& s) { renderFrame(s, referenceWideLens(640, 480), 3, 0.0, true); }
 
 void BM_BuildRays352x288_ss3(benchmark::State& state)
 {
@@ -78,5 +90,11 @@ BENCHMARK(BM_Render352x288_ss1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render352x288_ss2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render352x288_ss3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render352x288_ss3_blur6)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Render640x480_ss3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference176x144_ss3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference352x288_ss1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference352x288_ss3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference352x288_ss3_blur6)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Reference640x480_ss3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BuildRays352x288_ss3)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

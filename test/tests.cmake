@@ -70,6 +70,7 @@ cln_unit_test(test_vision_detect_lamps_tool TOOLS detect_lamps EXTRA ${OpenCV_LI
 cln_unit_test(test_sim_base_model LINK sim)
 cln_unit_test(test_sim_camera LINK sim)
 cln_unit_test(test_sim_renderer LINK sim)
+cln_unit_test(test_sim_renderer_reference LINK sim)
 cln_unit_test(test_sim_scenario LINK sim)
 cln_unit_test(test_sim_random_world LINK sim)
 cln_unit_test(test_sim_vision_accuracy LINK sim EXTRA ${PROJECT_NAME}_opencv_baselines)

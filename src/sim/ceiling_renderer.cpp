@@ -13,6 +13,12 @@ namespace
 {
 
 constexpr int kMaxSupersample = 8;
+//! Fast path: pixels per side of the blocks lamps are culled for.
+constexpr int kBlock = 8;
+//! Fast path: slack (m) of every geometric decision taken from a pixel's footprint instead of its
+//! sub-samples; far above the float rounding of the sub-sample path (~1e-5 m at 100 m from the
+//! origin) and far below a pixel's footprint (~8 mm), so it costs few pixels the slow path.
+constexpr double kFastMargin = 5e-4;
 constexpr int kGaussSegments = 65536;
 
 //! Integer hash (a murmur3 finaliser) of a tile or texture cell: deterministic texture without
@@ -54,17 +60,23 @@ constexpr float kFineCell = 0.05f;
 //! Albedo of the ceiling at a point, without seams: tile-to-tile variation and a fine speckle.
 //! Evaluated once per pixel (the variation is mild and its cells span several pixels), while the
 //! seams, which are thin and high-contrast, are evaluated per sub-sample (seamGain()).
+//! Albedo of tile (`i`, `j`) at fine texture cell (`ci`, `cj`) (textured ceiling with variation).
+inline float albedoOfCells(const CeilingParams& c, int32_t i, int32_t j, int32_t ci, int32_t cj)
+{
+  float a = c.albedo * (1.0f + c.tile_var * hashToSigned(hashCell(i, j, 0x9e3779b9u)));
+  a *= 1.0f + c.fine_var * hashToSigned(hashCell(ci, cj, 0x7f4a7c15u));
+  return a;
+}
+
 inline float ceilingAlbedo(const CeilingParams& c, float x, float y)
 {
   if (!c.textured || c.tile_var <= 0.0f)
     return c.albedo;
   const int32_t i = static_cast<int32_t>(std::floor(x * c.inv_tile));
   const int32_t j = static_cast<int32_t>(std::floor(y * c.inv_tile));
-  float a = c.albedo * (1.0f + c.tile_var * hashToSigned(hashCell(i, j, 0x9e3779b9u)));
   const int32_t ci = static_cast<int32_t>(std::floor(x * (1.0f / kFineCell)));
   const int32_t cj = static_cast<int32_t>(std::floor(y * (1.0f / kFineCell)));
-  a *= 1.0f + c.fine_var * hashToSigned(hashCell(ci, cj, 0x7f4a7c15u));
-  return a;
+  return albedoOfCells(c, i, j, ci, cj);
 }
 
 constexpr float kTileOffset = 4096.0f;
@@ -318,6 +330,57 @@ void CeilingRenderer::buildRays(int supersample)
     }
   max_half_angle_ = std::atan(std::sqrt(max_tan2));
   max_pixel_spread_ = static_cast<float>(std::sqrt(max_spread2) * 1.01 + 1e-6);
+  buildFootprints();
+}
+
+void CeilingRenderer::buildFootprints()
+{
+  const int width = camera_.width, height = camera_.height;
+  const size_t nsub = static_cast<size_t>(supersample_) * static_cast<size_t>(supersample_);
+  footprint_.resize(static_cast<size_t>(width) * static_cast<size_t>(height));
+  // the footprint of the rays [first, first + count): mean, and the farthest ray from it
+  const auto footprint = [](const Ray* first, size_t count, double mx, double my) {
+    double r2 = 0.0;
+    for (const Ray* ray = first; ray != first + count; ++ray)
+      r2 = std::max(r2, (ray->x - mx) * (ray->x - mx) + (ray->y - my) * (ray->y - my));
+    // float rounding of the stored centre and radius is covered by the fast path's margin
+    return Footprint{ static_cast<float>(mx), static_cast<float>(my), static_cast<float>(std::sqrt(r2) * 1.001 + 1e-7) };
+  };
+  for (size_t p = 0; p < footprint_.size(); ++p)
+  {
+    double mx = 0.0, my = 0.0;
+    for (size_t s = 0; s < nsub; ++s)
+    {
+      mx += rays_[p * nsub + s].x;
+      my += rays_[p * nsub + s].y;
+    }
+    footprint_[p] = footprint(&rays_[p * nsub], nsub, mx / nsub, my / nsub);
+  }
+  const int blocks_u = (width + kBlock - 1) / kBlock, blocks_v = (height + kBlock - 1) / kBlock;
+  blocks_.resize(static_cast<size_t>(blocks_u) * static_cast<size_t>(blocks_v));
+  for (int bv = 0; bv < blocks_v; ++bv)
+    for (int bu = 0; bu < blocks_u; ++bu)
+    {
+      const int v_end = std::min(height, (bv + 1) * kBlock), u_end = std::min(width, (bu + 1) * kBlock);
+      double mx = 0.0, my = 0.0, r = 0.0;
+      for (int v = bv * kBlock; v < v_end; ++v)
+        for (int u = bu * kBlock; u < u_end; ++u)
+        {
+          mx += footprint_[static_cast<size_t>(v) * width + u].x;
+          my += footprint_[static_cast<size_t>(v) * width + u].y;
+        }
+      const double count = static_cast<double>((v_end - bv * kBlock) * (u_end - bu * kBlock));
+      mx /= count;
+      my /= count;
+      for (int v = bv * kBlock; v < v_end; ++v)
+      {
+        const size_t p = static_cast<size_t>(v) * width + bu * kBlock;
+        r = std::max(r, static_cast<double>(
+                            footprint(&rays_[p * nsub], nsub * static_cast<size_t>(u_end - bu * kBlock), mx, my).r));
+      }
+      blocks_[static_cast<size_t>(bv) * blocks_u + bu] =
+          Footprint{ static_cast<float>(mx), static_cast<float>(my), static_cast<float>(r) };
+    }
 }
 
 void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const Eigen::Isometry3d& world_T_camera,
@@ -363,6 +426,7 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
     a.gap_level = static_cast<float>(std::clamp(l.gap_level, 0.0, 1.0));
     a.inv_soft_edge = l.soft_edge > 0.0 ? static_cast<float>(1.0 / l.soft_edge) : 0.0f;
     a.halo_r2 = halo ? static_cast<float>(options.halo_radius * options.halo_radius) : 0.0f;
+    a.halo_r = halo ? static_cast<float>(options.halo_radius) : 0.0f;
     a.halo_gain = halo ? static_cast<float>(options.halo_strength * radiance) : 0.0f;
     // world-axis box of the rotated rectangle plus halo
     const double ex = std::abs(a.c) * a.hl + std::abs(a.s) * a.hw + margin;
@@ -402,12 +466,32 @@ struct CeilingRenderer::Frame
   //! Sum over the `nsub` sub-samples from `ray` on (one pixel) of the radiance each sees.
   float pixelSum(const Ray* ray, int nsub) const
   {
+    const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
+    return subSampleSum(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+      lampsAlong(qx, qy, lamps_stop, tube, halo);
+    });
+  }
+
+  //! pixelSum() with only the lamps `near`[0..`nn`) (in scene order): the fast path's exact
+  //! kernel, for pixels where the other lamps are known to contribute nothing.
+  float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
+  {
+    return subSampleSum(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+      for (int k = 0; k < nn; ++k)
+        lampAlong(*near[k], qx, qy, tube, halo);
+    });
+  }
+
+  //! Sum over the `nsub` sub-samples from `ray` on of the radiance each sees, with
+  //! `lamps_along`(qx, qy, tube, halo) doing what lampsAlong() does for the lamps to test.
+  template <class LampsAlong>
+  float subSampleSum(const Ray* ray, int nsub, const LampsAlong& lamps_along) const
+  {
     float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
     float seam_sum = 0.0f;   // sum of seam gains of sub-samples on the ceiling
     float halo_sum = 0.0f;   // glare on the ceiling
     float cqx = 0.0f, cqy = 0.0f;  // mean direction of the ceiling sub-samples (for the albedo)
     int nceil = 0;
-    const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
     for (int s = 0; s < nsub; ++s, ++ray)
     {
       float qx = 0.0f, qy = 0.0f;
@@ -415,7 +499,7 @@ struct CeilingRenderer::Frame
         continue;  // horizontal or pointing down: black
       float tube = -1.0f;
       float halo = 0.0f;
-      lampsAlong(qx, qy, lamps_stop, tube, halo);
+      lamps_along(qx, qy, tube, halo);
       if (tube >= 0.0f)
         tube_sum += tube;
       else
@@ -482,27 +566,203 @@ struct CeilingRenderer::Frame
   void lampsAlong(float qx, float qy, const ActiveLamp* lamps_stop, float& tube, float& halo) const
   {
     for (const ActiveLamp* l = lamps_begin; l != lamps_stop; ++l)
+      lampAlong(*l, qx, qy, tube, halo);
+  }
+
+  //! lampsAlong() for the one lamp `l`.
+  void lampAlong(const ActiveLamp& l, float qx, float qy, float& tube, float& halo) const
+  {
+    const float px = ox + l.dz * qx, py = oy + l.dz * qy;
+    if (px < l.xmin || px > l.xmax || py < l.ymin || py > l.ymax)
+      return;
+    const float dx = px - l.cx, dy = py - l.cy;
+    const float a = l.c * dx + l.s * dy;   // along the long axis
+    const float b = -l.s * dx + l.c * dy;  // across
+    const float aa = std::abs(a), ab = std::abs(b);
+    if (aa <= l.hl && ab <= l.hw)
+      tube = std::max(tube, styled(l, tubeRadiance(l, a), aa, ab));
+    else if (l.halo_r2 > 0.0f)
     {
-      const float px = ox + l->dz * qx, py = oy + l->dz * qy;
-      if (px < l->xmin || px > l->xmax || py < l->ymin || py > l->ymax)
-        continue;
-      const float dx = px - l->cx, dy = py - l->cy;
-      const float a = l->c * dx + l->s * dy;   // along the long axis
-      const float b = -l->s * dx + l->c * dy;  // across
-      const float aa = std::abs(a), ab = std::abs(b);
-      if (aa <= l->hl && ab <= l->hw)
-        tube = std::max(tube, styled(*l, tubeRadiance(*l, a), aa, ab));
-      else if (l->halo_r2 > 0.0f)
+      const float ea = std::max(aa - l.hl, 0.0f), eb = std::max(ab - l.hw, 0.0f);
+      const float d2 = ea * ea + eb * eb;
+      if (d2 < l.halo_r2)
       {
-        const float ea = std::max(aa - l->hl, 0.0f), eb = std::max(ab - l->hw, 0.0f);
-        const float d2 = ea * ea + eb * eb;
-        if (d2 < l->halo_r2)
-        {
-          const float f = 1.0f - d2 / l->halo_r2;
-          halo += l->halo_gain * f * f;
-        }
+        const float f = 1.0f - d2 / l.halo_r2;
+        halo += l.halo_gain * f * f;
       }
     }
+  }
+
+  // ---- fast path (upright camera): decide per pixel from its footprint, sub-samples only where
+  // the decision is not certain. The decisions are conservative by kFastMargin, so every value
+  // is the one pixelSum() computes, with the same float operations.
+
+  //! How a lamp covers the sub-samples of a pixel.
+  enum class Cover
+  {
+    Miss,     //!< no sub-sample on its rectangle or halo
+    Inside,   //!< every sub-sample on its rectangle, all with the same radiance
+    Partial,  //!< anything else: the sub-samples decide
+  };
+
+  //! Plane direction (unit rise, as planeDirection()) of the footprint centre (`fx`, `fy`) and
+  //! the footprint radius in those units.
+  void footprintDirection(float fx, float fy, float fr, double& qx, double& qy, double& rq) const
+  {
+    qx = (static_cast<double>(r00) * fx + static_cast<double>(r01) * fy + r02) * upright_inv;
+    qy = (static_cast<double>(r10) * fx + static_cast<double>(r11) * fy + r12) * upright_inv;
+    rq = static_cast<double>(fr) * upright_inv;
+  }
+
+  //! Whether lamp `l`'s box (rectangle and halo) may hold a sub-sample of the disc of radius `rq`
+  //! around direction (`qx`, `qy`).
+  bool mayTouch(const ActiveLamp& l, double qx, double qy, double rq) const
+  {
+    const double px = ox + l.dz * qx, py = oy + l.dz * qy;
+    const double r = l.dz * rq + kFastMargin;
+    return px >= l.xmin - r && px <= l.xmax + r && py >= l.ymin - r && py <= l.ymax + r;
+  }
+
+  //! How lamp `l` covers the disc of radius `rq` around direction (`qx`, `qy`); `t` = the
+  //! radiance of every sub-sample when Inside (styled() of tubeRadiance(), same float operations).
+  Cover cover(const ActiveLamp& l, double qx, double qy, double rq, float& t) const
+  {
+    const double dx = ox + l.dz * qx - l.cx, dy = oy + l.dz * qy - l.cy;
+    const double r = l.dz * rq + kFastMargin;
+    const double a = l.c * dx + l.s * dy, b = -l.s * dx + l.c * dy;
+    const double aa = std::abs(a), ab = std::abs(b);
+    if (aa + r > l.hl || ab + r > l.hw)
+    {
+      const double ea = std::max(aa - l.hl, 0.0), eb = std::max(ab - l.hw, 0.0);
+      const double reach = l.halo_r + r;
+      return (ea > 0.0 || eb > 0.0) && ea * ea + eb * eb > reach * reach ? Cover::Miss : Cover::Partial;
+    }
+    float tt = l.radiance;
+    if (l.bars > 0)
+    {
+      const int bar = barCover(l, a + l.hl, r);
+      if (bar < 0)
+        return Cover::Partial;
+      if (bar > 0)
+        tt *= l.bar_level;
+    }
+    if (l.tubes == 2)
+    {
+      if (ab + r < l.gap_half)
+        tt *= l.gap_level;
+      else if (!(ab - r > l.gap_half))
+        return Cover::Partial;
+    }
+    if (l.inv_soft_edge > 0.0f)
+    {
+      // deeper than the diffuser edge: styled()'s ramp factor is exactly 1
+      if (!((std::min(l.hl - aa, l.hw - ab) - r) * l.inv_soft_edge > 1.0 + 1e-3))
+        return Cover::Partial;
+      tt = ceil.albedo + (tt - ceil.albedo) * 1.0f;
+    }
+    t = tt;
+    return Cover::Inside;
+  }
+
+  //! Louvre bars over the interval `e` +- `r` (m from the lamp's end along its axis): 1 = all on
+  //! one bar, 0 = on none, -1 = undecided.
+  static int barCover(const ActiveLamp& l, double e, double r)
+  {
+    const double sp = l.bar_spacing, bh = l.bar_half_width;
+    if (!(r < 0.5 * sp))
+      return -1;
+    const long k0 = std::lround(e / sp);
+    for (long k = std::max(1L, k0 - 1); k <= std::min(static_cast<long>(l.bars), k0 + 1); ++k)
+    {
+      const double lo = k * sp - bh, hi = k * sp + bh;
+      if (e + r < lo || e - r > hi)
+        continue;
+      return e - r > lo && e + r < hi ? 1 : -1;
+    }
+    return 0;
+  }
+
+  //! Sum over the sub-samples of a pixel that sees only the ceiling, direction (`qx`, `qy`)
+  //! +- `rq`: exact when its sub-samples are on one tile, off the seams and the mean is away
+  //! from texture cell edges, else from the sub-samples.
+  float backgroundSum(const Ray* ray, int nsub, double qx, double qy, double rq) const
+  {
+    if (!ceil.visible)
+      return 0.0f;  // pixelSum(): no tube, no halo, no ceiling
+    // the seam gains of nsub sub-samples off the seams (1 each) sum exactly to nsub
+    const float nf = static_cast<float>(nsub);
+    if (!ceil.textured)
+      return 0.0f + nf * ceil.albedo;
+    const double x = ox + ceil.dz * qx, y = oy + ceil.dz * qy;
+    const double r = ceil.dz * rq + kFastMargin;
+    int32_t i = 0, j = 0;
+    if (!offSeams(x, r, i) || !offSeams(y, r, j))
+      return pixelSumNear(ray, nsub, nullptr, 0);
+    if (ceil.tile_var <= 0.0f)
+      return 0.0f + nf * ceil.albedo;
+    int32_t ci = 0, cj = 0;
+    if (!fineCell(x, ci) || !fineCell(y, cj))
+      return pixelSumNear(ray, nsub, nullptr, 0);
+    return 0.0f + nf * albedoOfCells(ceil, i, j, ci, cj);
+  }
+
+  //! Whether every point within `r` (m) of `x` is off the seams of one tile (seamGain() as
+  //! computed in float, whose tile coordinate is offset by kTileOffset); `tile` = its index.
+  bool offSeams(double x, double r, int32_t& tile) const
+  {
+    const double t = x * ceil.inv_tile;
+    const double ft = floorOf(t);
+    const double f = t - ft;
+    const double tol = r * ceil.inv_tile + (kTileOffset + std::abs(t)) * 2.4e-7;
+    tile = static_cast<int32_t>(ft);
+    return f - tol > ceil.seam_half && f + tol < 1.0f - ceil.seam_half;
+  }
+
+  //! Fine texture cell of `x` (m) unless `x` is within kFastMargin of a cell edge.
+  static bool fineCell(double x, int32_t& cell)
+  {
+    const double c = x * static_cast<double>(1.0f / kFineCell);
+    const double fc = floorOf(c);
+    const double tol = kFastMargin * static_cast<double>(1.0f / kFineCell);
+    cell = static_cast<int32_t>(fc);
+    return c - fc > tol && c - fc < 1.0 - tol;
+  }
+
+  //! floor() without the library call (no SSE4.1 assumed).
+  static double floorOf(double x)
+  {
+    const double t = static_cast<double>(static_cast<int64_t>(x));
+    return t > x ? t - 1.0 : t;
+  }
+
+  //! Fast path of pixelSum() for an upright camera: `fp` is the pixel's footprint, `lamps`[0..`nl`)
+  //! the lamps that may touch its block, `near` scratch for at least `nl` lamps.
+  float fastPixelSum(const Ray* ray, int nsub, const Footprint& fp, const ActiveLamp* const* lamps, int nl,
+                     const ActiveLamp** near) const
+  {
+    double qx = 0.0, qy = 0.0, rq = 0.0;
+    footprintDirection(fp.x, fp.y, fp.r, qx, qy, rq);
+    int nn = 0;
+    bool inside = false;
+    float t = 0.0f;
+    for (int k = 0; k < nl; ++k)
+    {
+      const Cover c = cover(*lamps[k], qx, qy, rq, t);
+      if (c == Cover::Miss)
+        continue;
+      inside = nn == 0 && c == Cover::Inside;
+      near[nn++] = lamps[k];
+    }
+    if (nn == 0)
+      return backgroundSum(ray, nsub, qx, qy, rq);
+    if (nn == 1 && inside)
+    {
+      float tube_sum = 0.0f;  // as pixelSum() adds them
+      for (int s = 0; s < nsub; ++s)
+        tube_sum += t;
+      return tube_sum + 0.0f;
+    }
+    return pixelSumNear(ray, nsub, near, nn);
   }
 
   //! Radiance of lamp `l` at `a` (m) along its long axis from its centre: the tube, or a louvre bar.
@@ -556,8 +816,58 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
 
+  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_);
+  if (frame.upright)
+    integrateFast(frame);
+  else
+    integrate(frame);
+  expose(motionBlur(options.motion_blur_px), options, rng, out, step);
+}
+
+void CeilingRenderer::renderReference(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
+                                      const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step)
+{
+  checkRenderArguments(options, world_T_camera, camera_.width, out, step);
+  if (options.supersample != supersample_)
+    buildRays(options.supersample);
+  active_.clear();
+  prepareLamps(scene.lamps, world_T_camera, options);
+  prepareLamps(scene.extras, world_T_camera, options);
   integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_));
   expose(motionBlur(options.motion_blur_px), options, rng, out, step);
+}
+
+void CeilingRenderer::integrateFast(const Frame& frame)
+{
+  const int n = supersample_;
+  const int nsub = n * n;
+  const float inv_nsub = 1.0f / static_cast<float>(nsub);
+  const int width = camera_.width, height = camera_.height;
+  const int blocks_u = (width + kBlock - 1) / kBlock;
+  float* const rad = buffer_.data();
+  block_lamps_.resize(active_.size());
+  near_lamps_.resize(active_.size());
+  for (int bv = 0; bv * kBlock < height; ++bv)
+    for (int bu = 0; bu < blocks_u; ++bu)
+    {
+      // lamps whose box may hold a sub-sample of the block
+      const Footprint& bf = blocks_[static_cast<size_t>(bv) * blocks_u + bu];
+      double qx = 0.0, qy = 0.0, rq = 0.0;
+      frame.footprintDirection(bf.x, bf.y, bf.r, qx, qy, rq);
+      int nl = 0;
+      for (const ActiveLamp& l : active_)
+        if (frame.mayTouch(l, qx, qy, rq))
+          block_lamps_[nl++] = &l;
+      const int v_end = std::min(height, (bv + 1) * kBlock), u_end = std::min(width, (bu + 1) * kBlock);
+      for (int v = bv * kBlock; v < v_end; ++v)
+        for (int u = bu * kBlock; u < u_end; ++u)
+        {
+          const size_t p = static_cast<size_t>(v) * width + u;
+          rad[p] = frame.fastPixelSum(rays_.data() + p * nsub, nsub, footprint_[p], block_lamps_.data(), nl,
+                                      near_lamps_.data()) *
+                   inv_nsub;
+        }
+    }
 }
 
 void CeilingRenderer::integrate(const Frame& frame)

@@ -116,9 +116,17 @@ struct LampTruth
 //! @brief Renders mono8 frames of a ceiling for one camera model.
 //!
 //! The undistorted ray of every raw sub-sample is computed once (CameraModel::rawToNormalized) in
-//! the constructor, along with per-pixel vignetting; render() only intersects those rays with the
-//! lamp and ceiling planes and allocates nothing (unless `supersample` changes, which rebuilds the
-//! rays, or a frame shows more lamps than any frame before).
+//! the constructor, along with per-pixel vignetting and each pixel's footprint (the mean of its
+//! rays and how far they spread); render() only intersects those rays with the lamp and ceiling
+//! planes and allocates nothing (unless `supersample` changes, which rebuilds the rays, or a frame
+//! shows more lamps than any frame before).
+//!
+//! For an upright camera (optical axis vertical: a level robot) render() decides most pixels
+//! from their footprint alone: a pixel whose sub-samples all fall on one tile off the seams, or
+//! all on one spot of a lamp's tube, gets the value the sub-samples would give, computed with the
+//! same float operations, and only pixels on lamp edges, halos, louvre-bar edges and seams are
+//! sampled. The decisions are conservative, so frames are identical to renderReference()'s (the
+//! renderer before that fast path, which also serves tilted cameras).
 class CeilingRenderer
 {
 public:
@@ -133,6 +141,11 @@ public:
   //! on a null `out`, `step` < width, or options out of range (naming the option).
   void render(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera, const RenderOptions& options,
               std::mt19937& rng, uint8_t* out, size_t step);
+  //! @brief The same frame as render() (same arguments, same draws from `rng`), with every
+  //! sub-sample of every pixel intersected with the lamps: the renderer as it was before the fast
+  //! path, kept as the reference for tests (test_sim_renderer_reference) and bench_sim_renderer.
+  void renderReference(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
+                       const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step);
   const CameraModel& camera() const { return camera_; }
   //! @brief Sub-samples per pixel side the rays are currently built for.
   int supersample() const { return supersample_; }
@@ -141,6 +154,12 @@ private:
   struct Ray
   {
     float x, y;  //!< undistorted normalized image point; the ray is (x, y, 1) in the optical frame
+  };
+  //! @brief Where a pixel (or a block of pixels) looks: the mean of its sub-sample rays and the
+  //! largest distance of one of them from that mean (normalized units).
+  struct Footprint
+  {
+    float x, y, r;
   };
   //! @brief A lamp prepared for one frame: plane offset, local frame and culling box.
   struct ActiveLamp
@@ -159,16 +178,22 @@ private:
     float gap_level;       //!< two tubes: gap radiance relative to the tube
     float inv_soft_edge;   //!< 1 / diffuser edge width (1/m), 0 = sharp edge
     float halo_r2;         //!< squared halo radius (m^2), 0 = none
+    float halo_r;          //!< halo radius (m), 0 = none
     float halo_gain;       //!< halo radiance at the rectangle's edge
     float xmin, xmax, ymin, ymax;  //!< world box of rectangle plus halo (m)
   };
   //! @brief One frame's pose, ceiling and lamps; its methods are the per-pixel kernels (.cpp).
   struct Frame;
   void buildRays(int supersample);
+  //! @brief footprint_ and blocks_ from rays_.
+  void buildFootprints();
   void prepareLamps(const std::vector<CeilingLamp>& lamps, const Eigen::Isometry3d& world_T_camera,
                     const RenderOptions& options);
   //! @brief Radiance of every pixel (mean of its sub-samples) into the first plane of buffer_.
   void integrate(const Frame& frame);
+  //! @brief integrate() for an upright camera, deciding pixels from their footprints where that is
+  //! certain (same values).
+  void integrateFast(const Frame& frame);
   //! @brief Blurs the first plane of buffer_ into the second along `blur_px` (px); returns the
   //! plane to expose.
   const float* motionBlur(const Eigen::Vector2d& blur_px);
@@ -182,6 +207,9 @@ private:
   //! contiguous), built once. Two floats instead of a Vector3d: z is always 1, and 8 bytes per ray
   //! keep the 0.9 M rays of a 352x288x3x3 frame at 7 MB of memory traffic per frame.
   std::vector<Ray> rays_;
+  std::vector<Footprint> footprint_;   //!< per pixel, built with rays_
+  std::vector<Footprint> blocks_;      //!< per block of pixels (kBlock x kBlock), built with rays_
+  std::vector<const ActiveLamp*> block_lamps_, near_lamps_;  //!< fast path scratch (capacity kept)
   std::vector<float> vignette_shape_;  //!< per pixel: 0 on axis, 1 at the widest field angle
   std::vector<float> buffer_;          //!< radiance accumulation (2 planes: render, motion blur), allocated once
   std::vector<ActiveLamp> active_;     //!< lamps possibly in view this frame (capacity kept)
