@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -19,6 +22,9 @@ constexpr int kBlock = 8;
 //! sub-samples; far above the float rounding of the sub-sample path (~1e-5 m at 100 m from the
 //! origin) and far below a pixel's footprint (~8 mm), so it costs few pixels the slow path.
 constexpr double kFastMargin = 5e-4;
+//! Fast path: slack (m) of the texture cell of a pixel's mean sub-sample, which the sub-sample
+//! path sums in float (rounding ~1e-5 m at 100 m from the origin).
+constexpr double kCellMargin = 1e-4;
 constexpr int kGaussSegments = 65536;
 
 //! Integer hash (a murmur3 finaliser) of a tile or texture cell: deterministic texture without
@@ -60,6 +66,14 @@ constexpr float kFineCell = 0.05f;
 //! Albedo of the ceiling at a point, without seams: tile-to-tile variation and a fine speckle.
 //! Evaluated once per pixel (the variation is mild and its cells span several pixels), while the
 //! seams, which are thin and high-contrast, are evaluated per sub-sample (seamGain()).
+//! floor(`x`) as an integer, |x| < 2^31 (std::floor on float is a library call without SSE4.1,
+//! which the build does not assume).
+inline int32_t floorToInt(float x)
+{
+  const int32_t i = static_cast<int32_t>(x);
+  return x < static_cast<float>(i) ? i - 1 : i;
+}
+
 //! Albedo of tile (`i`, `j`) at fine texture cell (`ci`, `cj`) (textured ceiling with variation).
 inline float albedoOfCells(const CeilingParams& c, int32_t i, int32_t j, int32_t ci, int32_t cj)
 {
@@ -72,10 +86,10 @@ inline float ceilingAlbedo(const CeilingParams& c, float x, float y)
 {
   if (!c.textured || c.tile_var <= 0.0f)
     return c.albedo;
-  const int32_t i = static_cast<int32_t>(std::floor(x * c.inv_tile));
-  const int32_t j = static_cast<int32_t>(std::floor(y * c.inv_tile));
-  const int32_t ci = static_cast<int32_t>(std::floor(x * (1.0f / kFineCell)));
-  const int32_t cj = static_cast<int32_t>(std::floor(y * (1.0f / kFineCell)));
+  const int32_t i = floorToInt(x * c.inv_tile);
+  const int32_t j = floorToInt(y * c.inv_tile);
+  const int32_t ci = floorToInt(x * (1.0f / kFineCell));
+  const int32_t cj = floorToInt(y * (1.0f / kFineCell));
   return albedoOfCells(c, i, j, ci, cj);
 }
 
@@ -329,6 +343,9 @@ void CeilingRenderer::buildRays(int supersample)
         }
     }
   max_half_angle_ = std::atan(std::sqrt(max_tan2));
+  max_ray_ = 0.0;
+  for (const Ray& r : rays_)
+    max_ray_ = std::max(max_ray_, static_cast<double>(std::max(std::abs(r.x), std::abs(r.y))));
   max_pixel_spread_ = static_cast<float>(std::sqrt(max_spread2) * 1.01 + 1e-6);
   buildFootprints();
 }
@@ -446,7 +463,7 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
 struct CeilingRenderer::Frame
 {
   Frame(const Eigen::Isometry3d& world_T_camera, const CeilingScene& scene, const std::vector<ActiveLamp>& active,
-        float max_pixel_spread)
+        float max_pixel_spread, double max_ray)
   {
     const Eigen::Matrix3f r = world_T_camera.linear().cast<float>();
     const Eigen::Vector3f o = world_T_camera.translation().cast<float>();
@@ -461,6 +478,33 @@ struct CeilingRenderer::Frame
     upright = r20 == 0.0f && r21 == 0.0f && r22 > 0.0f;
     upright_inv = upright ? 1.0f / r22 : 0.0f;
     spread_q = max_pixel_spread * upright_inv;
+    if (upright && ceil.visible && ceil.textured)
+      prepareCeilingCoordinates(max_ray);
+    textured_background = upright && ceil.visible && ceil.textured && ceil.tile_var > 0.0f;
+  }
+
+  //! Fast path: tile and fine-cell coordinates of a footprint centre as affine functions of it, and
+  //! the tolerances of decisions taken from them (`max_ray`: largest |x| or |y| of any ray).
+  void prepareCeilingCoordinates(double max_ray)
+  {
+    const double k = static_cast<double>(ceil.dz) * upright_inv;  // plane offset per unit of ray
+    const double inv_cell = static_cast<double>(1.0f / kFineCell);
+    const auto affine = [&](float* c, double o, double a, double b, double c0, double scale) {
+      c[0] = static_cast<float>((o + k * c0) * scale);
+      c[1] = static_cast<float>(k * a * scale);
+      c[2] = static_cast<float>(k * b * scale);
+      // the coordinates' size bounds the float rounding of evaluating them (a few ulp)
+      return (std::abs(c[0]) + max_ray * (std::abs(c[1]) + std::abs(c[2]))) * 4.8e-7;
+    };
+    const double inv_tile = ceil.inv_tile;
+    const double ex = affine(tile_x, ox, r00, r01, r02, inv_tile), ey = affine(tile_y, oy, r10, r11, r12, inv_tile);
+    const double cx = affine(cell_x, ox, r00, r01, r02, inv_cell), cy = affine(cell_y, oy, r10, r11, r12, inv_cell);
+    tile_per_r = static_cast<float>(k * inv_tile);
+    // seamGain() rounds its tile coordinate to a float offset by kTileOffset: ~1 ulp at 4096+
+    const double tile_extent = std::max(std::abs(tile_x[0]), std::abs(tile_y[0])) +
+                               max_ray * (std::abs(tile_x[1]) + std::abs(tile_x[2]) + std::abs(tile_y[1]) + std::abs(tile_y[2]));
+    tile_tol = static_cast<float>(kFastMargin * inv_tile + std::max(ex, ey) + (kTileOffset + tile_extent) * 2.4e-7);
+    cell_tol = static_cast<float>(kCellMargin * inv_cell + std::max(cx, cy));
   }
 
   //! Sum over the `nsub` sub-samples from `ray` on (one pixel) of the radiance each sees.
@@ -682,10 +726,18 @@ struct CeilingRenderer::Frame
     return 0;
   }
 
-  //! Sum over the sub-samples of a pixel that sees only the ceiling, direction (`qx`, `qy`)
-  //! +- `rq`: exact when its sub-samples are on one tile, off the seams and the mean is away
-  //! from texture cell edges, else from the sub-samples.
-  float backgroundSum(const Ray* ray, int nsub, double qx, double qy, double rq) const
+  //! Fast path: the albedo of the texture cells last looked up.
+  struct AlbedoCache
+  {
+    bool valid = false;
+    int32_t i = 0, j = 0, ci = 0, cj = 0;
+    float albedo = 0.0f;
+  };
+
+  //! Sum over the sub-samples of a pixel that sees only the ceiling (footprint `fp`): exact when
+  //! its sub-samples are on one tile off the seams and its centre is away from texture cell
+  //! edges, else from the sub-samples. `cache` holds the albedo of the last cells looked up.
+  float backgroundSum(const Ray* ray, int nsub, const Footprint& fp, AlbedoCache& cache) const
   {
     if (!ceil.visible)
       return 0.0f;  // pixelSum(): no tube, no halo, no ceiling
@@ -693,53 +745,94 @@ struct CeilingRenderer::Frame
     const float nf = static_cast<float>(nsub);
     if (!ceil.textured)
       return 0.0f + nf * ceil.albedo;
-    const double x = ox + ceil.dz * qx, y = oy + ceil.dz * qy;
-    const double r = ceil.dz * rq + kFastMargin;
+    const float rt = fp.r * tile_per_r + tile_tol;
     int32_t i = 0, j = 0;
-    if (!offSeams(x, r, i) || !offSeams(y, r, j))
+    if (!offSeams(tile_x[0] + tile_x[1] * fp.x + tile_x[2] * fp.y, rt, i) ||
+        !offSeams(tile_y[0] + tile_y[1] * fp.x + tile_y[2] * fp.y, rt, j))
       return pixelSumNear(ray, nsub, nullptr, 0);
     if (ceil.tile_var <= 0.0f)
       return 0.0f + nf * ceil.albedo;
     int32_t ci = 0, cj = 0;
-    if (!fineCell(x, ci) || !fineCell(y, cj))
+    if (!insideCell(cell_x[0] + cell_x[1] * fp.x + cell_x[2] * fp.y, ci) ||
+        !insideCell(cell_y[0] + cell_y[1] * fp.x + cell_y[2] * fp.y, cj))
       return pixelSumNear(ray, nsub, nullptr, 0);
-    return 0.0f + nf * albedoOfCells(ceil, i, j, ci, cj);
+    if (i != cache.i || j != cache.j || ci != cache.ci || cj != cache.cj || !cache.valid)
+      cache = AlbedoCache{ true, i, j, ci, cj, albedoOfCells(ceil, i, j, ci, cj) };
+    return 0.0f + nf * cache.albedo;
   }
 
-  //! Whether every point within `r` (m) of `x` is off the seams of one tile (seamGain() as
-  //! computed in float, whose tile coordinate is offset by kTileOffset); `tile` = its index.
-  bool offSeams(double x, double r, int32_t& tile) const
+#if defined(__SSE2__)
+  //! backgroundSum() of the four pixels of footprints `fp`[0..4) at once for a textured ceiling
+  //! with texture variation: true and `out` = their sums when all four are decided by their
+  //! footprints, false (`out` untouched) when one needs its sub-samples.
+  bool backgroundSum4(const Footprint* fp, float nf, AlbedoCache& cache, float* out) const
   {
-    const double t = x * ceil.inv_tile;
-    const double ft = floorOf(t);
-    const double f = t - ft;
-    const double tol = r * ceil.inv_tile + (kTileOffset + std::abs(t)) * 2.4e-7;
-    tile = static_cast<int32_t>(ft);
-    return f - tol > ceil.seam_half && f + tol < 1.0f - ceil.seam_half;
+    const __m128 fx = _mm_setr_ps(fp[0].x, fp[1].x, fp[2].x, fp[3].x);
+    const __m128 fy = _mm_setr_ps(fp[0].y, fp[1].y, fp[2].y, fp[3].y);
+    const __m128 fr = _mm_setr_ps(fp[0].r, fp[1].r, fp[2].r, fp[3].r);
+    const __m128 rt = _mm_add_ps(_mm_mul_ps(fr, _mm_set1_ps(tile_per_r)), _mm_set1_ps(tile_tol));
+    __m128i ti, tj, ci, cj;
+    __m128 ok = inside4(affine4(tile_x, fx, fy), rt, ceil.seam_half, ti);
+    ok = _mm_and_ps(ok, inside4(affine4(tile_y, fx, fy), rt, ceil.seam_half, tj));
+    ok = _mm_and_ps(ok, inside4(affine4(cell_x, fx, fy), _mm_set1_ps(cell_tol), 0.0f, ci));
+    ok = _mm_and_ps(ok, inside4(affine4(cell_y, fx, fy), _mm_set1_ps(cell_tol), 0.0f, cj));
+    if (_mm_movemask_ps(ok) != 0xf)
+      return false;
+    alignas(16) int32_t i[4], j[4], ki[4], kj[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i), ti);
+    _mm_store_si128(reinterpret_cast<__m128i*>(j), tj);
+    _mm_store_si128(reinterpret_cast<__m128i*>(ki), ci);
+    _mm_store_si128(reinterpret_cast<__m128i*>(kj), cj);
+    for (int k = 0; k < 4; ++k)
+    {
+      if (i[k] != cache.i || j[k] != cache.j || ki[k] != cache.ci || kj[k] != cache.cj || !cache.valid)
+        cache = AlbedoCache{ true, i[k], j[k], ki[k], kj[k], albedoOfCells(ceil, i[k], j[k], ki[k], kj[k]) };
+      out[k] = 0.0f + nf * cache.albedo;
+    }
+    return true;
   }
 
-  //! Fine texture cell of `x` (m) unless `x` is within kFastMargin of a cell edge.
-  static bool fineCell(double x, int32_t& cell)
+  static __m128 affine4(const float* c, __m128 x, __m128 y)
   {
-    const double c = x * static_cast<double>(1.0f / kFineCell);
-    const double fc = floorOf(c);
-    const double tol = kFastMargin * static_cast<double>(1.0f / kFineCell);
-    cell = static_cast<int32_t>(fc);
-    return c - fc > tol && c - fc < 1.0 - tol;
+    return _mm_add_ps(_mm_add_ps(_mm_set1_ps(c[0]), _mm_mul_ps(_mm_set1_ps(c[1]), x)), _mm_mul_ps(_mm_set1_ps(c[2]), y));
   }
 
-  //! floor() without the library call (no SSE4.1 assumed).
-  static double floorOf(double x)
+  //! Lanes where `t` +- `r` lies inside (edge, 1 - edge) of the unit cell floor(t) (= `cell`).
+  static __m128 inside4(__m128 t, __m128 r, float edge, __m128i& cell)
   {
-    const double t = static_cast<double>(static_cast<int64_t>(x));
-    return t > x ? t - 1.0 : t;
+    const __m128i ti = _mm_cvttps_epi32(t);
+    const __m128 tf = _mm_cvtepi32_ps(ti);
+    const __m128 below = _mm_cmplt_ps(t, tf);  // negative non-integers truncate upward
+    cell = _mm_add_epi32(ti, _mm_castps_si128(below));
+    const __m128 f = _mm_sub_ps(t, _mm_sub_ps(tf, _mm_and_ps(below, _mm_set1_ps(1.0f))));
+    return _mm_and_ps(_mm_cmpgt_ps(_mm_sub_ps(f, r), _mm_set1_ps(edge)),
+                      _mm_cmplt_ps(_mm_add_ps(f, r), _mm_set1_ps(1.0f - edge)));
+  }
+#endif
+
+  //! Whether the interval `t` +- `r` (tile units) lies off the seams of one tile; `tile` = its index.
+  bool offSeams(float t, float r, int32_t& tile) const
+  {
+    tile = floorToInt(t);
+    const float f = t - static_cast<float>(tile);
+    return f - r > ceil.seam_half && f + r < 1.0f - ceil.seam_half;
+  }
+
+  //! Whether `c` (fine cell units) is farther than cell_tol from a cell edge; `cell` = its index.
+  bool insideCell(float c, int32_t& cell) const
+  {
+    cell = floorToInt(c);
+    const float f = c - static_cast<float>(cell);
+    return f > cell_tol && f < 1.0f - cell_tol;
   }
 
   //! Fast path of pixelSum() for an upright camera: `fp` is the pixel's footprint, `lamps`[0..`nl`)
   //! the lamps that may touch its block, `near` scratch for at least `nl` lamps.
   float fastPixelSum(const Ray* ray, int nsub, const Footprint& fp, const ActiveLamp* const* lamps, int nl,
-                     const ActiveLamp** near) const
+                     const ActiveLamp** near, AlbedoCache& cache) const
   {
+    if (nl == 0)
+      return backgroundSum(ray, nsub, fp, cache);
     double qx = 0.0, qy = 0.0, rq = 0.0;
     footprintDirection(fp.x, fp.y, fp.r, qx, qy, rq);
     int nn = 0;
@@ -754,7 +847,7 @@ struct CeilingRenderer::Frame
       near[nn++] = lamps[k];
     }
     if (nn == 0)
-      return backgroundSum(ray, nsub, qx, qy, rq);
+      return backgroundSum(ray, nsub, fp, cache);
     if (nn == 1 && inside)
     {
       float tube_sum = 0.0f;  // as pixelSum() adds them
@@ -803,6 +896,14 @@ struct CeilingRenderer::Frame
   bool upright;
   float upright_inv;  //!< upright: 1 / that z component
   float spread_q;     //!< upright: max_pixel_spread_ in plane-direction units
+  //! fast path, textured ceiling: tile / fine-cell coordinates = c[0] + c[1] x + c[2] y of a
+  //! footprint centre (x, y)
+  float tile_x[3] = { 0.0f, 0.0f, 0.0f }, tile_y[3] = { 0.0f, 0.0f, 0.0f };
+  float cell_x[3] = { 0.0f, 0.0f, 0.0f }, cell_y[3] = { 0.0f, 0.0f, 0.0f };
+  bool textured_background = false;  //!< fast path: the ceiling seen has tiles and texture variation
+  float tile_per_r = 0.0f;  //!< tile units per unit of footprint radius
+  float tile_tol = 0.0f;    //!< slack of seam decisions (tile units)
+  float cell_tol = 0.0f;    //!< slack of texture cell decisions (cell units)
 };
 
 void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
@@ -816,7 +917,7 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
 
-  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_);
+  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_, max_ray_);
   if (frame.upright)
     integrateFast(frame);
   else
@@ -833,7 +934,7 @@ void CeilingRenderer::renderReference(const CeilingScene& scene, const Eigen::Is
   active_.clear();
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
-  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_));
+  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_, max_ray_));
   expose(motionBlur(options.motion_blur_px), options, rng, out, step);
 }
 
@@ -845,6 +946,7 @@ void CeilingRenderer::integrateFast(const Frame& frame)
   const int width = camera_.width, height = camera_.height;
   const int blocks_u = (width + kBlock - 1) / kBlock;
   float* const rad = buffer_.data();
+  Frame::AlbedoCache cache;
   block_lamps_.resize(active_.size());
   near_lamps_.resize(active_.size());
   for (int bv = 0; bv * kBlock < height; ++bv)
@@ -862,9 +964,23 @@ void CeilingRenderer::integrateFast(const Frame& frame)
       for (int v = bv * kBlock; v < v_end; ++v)
         for (int u = bu * kBlock; u < u_end; ++u)
         {
+#if defined(__SSE2__)
+          if (nl == 0 && frame.textured_background && u + 4 <= u_end)
+          {
+            float sums[4];
+            const size_t p = static_cast<size_t>(v) * width + u;
+            if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), cache, sums))
+            {
+              for (int k = 0; k < 4; ++k)
+                rad[p + k] = sums[k] * inv_nsub;
+              u += 3;
+              continue;
+            }
+          }
+#endif
           const size_t p = static_cast<size_t>(v) * width + u;
           rad[p] = frame.fastPixelSum(rays_.data() + p * nsub, nsub, footprint_[p], block_lamps_.data(), nl,
-                                      near_lamps_.data()) *
+                                      near_lamps_.data(), cache) *
                    inv_nsub;
         }
     }
