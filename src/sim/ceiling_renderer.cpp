@@ -343,9 +343,7 @@ void CeilingRenderer::buildRays(int supersample)
         }
     }
   max_half_angle_ = std::atan(std::sqrt(max_tan2));
-  max_ray_ = 0.0;
-  for (const Ray& r : rays_)
-    max_ray_ = std::max(max_ray_, static_cast<double>(std::max(std::abs(r.x), std::abs(r.y))));
+
   max_pixel_spread_ = static_cast<float>(std::sqrt(max_spread2) * 1.01 + 1e-6);
   buildFootprints();
 }
@@ -484,7 +482,7 @@ struct CeilingRenderer::Frame
   }
 
   //! Fast path: tile and fine-cell coordinates of a footprint centre as affine functions of it, and
-  //! the tolerances of decisions taken from them (`max_ray`: largest |x| or |y| of any ray).
+  //! the tolerances of decisions taken from them (`max_ray`: a bound on |x| and |y| of any ray).
   void prepareCeilingCoordinates(double max_ray)
   {
     const double k = static_cast<double>(ceil.dz) * upright_inv;  // plane offset per unit of ray
@@ -511,7 +509,7 @@ struct CeilingRenderer::Frame
   float pixelSum(const Ray* ray, int nsub) const
   {
     const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
-    return subSampleSum(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+    return subSampleSum<false>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
       lampsAlong(qx, qy, lamps_stop, tube, halo);
     });
   }
@@ -520,7 +518,13 @@ struct CeilingRenderer::Frame
   //! kernel, for pixels where the other lamps are known to contribute nothing.
   float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
   {
-    return subSampleSum(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+    if (nn == 0)
+      return subSampleSum<true>(ray, nsub, [](float, float, float&, float&) {});
+    if (nn == 1)
+      return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+        lampAlong(*near[0], qx, qy, tube, halo);
+      });
+    return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
       for (int k = 0; k < nn; ++k)
         lampAlong(*near[k], qx, qy, tube, halo);
     });
@@ -528,7 +532,8 @@ struct CeilingRenderer::Frame
 
   //! Sum over the `nsub` sub-samples from `ray` on of the radiance each sees, with
   //! `lamps_along`(qx, qy, tube, halo) doing what lampsAlong() does for the lamps to test.
-  template <class LampsAlong>
+  //! `kUpright`: the caller knows the camera is upright (planeDirection() without its test).
+  template <bool kUpright, class LampsAlong>
   float subSampleSum(const Ray* ray, int nsub, const LampsAlong& lamps_along) const
   {
     float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
@@ -539,7 +544,12 @@ struct CeilingRenderer::Frame
     for (int s = 0; s < nsub; ++s, ++ray)
     {
       float qx = 0.0f, qy = 0.0f;
-      if (!planeDirection(*ray, qx, qy))
+      if (kUpright)
+      {
+        qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;  // planeDirection() when upright
+        qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      }
+      else if (!planeDirection(*ray, qx, qy))
         continue;  // horizontal or pointing down: black
       float tube = -1.0f;
       float halo = 0.0f;
@@ -917,7 +927,7 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
 
-  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_, max_ray_);
+  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_));
   if (frame.upright)
     integrateFast(frame);
   else
@@ -934,7 +944,7 @@ void CeilingRenderer::renderReference(const CeilingScene& scene, const Eigen::Is
   active_.clear();
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
-  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_, max_ray_));
+  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_)));
   expose(motionBlur(options.motion_blur_px), options, rng, out, step);
 }
 

@@ -215,7 +215,6 @@ private:
   std::vector<ActiveLamp> active_;     //!< lamps possibly in view this frame (capacity kept)
   std::vector<float> gauss_table_;     //!< normal quantiles for the sensor noise (inverse-CDF sampling)
   double max_half_angle_ = 0.0;        //!< widest ray angle from the optical axis (rad)
-  double max_ray_ = 0.0;               //!< largest |x| or |y| of any ray (normalized units)
   float max_pixel_spread_ = 0.0f;      //!< largest distance of a sub-sample ray from its pixel's first one
 };
 
