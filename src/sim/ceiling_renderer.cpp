@@ -955,30 +955,44 @@ void CeilingRenderer::integrateFast(const Frame& frame)
   const float inv_nsub = 1.0f / static_cast<float>(nsub);
   const int width = camera_.width, height = camera_.height;
   const int blocks_u = (width + kBlock - 1) / kBlock;
+  const size_t nact = active_.size();
   float* const rad = buffer_.data();
   Frame::AlbedoCache cache;
-  block_lamps_.resize(active_.size());
-  near_lamps_.resize(active_.size());
+  // per block of a row, a list of lamps ended by a null pointer
+  const size_t list = nact + 1;
+  block_lamps_.resize(static_cast<size_t>(blocks_u) * list);
+  near_lamps_.resize(nact);
   for (int bv = 0; bv * kBlock < height; ++bv)
+  {
+    // per block of this row: the lamps whose box may hold one of its sub-samples
     for (int bu = 0; bu < blocks_u; ++bu)
     {
-      // lamps whose box may hold a sub-sample of the block
       const Footprint& bf = blocks_[static_cast<size_t>(bv) * blocks_u + bu];
       double qx = 0.0, qy = 0.0, rq = 0.0;
       frame.footprintDirection(bf.x, bf.y, bf.r, qx, qy, rq);
-      int nl = 0;
+      const ActiveLamp** lamps = block_lamps_.data() + bu * list;
       for (const ActiveLamp& l : active_)
         if (frame.mayTouch(l, qx, qy, rq))
-          block_lamps_[nl++] = &l;
-      const int v_end = std::min(height, (bv + 1) * kBlock), u_end = std::min(width, (bu + 1) * kBlock);
-      for (int v = bv * kBlock; v < v_end; ++v)
+          *lamps++ = &l;
+      *lamps = nullptr;
+    }
+    // pixels in raster order, so that the rays and footprints stream through the cache
+    const int v_end = std::min(height, (bv + 1) * kBlock);
+    for (int v = bv * kBlock; v < v_end; ++v)
+      for (int bu = 0; bu < blocks_u; ++bu)
+      {
+        const ActiveLamp* const* lamps = block_lamps_.data() + bu * list;
+        int nl = 0;
+        while (lamps[nl] != nullptr)
+          ++nl;
+        const int u_end = std::min(width, (bu + 1) * kBlock);
         for (int u = bu * kBlock; u < u_end; ++u)
         {
+          const size_t p = static_cast<size_t>(v) * width + u;
 #if defined(__SSE2__)
           if (nl == 0 && frame.textured_background && u + 4 <= u_end)
           {
             float sums[4];
-            const size_t p = static_cast<size_t>(v) * width + u;
             if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), cache, sums))
             {
               for (int k = 0; k < 4; ++k)
@@ -988,12 +1002,12 @@ void CeilingRenderer::integrateFast(const Frame& frame)
             }
           }
 #endif
-          const size_t p = static_cast<size_t>(v) * width + u;
-          rad[p] = frame.fastPixelSum(rays_.data() + p * nsub, nsub, footprint_[p], block_lamps_.data(), nl,
-                                      near_lamps_.data(), cache) *
+          rad[p] = frame.fastPixelSum(rays_.data() + p * nsub, nsub, footprint_[p], lamps, nl, near_lamps_.data(),
+                                      cache) *
                    inv_nsub;
         }
-    }
+      }
+  }
 }
 
 void CeilingRenderer::integrate(const Frame& frame)
