@@ -232,11 +232,31 @@ void addShifted(const float* rad, float* dst, int width, int height, float sx, f
     const float* row0 = rad + static_cast<size_t>(v0) * width;
     const float* row1 = rad + static_cast<size_t>(v1) * width;
     float* drow = dst + static_cast<size_t>(v) * width;
-    for (int u = 0; u < width; ++u)
+    // columns whose both samples u + ix, u + ix + 1 are inside the row need no clamping
+    const int in_begin = std::clamp(-ix, 0, width), in_end = std::clamp(width - 1 - ix, in_begin, width);
+    int u = 0;
+    const auto clamped = [&](int u_stop) {
+      for (; u < u_stop; ++u)
+      {
+        const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
+        drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+      }
+    };
+    clamped(in_begin);
+#if defined(__SSE2__)
+    // the same operations in the same order, four columns at a time
+    const __m128 a00 = _mm_set1_ps(w00), a10 = _mm_set1_ps(w10), a01 = _mm_set1_ps(w01), a11 = _mm_set1_ps(w11);
+    for (; u + 4 <= in_end; u += 4)
     {
-      const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
-      drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+      const float* s0 = row0 + u + ix;
+      const float* s1 = row1 + u + ix;
+      __m128 acc = _mm_add_ps(_mm_mul_ps(a00, _mm_loadu_ps(s0)), _mm_mul_ps(a10, _mm_loadu_ps(s0 + 1)));
+      acc = _mm_add_ps(acc, _mm_mul_ps(a01, _mm_loadu_ps(s1)));
+      acc = _mm_add_ps(acc, _mm_mul_ps(a11, _mm_loadu_ps(s1 + 1)));
+      _mm_storeu_ps(drow + u, _mm_add_ps(_mm_loadu_ps(drow + u), acc));
     }
+#endif
+    clamped(width);
   }
 }
 
