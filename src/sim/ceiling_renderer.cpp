@@ -461,7 +461,7 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
     a.gap_level = static_cast<float>(std::clamp(l.gap_level, 0.0, 1.0));
     a.inv_soft_edge = l.soft_edge > 0.0 ? static_cast<float>(1.0 / l.soft_edge) : 0.0f;
     a.halo_r2 = halo ? static_cast<float>(options.halo_radius * options.halo_radius) : 0.0f;
-    a.halo_r = halo ? static_cast<float>(options.halo_radius) : 0.0f;
+    a.halo_r = static_cast<float>(std::sqrt(static_cast<double>(a.halo_r2)));  // the fast path's cover()
     a.halo_gain = halo ? static_cast<float>(options.halo_strength * radiance) : 0.0f;
     // world-axis box of the rotated rectangle plus halo
     const double ex = std::abs(a.c) * a.hl + std::abs(a.s) * a.hw + margin;
