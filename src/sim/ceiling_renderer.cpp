@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +16,15 @@ namespace
 {
 
 constexpr int kMaxSupersample = 8;
+//! Fast path: pixels per side of the blocks lamps are culled for.
+constexpr int kBlock = 8;
+//! Fast path: slack (m) of every geometric decision taken from a pixel's footprint instead of its
+//! sub-samples; far above the float rounding of the sub-sample path (~1e-5 m at 100 m from the
+//! origin) and far below a pixel's footprint (~8 mm), so it costs few pixels the slow path.
+constexpr double kFastMargin = 5e-4;
+//! Fast path: slack (m) of the texture cell of a pixel's mean sub-sample, which the sub-sample
+//! path sums in float (rounding ~1e-5 m at 100 m from the origin).
+constexpr double kCellMargin = 1e-4;
 constexpr int kGaussSegments = 65536;
 
 //! Integer hash (a murmur3 finaliser) of a tile or texture cell: deterministic texture without
@@ -54,17 +66,31 @@ constexpr float kFineCell = 0.05f;
 //! Albedo of the ceiling at a point, without seams: tile-to-tile variation and a fine speckle.
 //! Evaluated once per pixel (the variation is mild and its cells span several pixels), while the
 //! seams, which are thin and high-contrast, are evaluated per sub-sample (seamGain()).
+//! floor(`x`) as an integer, |x| < 2^31 (std::floor on float is a library call without SSE4.1,
+//! which the build does not assume).
+inline int32_t floorToInt(float x)
+{
+  const int32_t i = static_cast<int32_t>(x);
+  return x < static_cast<float>(i) ? i - 1 : i;
+}
+
+//! Albedo of tile (`i`, `j`) at fine texture cell (`ci`, `cj`) (textured ceiling with variation).
+inline float albedoOfCells(const CeilingParams& c, int32_t i, int32_t j, int32_t ci, int32_t cj)
+{
+  float a = c.albedo * (1.0f + c.tile_var * hashToSigned(hashCell(i, j, 0x9e3779b9u)));
+  a *= 1.0f + c.fine_var * hashToSigned(hashCell(ci, cj, 0x7f4a7c15u));
+  return a;
+}
+
 inline float ceilingAlbedo(const CeilingParams& c, float x, float y)
 {
   if (!c.textured || c.tile_var <= 0.0f)
     return c.albedo;
-  const int32_t i = static_cast<int32_t>(std::floor(x * c.inv_tile));
-  const int32_t j = static_cast<int32_t>(std::floor(y * c.inv_tile));
-  float a = c.albedo * (1.0f + c.tile_var * hashToSigned(hashCell(i, j, 0x9e3779b9u)));
-  const int32_t ci = static_cast<int32_t>(std::floor(x * (1.0f / kFineCell)));
-  const int32_t cj = static_cast<int32_t>(std::floor(y * (1.0f / kFineCell)));
-  a *= 1.0f + c.fine_var * hashToSigned(hashCell(ci, cj, 0x7f4a7c15u));
-  return a;
+  const int32_t i = floorToInt(x * c.inv_tile);
+  const int32_t j = floorToInt(y * c.inv_tile);
+  const int32_t ci = floorToInt(x * (1.0f / kFineCell));
+  const int32_t cj = floorToInt(y * (1.0f / kFineCell));
+  return albedoOfCells(c, i, j, ci, cj);
 }
 
 constexpr float kTileOffset = 4096.0f;
@@ -206,11 +232,31 @@ void addShifted(const float* rad, float* dst, int width, int height, float sx, f
     const float* row0 = rad + static_cast<size_t>(v0) * width;
     const float* row1 = rad + static_cast<size_t>(v1) * width;
     float* drow = dst + static_cast<size_t>(v) * width;
-    for (int u = 0; u < width; ++u)
+    // columns whose both samples u + ix, u + ix + 1 are inside the row need no clamping
+    const int in_begin = std::clamp(-ix, 0, width), in_end = std::clamp(width - 1 - ix, in_begin, width);
+    int u = 0;
+    const auto clamped = [&](int u_stop) {
+      for (; u < u_stop; ++u)
+      {
+        const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
+        drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+      }
+    };
+    clamped(in_begin);
+#if defined(__SSE2__)
+    // the same operations in the same order, four columns at a time
+    const __m128 a00 = _mm_set1_ps(w00), a10 = _mm_set1_ps(w10), a01 = _mm_set1_ps(w01), a11 = _mm_set1_ps(w11);
+    for (; u + 4 <= in_end; u += 4)
     {
-      const int u0 = std::clamp(u + ix, 0, width - 1), u1 = std::clamp(u + ix + 1, 0, width - 1);
-      drow[u] += w00 * row0[u0] + w10 * row0[u1] + w01 * row1[u0] + w11 * row1[u1];
+      const float* s0 = row0 + u + ix;
+      const float* s1 = row1 + u + ix;
+      __m128 acc = _mm_add_ps(_mm_mul_ps(a00, _mm_loadu_ps(s0)), _mm_mul_ps(a10, _mm_loadu_ps(s0 + 1)));
+      acc = _mm_add_ps(acc, _mm_mul_ps(a01, _mm_loadu_ps(s1)));
+      acc = _mm_add_ps(acc, _mm_mul_ps(a11, _mm_loadu_ps(s1 + 1)));
+      _mm_storeu_ps(drow + u, _mm_add_ps(_mm_loadu_ps(drow + u), acc));
     }
+#endif
+    clamped(width);
   }
 }
 
@@ -317,7 +363,59 @@ void CeilingRenderer::buildRays(int supersample)
         }
     }
   max_half_angle_ = std::atan(std::sqrt(max_tan2));
+
   max_pixel_spread_ = static_cast<float>(std::sqrt(max_spread2) * 1.01 + 1e-6);
+  buildFootprints();
+}
+
+void CeilingRenderer::buildFootprints()
+{
+  const int width = camera_.width, height = camera_.height;
+  const size_t nsub = static_cast<size_t>(supersample_) * static_cast<size_t>(supersample_);
+  footprint_.resize(static_cast<size_t>(width) * static_cast<size_t>(height));
+  // the footprint of the rays [first, first + count): mean, and the farthest ray from it
+  const auto footprint = [](const Ray* first, size_t count, double mx, double my) {
+    double r2 = 0.0;
+    for (const Ray* ray = first; ray != first + count; ++ray)
+      r2 = std::max(r2, (ray->x - mx) * (ray->x - mx) + (ray->y - my) * (ray->y - my));
+    // float rounding of the stored centre and radius is covered by the fast path's margin
+    return Footprint{ static_cast<float>(mx), static_cast<float>(my), static_cast<float>(std::sqrt(r2) * 1.001 + 1e-7) };
+  };
+  for (size_t p = 0; p < footprint_.size(); ++p)
+  {
+    double mx = 0.0, my = 0.0;
+    for (size_t s = 0; s < nsub; ++s)
+    {
+      mx += rays_[p * nsub + s].x;
+      my += rays_[p * nsub + s].y;
+    }
+    footprint_[p] = footprint(&rays_[p * nsub], nsub, mx / nsub, my / nsub);
+  }
+  const int blocks_u = (width + kBlock - 1) / kBlock, blocks_v = (height + kBlock - 1) / kBlock;
+  blocks_.resize(static_cast<size_t>(blocks_u) * static_cast<size_t>(blocks_v));
+  for (int bv = 0; bv < blocks_v; ++bv)
+    for (int bu = 0; bu < blocks_u; ++bu)
+    {
+      const int v_end = std::min(height, (bv + 1) * kBlock), u_end = std::min(width, (bu + 1) * kBlock);
+      double mx = 0.0, my = 0.0, r = 0.0;
+      for (int v = bv * kBlock; v < v_end; ++v)
+        for (int u = bu * kBlock; u < u_end; ++u)
+        {
+          mx += footprint_[static_cast<size_t>(v) * width + u].x;
+          my += footprint_[static_cast<size_t>(v) * width + u].y;
+        }
+      const double count = static_cast<double>((v_end - bv * kBlock) * (u_end - bu * kBlock));
+      mx /= count;
+      my /= count;
+      for (int v = bv * kBlock; v < v_end; ++v)
+      {
+        const size_t p = static_cast<size_t>(v) * width + bu * kBlock;
+        r = std::max(r, static_cast<double>(
+                            footprint(&rays_[p * nsub], nsub * static_cast<size_t>(u_end - bu * kBlock), mx, my).r));
+      }
+      blocks_[static_cast<size_t>(bv) * blocks_u + bu] =
+          Footprint{ static_cast<float>(mx), static_cast<float>(my), static_cast<float>(r) };
+    }
 }
 
 void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const Eigen::Isometry3d& world_T_camera,
@@ -363,6 +461,7 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
     a.gap_level = static_cast<float>(std::clamp(l.gap_level, 0.0, 1.0));
     a.inv_soft_edge = l.soft_edge > 0.0 ? static_cast<float>(1.0 / l.soft_edge) : 0.0f;
     a.halo_r2 = halo ? static_cast<float>(options.halo_radius * options.halo_radius) : 0.0f;
+    a.halo_r = static_cast<float>(std::sqrt(static_cast<double>(a.halo_r2)));  // the fast path's cover()
     a.halo_gain = halo ? static_cast<float>(options.halo_strength * radiance) : 0.0f;
     // world-axis box of the rotated rectangle plus halo
     const double ex = std::abs(a.c) * a.hl + std::abs(a.s) * a.hw + margin;
@@ -382,7 +481,7 @@ void CeilingRenderer::prepareLamps(const std::vector<CeilingLamp>& lamps, const 
 struct CeilingRenderer::Frame
 {
   Frame(const Eigen::Isometry3d& world_T_camera, const CeilingScene& scene, const std::vector<ActiveLamp>& active,
-        float max_pixel_spread)
+        float max_pixel_spread, double max_ray)
   {
     const Eigen::Matrix3f r = world_T_camera.linear().cast<float>();
     const Eigen::Vector3f o = world_T_camera.translation().cast<float>();
@@ -397,25 +496,84 @@ struct CeilingRenderer::Frame
     upright = r20 == 0.0f && r21 == 0.0f && r22 > 0.0f;
     upright_inv = upright ? 1.0f / r22 : 0.0f;
     spread_q = max_pixel_spread * upright_inv;
+    if (upright && ceil.visible && ceil.textured)
+      prepareCeilingCoordinates(max_ray);
+    textured_background = upright && ceil.visible && ceil.textured && ceil.tile_var > 0.0f;
+  }
+
+  //! Fast path: tile and fine-cell coordinates of a footprint centre as affine functions of it, and
+  //! the tolerances of decisions taken from them (`max_ray`: a bound on |x| and |y| of any ray).
+  void prepareCeilingCoordinates(double max_ray)
+  {
+    const double k = static_cast<double>(ceil.dz) * upright_inv;  // plane offset per unit of ray
+    const double inv_cell = static_cast<double>(1.0f / kFineCell);
+    const auto affine = [&](float* c, double o, double a, double b, double c0, double scale) {
+      c[0] = static_cast<float>((o + k * c0) * scale);
+      c[1] = static_cast<float>(k * a * scale);
+      c[2] = static_cast<float>(k * b * scale);
+      // the coordinates' size bounds the float rounding of evaluating them (a few ulp)
+      return (std::abs(c[0]) + max_ray * (std::abs(c[1]) + std::abs(c[2]))) * 4.8e-7;
+    };
+    const double inv_tile = ceil.inv_tile;
+    const double ex = affine(tile_x, ox, r00, r01, r02, inv_tile), ey = affine(tile_y, oy, r10, r11, r12, inv_tile);
+    const double cx = affine(cell_x, ox, r00, r01, r02, inv_cell), cy = affine(cell_y, oy, r10, r11, r12, inv_cell);
+    tile_per_r = static_cast<float>(k * inv_tile);
+    // seamGain() rounds its tile coordinate to a float offset by kTileOffset: ~1 ulp at 4096+
+    const double tile_extent = std::max(std::abs(tile_x[0]), std::abs(tile_y[0])) +
+                               max_ray * (std::abs(tile_x[1]) + std::abs(tile_x[2]) + std::abs(tile_y[1]) + std::abs(tile_y[2]));
+    tile_tol = static_cast<float>(kFastMargin * inv_tile + std::max(ex, ey) + (kTileOffset + tile_extent) * 2.4e-7);
+    cell_tol = static_cast<float>(kCellMargin * inv_cell + std::max(cx, cy));
   }
 
   //! Sum over the `nsub` sub-samples from `ray` on (one pixel) of the radiance each sees.
   float pixelSum(const Ray* ray, int nsub) const
+  {
+    const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
+    return subSampleSum<false>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+      lampsAlong(qx, qy, lamps_stop, tube, halo);
+    });
+  }
+
+  //! pixelSum() with only the lamps `near`[0..`nn`) (in scene order): the fast path's exact
+  //! kernel, for pixels where the other lamps are known to contribute nothing.
+  float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
+  {
+    if (nn == 0)
+      return subSampleSum<true>(ray, nsub, [](float, float, float&, float&) {});
+    if (nn == 1)
+      return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+        lampAlong(*near[0], qx, qy, tube, halo);
+      });
+    return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+      for (int k = 0; k < nn; ++k)
+        lampAlong(*near[k], qx, qy, tube, halo);
+    });
+  }
+
+  //! Sum over the `nsub` sub-samples from `ray` on of the radiance each sees, with
+  //! `lamps_along`(qx, qy, tube, halo) doing what lampsAlong() does for the lamps to test.
+  //! `kUpright`: the caller knows the camera is upright (planeDirection() without its test).
+  template <bool kUpright, class LampsAlong>
+  float subSampleSum(const Ray* ray, int nsub, const LampsAlong& lamps_along) const
   {
     float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
     float seam_sum = 0.0f;   // sum of seam gains of sub-samples on the ceiling
     float halo_sum = 0.0f;   // glare on the ceiling
     float cqx = 0.0f, cqy = 0.0f;  // mean direction of the ceiling sub-samples (for the albedo)
     int nceil = 0;
-    const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
     for (int s = 0; s < nsub; ++s, ++ray)
     {
       float qx = 0.0f, qy = 0.0f;
-      if (!planeDirection(*ray, qx, qy))
+      if (kUpright)
+      {
+        qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;  // planeDirection() when upright
+        qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      }
+      else if (!planeDirection(*ray, qx, qy))
         continue;  // horizontal or pointing down: black
       float tube = -1.0f;
       float halo = 0.0f;
-      lampsAlong(qx, qy, lamps_stop, tube, halo);
+      lamps_along(qx, qy, tube, halo);
       if (tube >= 0.0f)
         tube_sum += tube;
       else
@@ -482,27 +640,252 @@ struct CeilingRenderer::Frame
   void lampsAlong(float qx, float qy, const ActiveLamp* lamps_stop, float& tube, float& halo) const
   {
     for (const ActiveLamp* l = lamps_begin; l != lamps_stop; ++l)
+      lampAlong(*l, qx, qy, tube, halo);
+  }
+
+  //! lampsAlong() for the one lamp `l`.
+  void lampAlong(const ActiveLamp& l, float qx, float qy, float& tube, float& halo) const
+  {
+    const float px = ox + l.dz * qx, py = oy + l.dz * qy;
+    if (px < l.xmin || px > l.xmax || py < l.ymin || py > l.ymax)
+      return;
+    const float dx = px - l.cx, dy = py - l.cy;
+    const float a = l.c * dx + l.s * dy;   // along the long axis
+    const float b = -l.s * dx + l.c * dy;  // across
+    const float aa = std::abs(a), ab = std::abs(b);
+    if (aa <= l.hl && ab <= l.hw)
+      tube = std::max(tube, styled(l, tubeRadiance(l, a), aa, ab));
+    else if (l.halo_r2 > 0.0f)
     {
-      const float px = ox + l->dz * qx, py = oy + l->dz * qy;
-      if (px < l->xmin || px > l->xmax || py < l->ymin || py > l->ymax)
-        continue;
-      const float dx = px - l->cx, dy = py - l->cy;
-      const float a = l->c * dx + l->s * dy;   // along the long axis
-      const float b = -l->s * dx + l->c * dy;  // across
-      const float aa = std::abs(a), ab = std::abs(b);
-      if (aa <= l->hl && ab <= l->hw)
-        tube = std::max(tube, styled(*l, tubeRadiance(*l, a), aa, ab));
-      else if (l->halo_r2 > 0.0f)
+      const float ea = std::max(aa - l.hl, 0.0f), eb = std::max(ab - l.hw, 0.0f);
+      const float d2 = ea * ea + eb * eb;
+      if (d2 < l.halo_r2)
       {
-        const float ea = std::max(aa - l->hl, 0.0f), eb = std::max(ab - l->hw, 0.0f);
-        const float d2 = ea * ea + eb * eb;
-        if (d2 < l->halo_r2)
-        {
-          const float f = 1.0f - d2 / l->halo_r2;
-          halo += l->halo_gain * f * f;
-        }
+        const float f = 1.0f - d2 / l.halo_r2;
+        halo += l.halo_gain * f * f;
       }
     }
+  }
+
+  // ---- fast path (upright camera): decide per pixel from its footprint, sub-samples only where
+  // the decision is not certain. The decisions are conservative by kFastMargin, so every value
+  // is the one pixelSum() computes, with the same float operations.
+
+  //! How a lamp covers the sub-samples of a pixel.
+  enum class Cover
+  {
+    Miss,     //!< no sub-sample on its rectangle or halo
+    Inside,   //!< every sub-sample on its rectangle, all with the same radiance
+    Partial,  //!< anything else: the sub-samples decide
+  };
+
+  //! Plane direction (unit rise, as planeDirection()) of the footprint centre (`fx`, `fy`) and
+  //! the footprint radius in those units.
+  void footprintDirection(float fx, float fy, float fr, double& qx, double& qy, double& rq) const
+  {
+    qx = (static_cast<double>(r00) * fx + static_cast<double>(r01) * fy + r02) * upright_inv;
+    qy = (static_cast<double>(r10) * fx + static_cast<double>(r11) * fy + r12) * upright_inv;
+    rq = static_cast<double>(fr) * upright_inv;
+  }
+
+  //! Whether lamp `l`'s box (rectangle and halo) may hold a sub-sample of the disc of radius `rq`
+  //! around direction (`qx`, `qy`).
+  bool mayTouch(const ActiveLamp& l, double qx, double qy, double rq) const
+  {
+    const double px = ox + l.dz * qx, py = oy + l.dz * qy;
+    const double r = l.dz * rq + kFastMargin;
+    return px >= l.xmin - r && px <= l.xmax + r && py >= l.ymin - r && py <= l.ymax + r;
+  }
+
+  //! How lamp `l` covers the disc of radius `rq` around direction (`qx`, `qy`); `t` = the
+  //! radiance of every sub-sample when Inside (styled() of tubeRadiance(), same float operations).
+  Cover cover(const ActiveLamp& l, double qx, double qy, double rq, float& t) const
+  {
+    const double dx = ox + l.dz * qx - l.cx, dy = oy + l.dz * qy - l.cy;
+    const double r = l.dz * rq + kFastMargin;
+    const double a = l.c * dx + l.s * dy, b = -l.s * dx + l.c * dy;
+    const double aa = std::abs(a), ab = std::abs(b);
+    if (aa + r > l.hl || ab + r > l.hw)
+    {
+      const double ea = std::max(aa - l.hl, 0.0), eb = std::max(ab - l.hw, 0.0);
+      const double reach = l.halo_r + r;
+      return (ea > 0.0 || eb > 0.0) && ea * ea + eb * eb > reach * reach ? Cover::Miss : Cover::Partial;
+    }
+    float tt = l.radiance;
+    if (l.bars > 0)
+    {
+      const int bar = barCover(l, a + l.hl, r);
+      if (bar < 0)
+        return Cover::Partial;
+      if (bar > 0)
+        tt *= l.bar_level;
+    }
+    if (l.tubes == 2)
+    {
+      if (ab + r < l.gap_half)
+        tt *= l.gap_level;
+      else if (!(ab - r > l.gap_half))
+        return Cover::Partial;
+    }
+    if (l.inv_soft_edge > 0.0f)
+    {
+      // deeper than the diffuser edge: styled()'s ramp factor is exactly 1
+      if (!((std::min(l.hl - aa, l.hw - ab) - r) * l.inv_soft_edge > 1.0 + 1e-3))
+        return Cover::Partial;
+      tt = ceil.albedo + (tt - ceil.albedo) * 1.0f;
+    }
+    t = tt;
+    return Cover::Inside;
+  }
+
+  //! Louvre bars over the interval `e` +- `r` (m from the lamp's end along its axis): 1 = all on
+  //! one bar, 0 = on none, -1 = undecided.
+  static int barCover(const ActiveLamp& l, double e, double r)
+  {
+    const double sp = l.bar_spacing, bh = l.bar_half_width;
+    if (!(r < 0.5 * sp))
+      return -1;
+    const long k0 = std::lround(e / sp);
+    for (long k = std::max(1L, k0 - 1); k <= std::min(static_cast<long>(l.bars), k0 + 1); ++k)
+    {
+      const double lo = k * sp - bh, hi = k * sp + bh;
+      if (e + r < lo || e - r > hi)
+        continue;
+      return e - r > lo && e + r < hi ? 1 : -1;
+    }
+    return 0;
+  }
+
+  //! Fast path: the albedo of the texture cells last looked up.
+  struct AlbedoCache
+  {
+    bool valid = false;
+    int32_t i = 0, j = 0, ci = 0, cj = 0;
+    float albedo = 0.0f;
+  };
+
+  //! Sum over the sub-samples of a pixel that sees only the ceiling (footprint `fp`): exact when
+  //! its sub-samples are on one tile off the seams and its centre is away from texture cell
+  //! edges, else from the sub-samples. `cache` holds the albedo of the last cells looked up.
+  float backgroundSum(const Ray* ray, int nsub, const Footprint& fp, AlbedoCache& cache) const
+  {
+    if (!ceil.visible)
+      return 0.0f;  // pixelSum(): no tube, no halo, no ceiling
+    // the seam gains of nsub sub-samples off the seams (1 each) sum exactly to nsub
+    const float nf = static_cast<float>(nsub);
+    if (!ceil.textured)
+      return 0.0f + nf * ceil.albedo;
+    const float rt = fp.r * tile_per_r + tile_tol;
+    int32_t i = 0, j = 0;
+    if (!offSeams(tile_x[0] + tile_x[1] * fp.x + tile_x[2] * fp.y, rt, i) ||
+        !offSeams(tile_y[0] + tile_y[1] * fp.x + tile_y[2] * fp.y, rt, j))
+      return pixelSumNear(ray, nsub, nullptr, 0);
+    if (ceil.tile_var <= 0.0f)
+      return 0.0f + nf * ceil.albedo;
+    int32_t ci = 0, cj = 0;
+    if (!insideCell(cell_x[0] + cell_x[1] * fp.x + cell_x[2] * fp.y, ci) ||
+        !insideCell(cell_y[0] + cell_y[1] * fp.x + cell_y[2] * fp.y, cj))
+      return pixelSumNear(ray, nsub, nullptr, 0);
+    if (i != cache.i || j != cache.j || ci != cache.ci || cj != cache.cj || !cache.valid)
+      cache = AlbedoCache{ true, i, j, ci, cj, albedoOfCells(ceil, i, j, ci, cj) };
+    return 0.0f + nf * cache.albedo;
+  }
+
+#if defined(__SSE2__)
+  //! backgroundSum() of the four pixels of footprints `fp`[0..4) at once for a textured ceiling
+  //! with texture variation: true and `out` = their sums when all four are decided by their
+  //! footprints, false (`out` untouched) when one needs its sub-samples.
+  bool backgroundSum4(const Footprint* fp, float nf, AlbedoCache& cache, float* out) const
+  {
+    const __m128 fx = _mm_setr_ps(fp[0].x, fp[1].x, fp[2].x, fp[3].x);
+    const __m128 fy = _mm_setr_ps(fp[0].y, fp[1].y, fp[2].y, fp[3].y);
+    const __m128 fr = _mm_setr_ps(fp[0].r, fp[1].r, fp[2].r, fp[3].r);
+    const __m128 rt = _mm_add_ps(_mm_mul_ps(fr, _mm_set1_ps(tile_per_r)), _mm_set1_ps(tile_tol));
+    __m128i ti, tj, ci, cj;
+    __m128 ok = inside4(affine4(tile_x, fx, fy), rt, ceil.seam_half, ti);
+    ok = _mm_and_ps(ok, inside4(affine4(tile_y, fx, fy), rt, ceil.seam_half, tj));
+    ok = _mm_and_ps(ok, inside4(affine4(cell_x, fx, fy), _mm_set1_ps(cell_tol), 0.0f, ci));
+    ok = _mm_and_ps(ok, inside4(affine4(cell_y, fx, fy), _mm_set1_ps(cell_tol), 0.0f, cj));
+    if (_mm_movemask_ps(ok) != 0xf)
+      return false;
+    alignas(16) int32_t i[4], j[4], ki[4], kj[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i), ti);
+    _mm_store_si128(reinterpret_cast<__m128i*>(j), tj);
+    _mm_store_si128(reinterpret_cast<__m128i*>(ki), ci);
+    _mm_store_si128(reinterpret_cast<__m128i*>(kj), cj);
+    for (int k = 0; k < 4; ++k)
+    {
+      if (i[k] != cache.i || j[k] != cache.j || ki[k] != cache.ci || kj[k] != cache.cj || !cache.valid)
+        cache = AlbedoCache{ true, i[k], j[k], ki[k], kj[k], albedoOfCells(ceil, i[k], j[k], ki[k], kj[k]) };
+      out[k] = 0.0f + nf * cache.albedo;
+    }
+    return true;
+  }
+
+  static __m128 affine4(const float* c, __m128 x, __m128 y)
+  {
+    return _mm_add_ps(_mm_add_ps(_mm_set1_ps(c[0]), _mm_mul_ps(_mm_set1_ps(c[1]), x)), _mm_mul_ps(_mm_set1_ps(c[2]), y));
+  }
+
+  //! Lanes where `t` +- `r` lies inside (edge, 1 - edge) of the unit cell floor(t) (= `cell`).
+  static __m128 inside4(__m128 t, __m128 r, float edge, __m128i& cell)
+  {
+    const __m128i ti = _mm_cvttps_epi32(t);
+    const __m128 tf = _mm_cvtepi32_ps(ti);
+    const __m128 below = _mm_cmplt_ps(t, tf);  // negative non-integers truncate upward
+    cell = _mm_add_epi32(ti, _mm_castps_si128(below));
+    const __m128 f = _mm_sub_ps(t, _mm_sub_ps(tf, _mm_and_ps(below, _mm_set1_ps(1.0f))));
+    return _mm_and_ps(_mm_cmpgt_ps(_mm_sub_ps(f, r), _mm_set1_ps(edge)),
+                      _mm_cmplt_ps(_mm_add_ps(f, r), _mm_set1_ps(1.0f - edge)));
+  }
+#endif
+
+  //! Whether the interval `t` +- `r` (tile units) lies off the seams of one tile; `tile` = its index.
+  bool offSeams(float t, float r, int32_t& tile) const
+  {
+    tile = floorToInt(t);
+    const float f = t - static_cast<float>(tile);
+    return f - r > ceil.seam_half && f + r < 1.0f - ceil.seam_half;
+  }
+
+  //! Whether `c` (fine cell units) is farther than cell_tol from a cell edge; `cell` = its index.
+  bool insideCell(float c, int32_t& cell) const
+  {
+    cell = floorToInt(c);
+    const float f = c - static_cast<float>(cell);
+    return f > cell_tol && f < 1.0f - cell_tol;
+  }
+
+  //! Fast path of pixelSum() for an upright camera: `fp` is the pixel's footprint, `lamps`[0..`nl`)
+  //! the lamps that may touch its block, `near` scratch for at least `nl` lamps.
+  float fastPixelSum(const Ray* ray, int nsub, const Footprint& fp, const ActiveLamp* const* lamps, int nl,
+                     const ActiveLamp** near, AlbedoCache& cache) const
+  {
+    if (nl == 0)
+      return backgroundSum(ray, nsub, fp, cache);
+    double qx = 0.0, qy = 0.0, rq = 0.0;
+    footprintDirection(fp.x, fp.y, fp.r, qx, qy, rq);
+    int nn = 0;
+    bool inside = false;
+    float t = 0.0f;
+    for (int k = 0; k < nl; ++k)
+    {
+      const Cover c = cover(*lamps[k], qx, qy, rq, t);
+      if (c == Cover::Miss)
+        continue;
+      inside = nn == 0 && c == Cover::Inside;
+      near[nn++] = lamps[k];
+    }
+    if (nn == 0)
+      return backgroundSum(ray, nsub, fp, cache);
+    if (nn == 1 && inside)
+    {
+      float tube_sum = 0.0f;  // as pixelSum() adds them
+      for (int s = 0; s < nsub; ++s)
+        tube_sum += t;
+      return tube_sum + 0.0f;
+    }
+    return pixelSumNear(ray, nsub, near, nn);
   }
 
   //! Radiance of lamp `l` at `a` (m) along its long axis from its centre: the tube, or a louvre bar.
@@ -543,6 +926,14 @@ struct CeilingRenderer::Frame
   bool upright;
   float upright_inv;  //!< upright: 1 / that z component
   float spread_q;     //!< upright: max_pixel_spread_ in plane-direction units
+  //! fast path, textured ceiling: tile / fine-cell coordinates = c[0] + c[1] x + c[2] y of a
+  //! footprint centre (x, y)
+  float tile_x[3] = { 0.0f, 0.0f, 0.0f }, tile_y[3] = { 0.0f, 0.0f, 0.0f };
+  float cell_x[3] = { 0.0f, 0.0f, 0.0f }, cell_y[3] = { 0.0f, 0.0f, 0.0f };
+  bool textured_background = false;  //!< fast path: the ceiling seen has tiles and texture variation
+  float tile_per_r = 0.0f;  //!< tile units per unit of footprint radius
+  float tile_tol = 0.0f;    //!< slack of seam decisions (tile units)
+  float cell_tol = 0.0f;    //!< slack of texture cell decisions (cell units)
 };
 
 void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
@@ -556,8 +947,87 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
 
-  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_));
+  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_));
+  if (frame.upright)
+    integrateFast(frame);
+  else
+    integrate(frame);
   expose(motionBlur(options.motion_blur_px), options, rng, out, step);
+}
+
+void CeilingRenderer::renderReference(const CeilingScene& scene, const Eigen::Isometry3d& world_T_camera,
+                                      const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step)
+{
+  checkRenderArguments(options, world_T_camera, camera_.width, out, step);
+  if (options.supersample != supersample_)
+    buildRays(options.supersample);
+  active_.clear();
+  prepareLamps(scene.lamps, world_T_camera, options);
+  prepareLamps(scene.extras, world_T_camera, options);
+  integrate(Frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_)));
+  expose(motionBlur(options.motion_blur_px), options, rng, out, step);
+}
+
+void CeilingRenderer::integrateFast(const Frame& frame)
+{
+  const int n = supersample_;
+  const int nsub = n * n;
+  const float inv_nsub = 1.0f / static_cast<float>(nsub);
+  const int width = camera_.width, height = camera_.height;
+  const int blocks_u = (width + kBlock - 1) / kBlock;
+  const size_t nact = active_.size();
+  float* const rad = buffer_.data();
+  Frame::AlbedoCache cache;
+  // per block of a row, a list of lamps ended by a null pointer
+  const size_t list = nact + 1;
+  block_lamps_.resize(static_cast<size_t>(blocks_u) * list);
+  near_lamps_.resize(nact);
+  for (int bv = 0; bv * kBlock < height; ++bv)
+  {
+    // per block of this row: the lamps whose box may hold one of its sub-samples
+    for (int bu = 0; bu < blocks_u; ++bu)
+    {
+      const Footprint& bf = blocks_[static_cast<size_t>(bv) * blocks_u + bu];
+      double qx = 0.0, qy = 0.0, rq = 0.0;
+      frame.footprintDirection(bf.x, bf.y, bf.r, qx, qy, rq);
+      const ActiveLamp** lamps = block_lamps_.data() + bu * list;
+      for (const ActiveLamp& l : active_)
+        if (frame.mayTouch(l, qx, qy, rq))
+          *lamps++ = &l;
+      *lamps = nullptr;
+    }
+    // pixels in raster order, so that the rays and footprints stream through the cache
+    const int v_end = std::min(height, (bv + 1) * kBlock);
+    for (int v = bv * kBlock; v < v_end; ++v)
+      for (int bu = 0; bu < blocks_u; ++bu)
+      {
+        const ActiveLamp* const* lamps = block_lamps_.data() + bu * list;
+        int nl = 0;
+        while (lamps[nl] != nullptr)
+          ++nl;
+        const int u_end = std::min(width, (bu + 1) * kBlock);
+        for (int u = bu * kBlock; u < u_end; ++u)
+        {
+          const size_t p = static_cast<size_t>(v) * width + u;
+#if defined(__SSE2__)
+          if (nl == 0 && frame.textured_background && u + 4 <= u_end)
+          {
+            float sums[4];
+            if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), cache, sums))
+            {
+              for (int k = 0; k < 4; ++k)
+                rad[p + k] = sums[k] * inv_nsub;
+              u += 3;
+              continue;
+            }
+          }
+#endif
+          rad[p] = frame.fastPixelSum(rays_.data() + p * nsub, nsub, footprint_[p], lamps, nl, near_lamps_.data(),
+                                      cache) *
+                   inv_nsub;
+        }
+      }
+  }
 }
 
 void CeilingRenderer::integrate(const Frame& frame)
