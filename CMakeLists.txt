@@ -122,6 +122,12 @@ cln_library(vision
 # ViSP's remap is an OpenMP loop: the Rectifier sets its thread count (omp_set_num_threads).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(${PROJECT_NAME}_vision PRIVATE ${OpenMP_CXX_LIBRARIES})
+# CLN_FORCE_SCALAR: the vision code without its SSE2 paths (src/vision/simd.h), the portable
+# scalar code an ARM robot computer runs; the tests run both anyway (test/tests.cmake).
+option(CLN_FORCE_SCALAR "vision: use the portable scalar code instead of SSE2" OFF)
+if(CLN_FORCE_SCALAR)
+  target_compile_definitions(${PROJECT_NAME}_vision PRIVATE CLN_FORCE_SCALAR=1)
+endif()
 # calibration: the paper's grid calibration (III-A): grid nodes, ideal image, error matrix E,
 # plumb_bob and ViSP fits of the same nodes, synthetic grid images for the tests
 cln_library(calibration

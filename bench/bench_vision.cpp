@@ -3,11 +3,15 @@
 // 352x288 and 640x480. Also: the memory-read floor, ViSP vs OpenCV remap, ViSP vs OpenCV vs our
 // run-based connected components. Each pipeline benchmark carries accuracy counters measured on
 // a grid of frames (err_mean_px, err_max_px, theta_max_deg for fully visible lamps).
+// BM_Pipeline is the per-frame vision path the nodelet runs (LampPipeline: detector + tracker,
+// recovery on) on a frame with two full lamps and one partial lamp; scripts/bench.sh puts it
+// against BM_ReadFrame (the floor) and BM_OpenCvComposition on its summary lines.
 // Run: scripts/bench.sh
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/vision/lamp_detector.h"
+#include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 #include "ceiling_lamp_nav/vision/lens_tables.h"
 #include "opencv_baselines.h"
 #include "ceiling_lamp_nav/vision/run_components.h"
@@ -25,6 +29,8 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 using namespace ceiling_lamp_nav;
@@ -54,7 +60,34 @@ struct FrameSet
   CeilingScene scene;
   Truthed typical;
   std::vector<Truthed> grid;
+  //! Three lamps side by side (0.8 m apart): two fully visible, the third cut by the image's
+  //! right border (the pipeline's timing frame).
+  CeilingScene row_scene;
+  Truthed three;
 };
+
+//! The pipeline's timing frame of `fs`; throws when it is not two full lamps and a partial one.
+void renderThreeLamps(FrameSet& fs, CeilingRenderer& renderer, std::mt19937& rng, const RenderOptions& opt)
+{
+  CeilingLamp a, b, c;
+  b.y = 0.8;
+  c.y = 1.6;
+  fs.row_scene.lamps = { a, b, c };
+  const Eigen::Isometry3d pose = upwardCameraPose(0.1, 0.22, 0.1, kCameraZ);
+  fs.three.pixels.resize(static_cast<size_t>(fs.camera.width) * fs.camera.height);
+  renderer.render(fs.row_scene, pose, opt, rng, fs.three.pixels.data(), fs.camera.width);
+  int full = 0, cut = 0;
+  for (const CeilingLamp& l : fs.row_scene.lamps)
+  {
+    fs.three.truth.push_back(projectLamp(fs.camera, pose, l));
+    full += fs.three.truth.back().fully_visible ? 1 : 0;
+    cut += fs.three.truth.back().in_view && !fs.three.truth.back().fully_visible ? 1 : 0;
+  }
+  if (full != 2 || cut != 1)
+    throw std::logic_error("bench_vision: the pipeline frame at width " + std::to_string(fs.camera.width) +
+                           " shows " + std::to_string(full) + " full and " + std::to_string(cut) +
+                           " partial lamps, not 2 and 1");
+}
 
 FrameSet& frames(int width)
 {
@@ -85,6 +118,7 @@ FrameSet& frames(int width)
     for (double x : { -0.8, -0.3, 0.3, 0.8 })
       for (double y : { -0.6, 0.0, 0.6 })
         fs.grid.push_back(render(upwardCameraPose(x, y, yaw, kCameraZ)));
+  renderThreeLamps(fs, renderer, rng, opt);
   return fs;
 }
 
@@ -146,6 +180,39 @@ void BM_Ours(benchmark::State& state)
     benchmark::DoNotOptimize(lamps.data());
   }
   accuracyCounters(state, fs, [&](const GrayView& g, std::vector<LampDetection>& l) { det.detect(g, l); });
+}
+
+//! The nodelet's per-frame path: LampPipeline (mono8 read in place, detector, LampTracker) with
+//! the lamp size and distance known (recovery on), one 30 Hz frame per iteration.
+void BM_Pipeline(benchmark::State& state)
+{
+  FrameSet& fs = frames(static_cast<int>(state.range(0)));
+  LampPipeline pipe;
+  pipe.setFallbackShape(1.2, 0.3, 2.9 - kCameraZ);
+  const FrameView frame{ PixelFormat::Mono8, fs.three.pixels.data(), fs.camera.width, fs.camera.height,
+                         static_cast<size_t>(fs.camera.width) };
+  double stamp = 0.0;
+  for (auto _ : state)
+  {
+    const std::vector<LampDetection>& lamps = pipe.process(frame, fs.camera, stamp, std::nullopt);
+    benchmark::DoNotOptimize(lamps.data());
+    stamp += 1.0 / 30.0;
+  }
+  const std::vector<LampDetection>& lamps = pipe.process(frame, fs.camera, stamp, std::nullopt);
+  int partial = 0, recovered = 0;
+  for (const LampDetection& l : lamps)
+  {
+    partial += l.partial ? 1 : 0;
+    recovered += l.recovered ? 1 : 0;
+  }
+  state.counters["found"] = static_cast<double>(lamps.size());
+  state.counters["partial"] = partial;
+  state.counters["recovered"] = recovered;
+  accuracyCounters(state, fs, [&](const GrayView& g, std::vector<LampDetection>& l) {
+    stamp += 1.0 / 30.0;
+    l = pipe.process(FrameView{ PixelFormat::Mono8, g.data, g.width, g.height, g.step }, fs.camera, stamp,
+                     std::nullopt);
+  });
 }
 
 void runOpenCvBaseline(benchmark::State& state, OpenCvBaseline::Kind kind)
@@ -281,6 +348,7 @@ void BM_ComponentsRuns(benchmark::State& state)
 
 }  // namespace
 
+BENCHMARK(BM_Pipeline)->Arg(176)->Arg(352)->Arg(640)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Ours)->Arg(176)->Arg(352)->Arg(640)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OpenCvComposition)->Arg(176)->Arg(352)->Arg(640)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_OpenCvNaive)->Arg(176)->Arg(352)->Arg(640)->Unit(benchmark::kMicrosecond);

@@ -171,6 +171,13 @@ foreach(b bench_vision bench_sim_renderer bench_tracker)
   add_dependencies(tests ${b})
   add_test(NAME ${b}_smoke COMMAND ${b} --benchmark_min_time=0.001)
 endforeach()
+# the localization update of one image (association + filter) with 2, 10 and 50 lamps in view
+add_executable(bench_localization EXCLUDE_FROM_ALL bench/bench_localization.cpp)
+target_compile_options(bench_localization PRIVATE ${CLN_WARNINGS})
+target_include_directories(bench_localization PRIVATE ${PROJECT_SOURCE_DIR}/test/unit)
+target_link_libraries(bench_localization ${PROJECT_NAME}_localization benchmark::benchmark pthread)
+add_dependencies(tests bench_localization)
+add_test(NAME bench_localization_smoke COMMAND bench_localization --benchmark_min_time=0.001)
 
 # navigation and base control (ROS-free cores)
 cln_unit_test(test_navigation_mission LINK navigation map)
@@ -198,3 +205,36 @@ endforeach()
 # the ViSP tracking back end beside LampTracker on rendered drives (bench/tracker_sequence.h)
 cln_unit_test(test_vision_visp_dot_tracker LINK sim)
 target_include_directories(test_vision_visp_dot_tracker PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+
+# --- the scalar fallback of the vision SIMD paths (src/vision/simd.h, doc/performance.md) -------------
+# The vision library built once more with CLN_FORCE_SCALAR, and copies of the vision tests linked
+# against it (<test>_scalar), so that one build runs them on both code paths. The copies that also
+# need the simulator list the scalar library first: its definitions then take precedence over
+# those of the ordinary vision library that libsim brings (ELF symbol interposition);
+# test_vision_simd_variant.cpp, linked into every copy, fails if they did not.
+get_target_property(CLN_VISION_SOURCES ${PROJECT_NAME}_vision SOURCES)
+add_library(${PROJECT_NAME}_vision_scalar SHARED EXCLUDE_FROM_ALL ${CLN_VISION_SOURCES})
+target_compile_options(${PROJECT_NAME}_vision_scalar PRIVATE ${CLN_WARNINGS})
+target_compile_definitions(${PROJECT_NAME}_vision_scalar PRIVATE CLN_FORCE_SCALAR=1)
+target_include_directories(${PROJECT_NAME}_vision_scalar PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(${PROJECT_NAME}_vision_scalar SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(${PROJECT_NAME}_vision_scalar PUBLIC ${PROJECT_NAME}_geometry ${PROJECT_NAME}_config
+                      ${PROJECT_NAME}_capture cln_opencv cln_visp visp_blob ${OpenMP_CXX_LIBRARIES})
+cln_unit_test(test_vision_simd_variant LINK vision)
+if(CLN_FORCE_SCALAR)
+  target_compile_definitions(test_vision_simd_variant PRIVATE CLN_FORCE_SCALAR=1)
+endif()
+# cln_scalar_test(<test> [EXTRA <libraries after the scalar vision library>])
+function(cln_scalar_test name)
+  cmake_parse_arguments(A "" "" "EXTRA" ${ARGN})
+  set(t ${name}_scalar)
+  catkin_add_gtest(${t} test/unit/${name}.cpp test/unit/test_vision_simd_variant.cpp
+                   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/test)
+  target_compile_options(${t} PRIVATE ${CLN_WARNINGS})
+  target_compile_definitions(${t} PRIVATE ${CLN_TEST_DEFINITIONS} CLN_EXPECT_SCALAR=1)
+  target_link_libraries(${t} ${PROJECT_NAME}_vision_scalar ${A_EXTRA} gtest_main)
+endfunction()
+cln_scalar_test(test_vision_components)
+cln_scalar_test(test_vision_lamp_pipeline)
+cln_scalar_test(test_sim_vision_detector EXTRA ${PROJECT_NAME}_sim)
+cln_scalar_test(test_sim_vision_accuracy EXTRA ${PROJECT_NAME}_sim ${PROJECT_NAME}_opencv_baselines)

@@ -3,6 +3,7 @@
 #include "ceiling_lamp_nav/vision/lens_tables.h"
 #include "ceiling_lamp_nav/vision/run_components.h"
 #include "ceiling_lamp_nav/vision/shape_recovery.h"
+#include "simd.h"
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -27,6 +29,41 @@ struct Span
   bool empty() const { return a > b; }
   bool contains(int x) const { return x >= a && x <= b; }
 };
+
+//! first[x] = the first of rows from .. to (step +1 or -1) whose span contains x, for every x of
+//! the spans' union; other entries are left as they are (the caller sets them to a value no
+//! row beats: past the last row). Rows are visited in order, keeping an interval [ua, ub] of
+//! columns already set: only the part of a span outside it is written, so a blob costs its
+//! rows and its width, not its area.
+void firstRowCovering(const std::vector<Span>& spans, int from, int to, int step, std::vector<int>& first)
+{
+  int ua = 1, ub = 0;  // empty
+  for (int y = from; y != to + step; y += step)
+  {
+    const Span& s = spans[y];
+    if (s.empty())
+      continue;
+    if (ua > ub)
+    {
+      for (int x = s.a; x <= s.b; ++x)
+        first[x] = y;
+      ua = s.a;
+      ub = s.b;
+      continue;
+    }
+    // columns outside [ua, ub] may still be unset, or set by an earlier disjoint span
+    auto take = [&](int x) { first[x] = step > 0 ? std::min(first[x], y) : std::max(first[x], y); };
+    for (int x = s.a, e = std::min(s.b, ua - 1); x <= e; ++x)
+      take(x);
+    for (int x = std::max(s.a, ub + 1); x <= s.b; ++x)
+      take(x);
+    if (s.a <= ub + 1 && s.b >= ua - 1)
+    {
+      ua = std::min(ua, s.a);
+      ub = std::max(ub, s.b);
+    }
+  }
+}
 
 //! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi).
 void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
@@ -108,19 +145,23 @@ void openSpans(const std::vector<Span>& src, std::vector<Span>& scratch, std::ve
 //! sums, this runs for every ring pixel.
 struct PlaneFit
 {
-  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, sxv = 0, syv = 0;
-  void add(double x, double y, double v)
+  PlaneFit() = default;
+  //! From the sums of doubled coordinates (X = 2x, Y = 2y: integers, the window centre lies on
+  //! a half pixel) and grey levels, kept in integers. Every sum is an exact multiple of 1/4 well
+  //! below 2^50, so this gives bit for bit what plain double sums of x, y, x^2 ... would.
+  PlaneFit(int64_t cnt, int64_t X, int64_t Y, int64_t XX, int64_t XY, int64_t YY, int64_t V, int64_t XV, int64_t YV)
+    : n(double(cnt))
+    , sx(0.5 * double(X))
+    , sy(0.5 * double(Y))
+    , sxx(0.25 * double(XX))
+    , sxy(0.25 * double(XY))
+    , syy(0.25 * double(YY))
+    , sv(double(V))
+    , sxv(0.5 * double(XV))
+    , syv(0.5 * double(YV))
   {
-    n += 1.0;
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
-    syy += y * y;
-    sv += v;
-    sxv += x * v;
-    syv += y * v;
   }
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, sxv = 0, syv = 0;
   Eigen::Vector3d solve() const
   {
     if (n < 1.0)
@@ -200,6 +241,53 @@ struct VisiblePart
   double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
   double ca = 0.0, cb = 0.0;
 };
+
+//! sum[0..2] = the sums over n pixels of I J, I J u, I J v (grey level x rectified area, J and
+//! J u, J v from the lens tables), in four float lanes (SSE2, or the scalar code doing the same
+//! additions in the same order, so both give the same sums); one row of a lamp, then added up
+//! in double by the caller.
+void luminanceRowSums(const uint8_t* px, const float* jac, const float* ju, const float* jv, int n, float sum[3])
+{
+  int k = 0;
+#if CLN_VISION_SSE2
+  __m128 a0 = _mm_setzero_ps(), a1 = _mm_setzero_ps(), a2 = _mm_setzero_ps();
+  const __m128i zero = _mm_setzero_si128();
+  for (; k + 4 <= n; k += 4)
+  {
+    int32_t q;
+    std::memcpy(&q, px + k, 4);
+    const __m128i b = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(q), zero), zero);
+    const __m128 I = _mm_cvtepi32_ps(b);
+    a0 = _mm_add_ps(a0, _mm_mul_ps(I, _mm_loadu_ps(jac + k)));
+    a1 = _mm_add_ps(a1, _mm_mul_ps(I, _mm_loadu_ps(ju + k)));
+    a2 = _mm_add_ps(a2, _mm_mul_ps(I, _mm_loadu_ps(jv + k)));
+  }
+  float l0[4], l1[4], l2[4];
+  _mm_storeu_ps(l0, a0);
+  _mm_storeu_ps(l1, a1);
+  _mm_storeu_ps(l2, a2);
+#else
+  float l0[4] = { 0, 0, 0, 0 }, l1[4] = { 0, 0, 0, 0 }, l2[4] = { 0, 0, 0, 0 };
+  for (; k + 4 <= n; k += 4)
+    for (int l = 0; l < 4; ++l)
+    {
+      const float I = px[k + l];
+      l0[l] += I * jac[k + l];
+      l1[l] += I * ju[k + l];
+      l2[l] += I * jv[k + l];
+    }
+#endif
+  for (; k < n; ++k)
+  {
+    const float I = px[k];
+    l0[0] += I * jac[k];
+    l1[0] += I * ju[k];
+    l2[0] += I * jv[k];
+  }
+  sum[0] = (l0[0] + l0[1]) + (l0[2] + l0[3]);
+  sum[1] = (l1[0] + l1[1]) + (l1[2] + l1[3]);
+  sum[2] = (l2[0] + l2[1]) + (l2[2] + l2[3]);
+}
 
 //! Smallest grey level whose cumulative count exceeds q * n.
 int histogramQuantile(const std::array<uint32_t, 256>& h, uint32_t n, double q)
@@ -282,7 +370,8 @@ public:
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
   std::vector<EdgePoint> edges;
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
-  std::vector<RingSample> ring;
+  std::vector<RingSample> ring_buf;  //!< fixed size (build()): ring samples are written, not pushed
+  std::size_t ring_n = 0;            //!< samples of the current ring in ring_buf
 
   void buildTables()
   {
@@ -312,8 +401,8 @@ public:
     edges.reserve(4 * (w + h) + 16);
     cut_points.clear();
     cut_points.reserve(4 * (w + h) + 16);
-    ring.clear();
-    ring.reserve(16 * (w + h) + 64);
+    ring_buf.assign(16 * (w + h) + 64, RingSample{ 0, 0, 0, 0 });
+    ring_n = 0;
     used.assign(kMaxPairedComponents, 0);
     // Debug rectification maps from our own full plumb_bob model, or from E.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
@@ -389,9 +478,10 @@ private:
   void refitLevels(const Window& win, Levels& levels, int passes) const;
 
   bool nearEdge(int x, int y) const { return (tables.flags[tables.index(x, y)] & kLensNearEdge) != 0; }
+  //! Coverage of a band pixel outside the interior (0 outside the band); only those are stored.
   float coverageAt(const Window& win, int x, int y) const
   {
-    return coverage[static_cast<size_t>(y - win.lo) * win.ww + (x - win.wx0)];
+    return d1[y].contains(x) ? coverage[static_cast<size_t>(y - win.lo) * win.ww + (x - win.wx0)] : 0.0f;
   }
   void addEdge(double x, double y, uint8_t kind)
   {
@@ -485,10 +575,11 @@ void LampDetectorImpl::rowHull(const RunComponent& comp, const Window& win)
 //! inside the detection mask for L; tile seams and reflections for B). Only for the midpoint.
 void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels)
 {
+  // Chessboard erosions and dilations compose (radius 2 then 2 is radius 4, clipping included).
   erodeSpans(opened, e2, 2, win.lo, win.hi);
-  erodeSpans(opened, e4, 4, win.lo, win.hi);
+  erodeSpans(e2, e4, 2, win.lo, win.hi);
   dilateSpans(opened, d2, 2, win.lo, win.hi, img.width);
-  dilateSpans(opened, d3, 3, win.lo, win.hi, img.width);
+  dilateSpans(d2, d3, 1, win.lo, win.hi, img.width);
   // A lamp at most 4 px across (thin lamps far away, small images) has no ring 2 px inside its
   // mask: its level comes from the mask itself (its high quantile, the lamp's own peak).
   if (anySpan(e2, win))
@@ -534,9 +625,9 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
 void LampDetectorImpl::fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels)
 {
   erodeSpans(refined, e1, 1, win.lo, win.hi);
-  erodeSpans(refined, e3, 3, win.lo, win.hi);
+  erodeSpans(e1, e3, 2, win.lo, win.hi);
   dilateSpans(refined, d1, 1, win.lo, win.hi, img.width);
-  dilateSpans(refined, d2, 2, win.lo, win.hi, img.width);
+  dilateSpans(d1, d2, 1, win.lo, win.hi, img.width);
   fitLevels(img, e1, e3, d2, d1, win, levels, 3);
 }
 
@@ -557,20 +648,32 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
 void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
                                    const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win)
 {
-  ring.clear();
-  auto push = [&](int x, int y, uint8_t value, uint8_t outside) {
-    if (ring.size() < ring.capacity())
-      ring.push_back(RingSample{ static_cast<int16_t>(x), static_cast<int16_t>(y), value, outside });
+  ring_n = 0;
+  RingSample* buf = ring_buf.data();
+  const std::size_t cap = ring_buf.size();
+  // pixels a .. b of one row, as many as the buffer still holds
+  auto push = [&](const uint8_t* row, int y, int a, int b, uint8_t outside) {
+    const std::size_t n = b >= a ? std::min(static_cast<std::size_t>(b - a + 1), cap - ring_n) : 0;
+    for (std::size_t k = 0; k < n; ++k)
+      buf[ring_n + k] = RingSample{ static_cast<int16_t>(a + static_cast<int>(k)), static_cast<int16_t>(y),
+                                    row[a + static_cast<int>(k)], outside };
+    ring_n += n;
+  };
+  // The pixels of span s outside span core, left to right: only the ring is visited.
+  auto ringOf = [&](const uint8_t* row, int y, const Span& s, const Span& core, uint8_t outside) {
+    if (core.empty())
+    {
+      push(row, y, s.a, s.b, outside);
+      return;
+    }
+    push(row, y, s.a, std::min(s.b, core.a - 1), outside);
+    push(row, y, std::max(s.a, core.b + 1), s.b, outside);
   };
   for (int y = win.lo; y <= win.hi; ++y)
   {
     const uint8_t* row = img.row(y);
-    for (int x = in[y].a; x <= in[y].b; ++x)
-      if (!in_core[y].contains(x))
-        push(x, y, row[x], 0);
-    for (int x = out[y].a; x <= out[y].b; ++x)
-      if (!out_core[y].contains(x))
-        push(x, y, row[x], 1);
+    ringOf(row, y, in[y], in_core[y], 0);
+    ringOf(row, y, out[y], out_core[y], 1);
   }
 }
 
@@ -583,16 +686,16 @@ void LampDetectorImpl::startLevels(Levels& levels)
   std::array<uint32_t, 256> hout{};
   hin.fill(0);
   uint32_t nin = 0, nout = 0;
-  for (const RingSample& r : ring)
+  for (const RingSample *r = ring_buf.data(), *e = r + ring_n; r != e; ++r)
   {
-    if (r.outside)
+    if (r->outside)
     {
-      ++hout[r.value];
+      ++hout[r->value];
       ++nout;
     }
     else
     {
-      ++hin[r.value];
+      ++hin[r->value];
       ++nin;
     }
   }
@@ -609,27 +712,34 @@ void LampDetectorImpl::refitLevels(const Window& win, Levels& levels, int passes
   Eigen::Vector3d& plane_l = levels.lamp;
   Eigen::Vector3d& plane_b = levels.background;
   const double xc = win.xc, yc = win.yc;
+  // doubled window centre: X = 2 (x - xc) is an integer
+  const int cx2 = static_cast<int>(std::lround(2.0 * xc)), cy2 = static_cast<int>(std::lround(2.0 * yc));
   for (int pass = 0; pass < passes; ++pass)
   {
-    PlaneFit fl, fb;
     const double contrast = std::max(10.0, plane_l(0) - plane_b(0));
     const double tol = 0.15 * contrast;
-    for (const RingSample& r : ring)
+    int64_t sum[2][9] = {};  // per plane (0 lamp, 1 background): n, X, Y, XX, XY, YY, V, XV, YV
+    for (const RingSample *it = ring_buf.data(), *end = it + ring_n; it != end; ++it)
     {
-      const double x = r.x - xc, y = r.y - yc;
-      if (r.outside)
-      {
-        if (std::abs(r.value - (plane_b(0) + plane_b(1) * x + plane_b(2) * y)) > tol)
-          continue;
-        fb.add(x, y, r.value);
-      }
-      else
-      {
-        if (std::abs(r.value - (plane_l(0) + plane_l(1) * x + plane_l(2) * y)) > tol)
-          continue;
-        fl.add(x, y, r.value);
-      }
+      const RingSample& r = *it;
+      const int X = 2 * r.x - cx2, Y = 2 * r.y - cy2;
+      const Eigen::Vector3d& p = r.outside ? plane_b : plane_l;
+      if (std::abs(r.value - (p(0) + p(1) * (0.5 * X) + p(2) * (0.5 * Y))) > tol)
+        continue;
+      int64_t* a = sum[r.outside];
+      const int v = r.value;
+      a[0] += 1;
+      a[1] += X;
+      a[2] += Y;
+      a[3] += X * X;
+      a[4] += X * Y;
+      a[5] += Y * Y;
+      a[6] += v;
+      a[7] += X * v;
+      a[8] += Y * v;
     }
+    const PlaneFit fl(sum[0][0], sum[0][1], sum[0][2], sum[0][3], sum[0][4], sum[0][5], sum[0][6], sum[0][7], sum[0][8]);
+    const PlaneFit fb(sum[1][0], sum[1][1], sum[1][2], sum[1][3], sum[1][4], sum[1][5], sum[1][6], sum[1][7], sum[1][8]);
     if (fl.n > 0)
       plane_l = fl.solve();
     if (fb.n > 0)
@@ -654,20 +764,21 @@ void LampDetectorImpl::luminanceMoments(const GrayView& img, const Window& win, 
   double y0 = 0, yu = 0, yv = 0;
   for (int y = win.lo; y <= win.hi; ++y)
   {
-    const uint8_t* row = img.row(y);
     const Span& s0 = opened[y];
-    for (int x = s0.a; x <= s0.b; ++x)
-    {
-      const size_t i = tables.index(x, y);
-      const double wy = row[x] * tables.jacobian[i];
-      y0 += wy;
-      yu += wy * (tables.rect_u[i] - ref.x);
-      yv += wy * (tables.rect_v[i] - ref.y);
-    }
+    if (s0.empty())
+      continue;
+    const size_t i0 = tables.index(s0.a, y);
+    float sum[3];
+    luminanceRowSums(img.row(y) + s0.a, tables.jacobian.data() + i0, tables.jac_rect_u.data() + i0,
+                     tables.jac_rect_v.data() + i0, s0.b - s0.a + 1, sum);
+    y0 += sum[0];
+    yu += sum[1];
+    yv += sum[2];
   }
+  // about the reference: sum I J (u - r) = sum I J u - r sum I J
   m.y0 = y0;
-  m.yu = yu;
-  m.yv = yv;
+  m.yu = yu - ref.x * y0;
+  m.yv = yv - ref.y * y0;
 }
 
 //! Coverage of every band pixel and the coverage moments. Interior pixels weigh 1 (louvre bars
@@ -684,12 +795,13 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
   const double xc = win.xc, yc = win.yc;
   const Point2d ref = m.ref;
   double m0 = 0, mu = 0, mv = 0, muu = 0, muv = 0, mvv = 0;
+  JacobianMoments inner;  // the interior (coverage 1), about the image origin
   bool partial = false;
   cut_points.clear();
   for (int y = win.lo; y <= win.hi; ++y)
   {
+    // Only band pixels outside the interior are written (and read, see coverageAt()).
     float* cov = coverage.data() + static_cast<size_t>(y - win.lo) * ww;  // cov[x - wx0]
-    std::fill(cov, cov + ww, 0.0f);
     const Span& band = d1[y];
     if (band.empty())
       continue;
@@ -698,27 +810,19 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
     const Span& s = refined[y];
     const double yy = y - yc;
     const double lb = plane_l(0) + plane_l(2) * yy, bb = plane_b(0) + plane_b(2) * yy;
-    for (int x = band.a; x <= band.b; ++x)
-    {
+    auto edgePixel = [&](int x) {
       const size_t i = tables.index(x, y);
-      double c;
-      if (in.contains(x))
-        c = 1.0;
-      else
+      const double xx = x - xc;
+      const double l = lb + plane_l(1) * xx, b = bb + plane_b(1) * xx;
+      const double c = std::clamp((row[x] - b) / std::max(8.0, l - b), 0.0, 1.0);
+      if (s.contains(x))
       {
-        const double xx = x - xc;
-        const double l = lb + plane_l(1) * xx, b = bb + plane_b(1) * xx;
-        c = (row[x] - b) / std::max(8.0, l - b);
-        c = std::clamp(c, 0.0, 1.0);
-        if (s.contains(x))
+        const uint8_t f = tables.flags[i];
+        if (!(f & kLensValid) || (f & kLensNearEdge))
         {
-          const uint8_t f = tables.flags[i];
-          if (!(f & kLensValid) || (f & kLensNearEdge))
-          {
-            partial = true;
-            if (cut_points.size() < cut_points.capacity())
-              cut_points.push_back(EdgePoint{ tables.rect_u[i], tables.rect_v[i], 0 });
-          }
+          partial = true;
+          if (cut_points.size() < cut_points.capacity())
+            cut_points.push_back(EdgePoint{ tables.rect_u[i], tables.rect_v[i], 0 });
         }
       }
       cov[x - wx0] = static_cast<float>(c);
@@ -730,14 +834,37 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
       muu += w * du * du;
       muv += w * du * dv;
       mvv += w * dv * dv;
+    };
+    // The interior lies inside the band (an erosion inside a dilation of the same outline).
+    int ia = std::max(band.a, in.a), ib = std::min(band.b, in.b);
+    if (in.empty() || ia > ib)
+    {
+      ia = band.b + 1;
+      ib = band.b;
     }
+    for (int x = band.a; x < ia; ++x)
+      edgePixel(x);
+    if (ia <= ib)
+    {
+      const JacobianMoments r = tables.spanMoments(y, ia, ib);
+      inner.j += r.j;
+      inner.ju += r.ju;
+      inner.jv += r.jv;
+      inner.juu += r.juu;
+      inner.juv += r.juv;
+      inner.jvv += r.jvv;
+    }
+    for (int x = ib + 1; x <= band.b; ++x)
+      edgePixel(x);
   }
-  m.m0 = m0;
-  m.mu = mu;
-  m.mv = mv;
-  m.muu = muu;
-  m.muv = muv;
-  m.mvv = mvv;
+  // interior moments about ref: sum J (u - r)^2 = sum J u^2 - 2 r sum J u + r^2 sum J, etc.
+  const double rx = ref.x, ry = ref.y;
+  m.m0 = m0 + inner.j;
+  m.mu = mu + inner.ju - rx * inner.j;
+  m.mv = mv + inner.jv - ry * inner.j;
+  m.muu = muu + inner.juu - 2.0 * rx * inner.ju + rx * rx * inner.j;
+  m.muv = muv + inner.juv - rx * inner.jv - ry * inner.ju + rx * ry * inner.j;
+  m.mvv = mvv + inner.jvv - 2.0 * ry * inner.jv + ry * ry * inner.j;
   m.partial = partial;
 }
 
@@ -758,25 +885,19 @@ void LampDetectorImpl::collectEdgePoints(const Window& win, int width, int heigh
   columnEdgePoints(win, height);
 }
 
-//! Left and right crossings of every row; records on the way the first and last row of each
+//! Left and right crossings of every row; first records the first and last row of each
 //! column's interior and band, for columnEdgePoints().
 void LampDetectorImpl::rowEdgePoints(const Window& win, int width)
 {
+  firstRowCovering(d1, win.lo, win.hi, 1, col_band_top);
+  firstRowCovering(d1, win.hi, win.lo, -1, col_band_bot);
+  firstRowCovering(e1, win.lo, win.hi, 1, col_in_top);
+  firstRowCovering(e1, win.hi, win.lo, -1, col_in_bot);
   for (int y = win.lo; y <= win.hi; ++y)
   {
     const Span& in = e1[y];
     const Span& band = d1[y];
     const Span& s = refined[y];
-    for (int x = band.a; x <= band.b; ++x)
-    {
-      col_band_top[x] = std::min(col_band_top[x], y);
-      col_band_bot[x] = std::max(col_band_bot[x], y);
-    }
-    for (int x = in.a; x <= in.b; ++x)
-    {
-      col_in_top[x] = std::min(col_in_top[x], y);
-      col_in_bot[x] = std::max(col_in_bot[x], y);
-    }
     if (in.empty() || s.empty())
       continue;
     if (!nearEdge(s.a, y) && s.a > 0)

@@ -43,6 +43,39 @@ void markNearEdge(LensTables& t, int mg)
         t.flags[t.index(x, y)] |= kLensNearEdge;
     }
 }
+
+//! The tables derived from the Jacobian: products with the rectified position, and the row
+//! prefix sums of the Jacobian moments (LensTables::row_prefix).
+void buildRowPrefix(LensTables& t)
+{
+  const size_t n = static_cast<size_t>(t.width) * static_cast<size_t>(t.height);
+  t.jac_rect_u.resize(n);
+  t.jac_rect_v.resize(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    t.jac_rect_u[i] = t.jacobian[i] * t.rect_u[i];
+    t.jac_rect_v[i] = t.jacobian[i] * t.rect_v[i];
+  }
+  const size_t stride = static_cast<size_t>(t.width) + 1;
+  t.row_prefix.assign(stride * static_cast<size_t>(t.height), JacobianMoments());
+  for (int y = 0; y < t.height; ++y)
+  {
+    JacobianMoments acc;
+    JacobianMoments* out = t.row_prefix.data() + static_cast<size_t>(y) * stride;
+    for (int x = 0; x < t.width; ++x)
+    {
+      const size_t i = t.index(x, y);
+      const double j = t.jacobian[i], u = t.rect_u[i], v = t.rect_v[i];
+      acc.j += j;
+      acc.ju += j * u;
+      acc.jv += j * v;
+      acc.juu += j * u * u;
+      acc.juv += j * u * v;
+      acc.jvv += j * v * v;
+      out[x + 1] = acc;
+    }
+  }
+}
 }  // namespace
 
 void LensTables::build(const CameraModel& m, double border_margin)
@@ -90,6 +123,7 @@ void LensTables::build(const CameraModel& m, double border_margin)
       }
     }
   markNearEdge(*this, std::max(0, static_cast<int>(std::ceil(border_margin))));
+  buildRowPrefix(*this);
 }
 
 void LensTables::build(const ErrorMap& map, double border_margin)
@@ -132,6 +166,7 @@ void LensTables::build(const ErrorMap& map, double border_margin)
         flags[i] |= kLensInRectified;
     }
   markNearEdge(*this, std::max(0, static_cast<int>(std::ceil(border_margin))));
+  buildRowPrefix(*this);
 }
 
 Point2d LensTables::rawToRectified(double x, double y) const

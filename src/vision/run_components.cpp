@@ -4,12 +4,15 @@
 #include <stdexcept>
 #include <string>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "simd.h"
 
 namespace ceiling_lamp_nav
 {
+
+bool visionSimdEnabled()
+{
+  return CLN_VISION_SSE2 != 0;
+}
 
 void RunLabeler::reserve(int width, int height)
 {
@@ -41,7 +44,7 @@ inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::v
   bool in_run = false;
   int start = 0;
   int x = 0;
-#if defined(__SSE2__)
+#if CLN_VISION_SSE2
   // v > t  <=>  max(v, t+1) == v ; threshold < 255 here
   const __m128i t1 = _mm_set1_epi8(static_cast<char>(threshold + 1));
   for (; x + 16 <= width; x += 16)
@@ -77,6 +80,7 @@ inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::v
     }
   }
 #endif
+  // the scalar fallback, and the tail of the row
   for (; x < width; ++x)
   {
     const bool bright = p[x] > threshold;

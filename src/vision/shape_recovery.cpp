@@ -19,11 +19,12 @@ struct SideFrame
   double u, v, c, s, hl, hw;
 };
 
-//! Distance r (px) of p outside the nearest side of the rectangle, and its Jacobian J over
-//! (u, v, theta, length, width); on_long tells which side. False when p is not used: a row
-//! crossing (kind 0) measures a side well only when the side's |sin| to +u is at least `cond`,
-//! a column crossing (kind 1) when its |cos| is.
-bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r, Vector5d& J, bool& on_long)
+//! Distance r (px) of p outside the nearest side of the rectangle, and the non-zero entries of
+//! its Jacobian over (u, v, theta, length, width): j[0..2] for (u, v, theta) and j[3] for the one
+//! size it depends on (length for an end, width for a long side); on_long tells which side.
+//! False when p is not used: a row crossing (kind 0) measures a side well only when the side's
+//! |sin| to +u is at least `cond`, a column crossing (kind 1) when its |cos| is.
+bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r, double j[4], bool& on_long)
 {
   const double c = f.c, s = f.s;
   const double du = p.u - f.u, dv = p.v - f.v;
@@ -39,27 +40,59 @@ bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r
     return false;
   if (p.kind == 1 && side_cos < cond)
     return false;
-  J = Vector5d::Zero();
   if (on_long)
   {
     const double sb = b >= 0 ? 1.0 : -1.0;
     r = sb * b - f.hw;
-    J(0) = sb * s;
-    J(1) = -sb * c;
-    J(2) = -sb * a;
-    J(4) = -0.5;
+    j[0] = sb * s;
+    j[1] = -sb * c;
+    j[2] = -sb * a;
   }
   else
   {
     const double sa = a >= 0 ? 1.0 : -1.0;
     r = sa * a - f.hl;
-    J(0) = -sa * c;
-    J(1) = -sa * s;
-    J(2) = sa * b;
-    J(3) = -0.5;
+    j[0] = -sa * c;
+    j[1] = -sa * s;
+    j[2] = sa * b;
   }
+  j[3] = -0.5;
   return true;
 }
+
+//! Normal equations of one iteration: g = sum J r and the upper triangle of H = sum J J^T over
+//! (u, v, theta, length, width), accumulated entry by entry in plain doubles (each entry sees
+//! the same additions in the same order as a dense 5x5 update would).
+struct NormalEquations
+{
+  double g[5] = { 0, 0, 0, 0, 0 };
+  double h[5][5] = {};
+  //! Adds one point: j[0..2] for (u, v, theta), j[3] for the size index k (3 or 4).
+  void add(const double j[4], int k, double r, bool fix_size)
+  {
+    for (int p = 0; p < 3; ++p)
+    {
+      g[p] += j[p] * r;
+      for (int q = p; q < 3; ++q)
+        h[p][q] += j[p] * j[q];
+    }
+    if (fix_size)
+      return;  // only the (u, v, theta) block is solved
+    g[k] += j[3] * r;
+    for (int p = 0; p < 3; ++p)
+      h[p][k] += j[p] * j[3];
+    h[k][k] += j[3] * j[3];
+  }
+  void toEigen(Matrix5d& H, Vector5d& gv) const
+  {
+    for (int p = 0; p < 5; ++p)
+    {
+      gv(p) = g[p];
+      for (int q = 0; q < 5; ++q)
+        H(p, q) = h[p][q];
+    }
+  }
+};
 
 //! Gauss-Newton step delta = -Hi g from the upper triangle of H (mirrored here), with Hi the
 //! inverse of H, or of its (u, v, theta) block when the size is fixed. Fixed-size algebra
@@ -98,35 +131,29 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
   for (int it = 0; it < iterations; ++it)
   {
     const SideFrame frame{ est.u, est.v, std::cos(est.theta), std::sin(est.theta), 0.5 * est.length, 0.5 * est.width };
-    Matrix5d H = Matrix5d::Zero();
-    Vector5d g = Vector5d::Zero();
+    NormalEquations ne;
     double sum_r2 = 0.0;
     int n = 0, n_long = 0, n_end = 0;
     const bool reject = it >= std::min(3, iterations - 1);
     for (size_t i = 0; i < count; ++i)
     {
-      Vector5d J;
+      double j[4];
       double r;
       bool on_long;
-      if (!sideResidual(points[i], frame, kCond, r, J, on_long))
+      if (!sideResidual(points[i], frame, kCond, r, j, on_long))
         continue;
       if (reject && std::abs(r) > outlier_px)
         continue;
-      // J has one zero among the size entries: accumulate the upper triangle by hand
-      for (int p = 0; p < 5; ++p)
-      {
-        if (J(p) == 0.0)
-          continue;
-        g(p) += J(p) * r;
-        for (int q = p; q < 5; ++q)
-          H(p, q) += J(p) * J(q);
-      }
+      ne.add(j, on_long ? 4 : 3, r, fix_size);
       sum_r2 += r * r;
       ++n;
       (on_long ? n_long : n_end)++;
     }
     if (n < 8 || n_long < 3)
       return est;
+    Matrix5d H;
+    Vector5d g;
+    ne.toEigen(H, g);
     Vector5d delta;
     Matrix5d Hi;
     gaussNewtonStep(H, g, fix_size, Hi, delta);

@@ -26,6 +26,13 @@ enum LensPixelFlag : uint8_t
   kLensNearEdge = 4,       //!< within the border margin of the raw image or next to an invalid pixel
 };
 
+//! @brief Sums of the area Jacobian J and its first and second moments at the rectified
+//! position (u, v) over raw pixels: J, J u, J v, J u^2, J u v, J v^2 (px^2, px^3, px^4).
+struct JacobianMoments
+{
+  double j = 0, ju = 0, jv = 0, juu = 0, juv = 0, jvv = 0;
+};
+
 //! @brief Raw -> rectified tables of one camera (row-major, width * height entries).
 struct LensTables
 {
@@ -36,6 +43,11 @@ struct LensTables
   std::vector<float> jacobian;  //!< area Jacobian of raw -> rectified (px^2 / px^2)
   std::vector<float> jac_u_x, jac_u_y, jac_v_x, jac_v_y;  //!< the 2x2 Jacobian itself (px / px)
   std::vector<uint8_t> flags;  //!< LensPixelFlag bits
+  std::vector<float> jac_rect_u, jac_rect_v;  //!< jacobian * rect_u, jacobian * rect_v (px^3)
+  //! Per row, prefix sums of JacobianMoments: entry y * (width + 1) + x sums raw pixels 0 .. x-1
+  //! of row y. The moments of a lamp's fully covered interior then cost two look-ups per row
+  //! instead of a pass over its pixels (48 bytes per pixel: 15 MB at 640x480).
+  std::vector<JacobianMoments> row_prefix;
 
   //! @brief Builds the tables for `camera`; `border_margin` (px) sets kLensNearEdge.
   void build(const CameraModel& camera, double border_margin);
@@ -44,6 +56,14 @@ struct LensTables
   //! (one-sided at the border); valid where raw -> ideal keeps its orientation (det > 0).
   //! The detector then costs per frame exactly what it costs with a plumb_bob camera.
   void build(const ErrorMap& map, double border_margin);
+
+  //! @brief JacobianMoments of raw pixels a .. b (inclusive, a <= b) of row y.
+  JacobianMoments spanMoments(int y, int a, int b) const
+  {
+    const JacobianMoments& lo = row_prefix[static_cast<size_t>(y) * (width + 1) + a];
+    const JacobianMoments& hi = row_prefix[static_cast<size_t>(y) * (width + 1) + b + 1];
+    return { hi.j - lo.j, hi.ju - lo.ju, hi.jv - lo.jv, hi.juu - lo.juu, hi.juv - lo.juv, hi.jvv - lo.jvv };
+  }
 
   size_t index(int x, int y) const { return static_cast<size_t>(y) * static_cast<size_t>(width) + x; }
 

@@ -3,7 +3,8 @@
 //! @brief 8-connected components of the pixels above a threshold, in one pass over a raw frame.
 //!
 //! Rows are scanned 16 bytes at a time (SSE2) so that dark blocks, most of a ceiling image, cost
-//! one compare each; bright pixels become runs, and runs are joined by union-find when they
+//! one compare each (a portable scalar loop does the same where SSE2 is missing or the CMake
+//! option CLN_FORCE_SCALAR is on); bright pixels become runs, and runs are joined by union-find when they
 //! touch 8-connectedly (paper eq. 5). Buffers are sized in reserve(); label() allocates nothing.
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
@@ -13,6 +14,10 @@
 
 namespace ceiling_lamp_nav
 {
+
+//! @brief True when this build of the vision library uses its SSE2 paths; false when it runs
+//! the portable scalar fallback (no SSE2, or built with CLN_FORCE_SCALAR).
+bool visionSimdEnabled();
 
 //! @brief Pixels x0 .. x1-1 of row y are above the threshold.
 struct PixelRun
