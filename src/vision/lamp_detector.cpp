@@ -177,11 +177,22 @@ struct PlaneFit
   }
 };
 
+//! One ring pixel: its position doubled and relative to the window centre (X = 2 (x - xc), an
+//! integer since the centre lies on a whole or half pixel) and its grey level.
 struct RingSample
 {
-  int16_t x, y;
+  int16_t X, Y;
   uint8_t value;
-  uint8_t outside;  //!< 1: background ring, 0: lamp ring
+};
+
+//! The samples of one ring (lamp or background), in a buffer sized once (build()): samples are
+//! written, never pushed; a ring larger than the buffer keeps its first samples.
+struct Ring
+{
+  std::vector<RingSample> buf;
+  std::size_t n = 0;
+  const RingSample* begin() const { return buf.data(); }
+  const RingSample* end() const { return buf.data() + n; }
 };
 
 //! Rows lo..hi and columns wx0..wx1 around one component (its bounding box grown by 4 px,
@@ -370,8 +381,7 @@ public:
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
   std::vector<EdgePoint> edges;
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
-  std::vector<RingSample> ring_buf;  //!< fixed size (build()): ring samples are written, not pushed
-  std::size_t ring_n = 0;            //!< samples of the current ring in ring_buf
+  Ring ring_lamp, ring_background;  //!< the samples the lamp and background planes are fitted to
 
   void buildTables()
   {
@@ -401,8 +411,11 @@ public:
     edges.reserve(4 * (w + h) + 16);
     cut_points.clear();
     cut_points.reserve(4 * (w + h) + 16);
-    ring_buf.assign(16 * (w + h) + 64, RingSample{ 0, 0, 0, 0 });
-    ring_n = 0;
+    for (Ring* r : { &ring_lamp, &ring_background })
+    {
+      r->buf.assign(16 * (w + h) + 64, RingSample{ 0, 0, 0 });
+      r->n = 0;
+    }
     used.assign(kMaxPairedComponents, 0);
     // Debug rectification maps from our own full plumb_bob model, or from E.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
@@ -475,7 +488,7 @@ private:
   void collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
                    const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win);
   void startLevels(Levels& levels);
-  void refitLevels(const Window& win, Levels& levels, int passes) const;
+  void refitLevels(Levels& levels, int passes) const;
 
   bool nearEdge(int x, int y) const { return (tables.flags[tables.index(x, y)] & kLensNearEdge) != 0; }
   //! Coverage of a band pixel outside the interior (0 outside the band); only those are stored.
@@ -640,7 +653,7 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
 {
   collectRing(img, in, in_core, out, out_core, win);
   startLevels(levels);
-  refitLevels(win, levels, passes);
+  refitLevels(levels, passes);
 }
 
 //! ring = the pixels of in \ in_core (lamp ring) and of out \ out_core (background ring), as
@@ -648,32 +661,35 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
 void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
                                    const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win)
 {
-  ring_n = 0;
-  RingSample* buf = ring_buf.data();
-  const std::size_t cap = ring_buf.size();
+  ring_lamp.n = ring_background.n = 0;
+  const int cx2 = win.wx0 + win.wx1, cy2 = win.lo + win.hi;  // the doubled window centre
   // pixels a .. b of one row, as many as the buffer still holds
-  auto push = [&](const uint8_t* row, int y, int a, int b, uint8_t outside) {
-    const std::size_t n = b >= a ? std::min(static_cast<std::size_t>(b - a + 1), cap - ring_n) : 0;
+  auto push = [&](Ring& ring, const uint8_t* row, int y, int a, int b) {
+    const std::size_t n = b >= a ? std::min(static_cast<std::size_t>(b - a + 1), ring.buf.size() - ring.n) : 0;
+    RingSample* out = ring.buf.data() + ring.n;
+    const int16_t Y = static_cast<int16_t>(2 * y - cy2);
     for (std::size_t k = 0; k < n; ++k)
-      buf[ring_n + k] = RingSample{ static_cast<int16_t>(a + static_cast<int>(k)), static_cast<int16_t>(y),
-                                    row[a + static_cast<int>(k)], outside };
-    ring_n += n;
+    {
+      const int x = a + static_cast<int>(k);
+      out[k] = RingSample{ static_cast<int16_t>(2 * x - cx2), Y, row[x] };
+    }
+    ring.n += n;
   };
   // The pixels of span s outside span core, left to right: only the ring is visited.
-  auto ringOf = [&](const uint8_t* row, int y, const Span& s, const Span& core, uint8_t outside) {
+  auto ringOf = [&](Ring& ring, const uint8_t* row, int y, const Span& s, const Span& core) {
     if (core.empty())
     {
-      push(row, y, s.a, s.b, outside);
+      push(ring, row, y, s.a, s.b);
       return;
     }
-    push(row, y, s.a, std::min(s.b, core.a - 1), outside);
-    push(row, y, std::max(s.a, core.b + 1), s.b, outside);
+    push(ring, row, y, s.a, std::min(s.b, core.a - 1));
+    push(ring, row, y, std::max(s.a, core.b + 1), s.b);
   };
   for (int y = win.lo; y <= win.hi; ++y)
   {
     const uint8_t* row = img.row(y);
-    ringOf(row, y, in[y], in_core[y], 0);
-    ringOf(row, y, out[y], out_core[y], 1);
+    ringOf(ring_lamp, row, y, in[y], in_core[y]);
+    ringOf(ring_background, row, y, out[y], out_core[y]);
   }
 }
 
@@ -685,61 +701,57 @@ void LampDetectorImpl::startLevels(Levels& levels)
   std::array<uint32_t, 256>& hin = histogram;
   std::array<uint32_t, 256> hout{};
   hin.fill(0);
-  uint32_t nin = 0, nout = 0;
-  for (const RingSample *r = ring_buf.data(), *e = r + ring_n; r != e; ++r)
-  {
-    if (r->outside)
-    {
-      ++hout[r->value];
-      ++nout;
-    }
-    else
-    {
-      ++hin[r->value];
-      ++nin;
-    }
-  }
+  const uint32_t nin = static_cast<uint32_t>(ring_lamp.n), nout = static_cast<uint32_t>(ring_background.n);
+  for (const RingSample& r : ring_lamp)
+    ++hin[r.value];
+  for (const RingSample& r : ring_background)
+    ++hout[r.value];
   if (nin > 0)
     levels.lamp = Eigen::Vector3d(histogramQuantile(hin, nin, 0.9), 0.0, 0.0);
   if (nout > 0)
     levels.background = Eigen::Vector3d(histogramQuantile(hout, nout, 0.5), 0.0, 0.0);
 }
 
+//! The plane fitted to the samples of `ring` that lie within `tol` of plane p. Sums in integer
+//! registers, without branches on the samples (each one's weight is 0 or 1), so that
+//! mispredicted inlier tests do not stall the loop.
+namespace
+{
+PlaneFit fitPlane(const Ring& ring, const Eigen::Vector3d& p, double tol)
+{
+  int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, sxv = 0, syv = 0;
+  const double p0 = p(0), p1 = 0.5 * p(1), p2 = 0.5 * p(2);  // p1 * X == p(1) * (0.5 X) exactly
+  for (const RingSample& r : ring)
+  {
+    const int X = r.X, Y = r.Y, v = r.value;
+    const int keep = std::abs(v - (p0 + p1 * X + p2 * Y)) <= tol;
+    const int kx = keep * X, ky = keep * Y;
+    n += keep;
+    sx += kx;
+    sy += ky;
+    sxx += kx * X;
+    sxy += kx * Y;
+    syy += ky * Y;
+    sv += keep * v;
+    sxv += kx * v;
+    syv += ky * v;
+  }
+  return PlaneFit(n, sx, sy, sxx, sxy, syy, sv, sxv, syv);
+}
+}  // namespace
+
 //! `passes` least-squares refits of both planes over their rings, each without the samples
 //! farther than 15 % of the contrast from the previous plane.
-void LampDetectorImpl::refitLevels(const Window& win, Levels& levels, int passes) const
+void LampDetectorImpl::refitLevels(Levels& levels, int passes) const
 {
   Eigen::Vector3d& plane_l = levels.lamp;
   Eigen::Vector3d& plane_b = levels.background;
-  const double xc = win.xc, yc = win.yc;
-  // doubled window centre: X = 2 (x - xc) is an integer
-  const int cx2 = static_cast<int>(std::lround(2.0 * xc)), cy2 = static_cast<int>(std::lround(2.0 * yc));
   for (int pass = 0; pass < passes; ++pass)
   {
     const double contrast = std::max(10.0, plane_l(0) - plane_b(0));
     const double tol = 0.15 * contrast;
-    int64_t sum[2][9] = {};  // per plane (0 lamp, 1 background): n, X, Y, XX, XY, YY, V, XV, YV
-    for (const RingSample *it = ring_buf.data(), *end = it + ring_n; it != end; ++it)
-    {
-      const RingSample& r = *it;
-      const int X = 2 * r.x - cx2, Y = 2 * r.y - cy2;
-      const Eigen::Vector3d& p = r.outside ? plane_b : plane_l;
-      if (std::abs(r.value - (p(0) + p(1) * (0.5 * X) + p(2) * (0.5 * Y))) > tol)
-        continue;
-      int64_t* a = sum[r.outside];
-      const int v = r.value;
-      a[0] += 1;
-      a[1] += X;
-      a[2] += Y;
-      a[3] += X * X;
-      a[4] += X * Y;
-      a[5] += Y * Y;
-      a[6] += v;
-      a[7] += X * v;
-      a[8] += Y * v;
-    }
-    const PlaneFit fl(sum[0][0], sum[0][1], sum[0][2], sum[0][3], sum[0][4], sum[0][5], sum[0][6], sum[0][7], sum[0][8]);
-    const PlaneFit fb(sum[1][0], sum[1][1], sum[1][2], sum[1][3], sum[1][4], sum[1][5], sum[1][6], sum[1][7], sum[1][8]);
+    const PlaneFit fl = fitPlane(ring_lamp, plane_l, tol);
+    const PlaneFit fb = fitPlane(ring_background, plane_b, tol);
     if (fl.n > 0)
       plane_l = fl.solve();
     if (fb.n > 0)

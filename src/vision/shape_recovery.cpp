@@ -61,36 +61,54 @@ bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r
 }
 
 //! Normal equations of one iteration: g = sum J r and the upper triangle of H = sum J J^T over
-//! (u, v, theta, length, width), accumulated entry by entry in plain doubles (each entry sees
-//! the same additions in the same order as a dense 5x5 update would).
+//! (u, v, theta, length, width), each entry a named double (registers, not an indexed array:
+//! this runs for every outline point) seeing the same additions in the same order as a dense
+//! 5x5 update would. H(3, 4) stays 0: no point depends on both sizes.
 struct NormalEquations
 {
-  double g[5] = { 0, 0, 0, 0, 0 };
-  double h[5][5] = {};
-  //! Adds one point: j[0..2] for (u, v, theta), j[3] for the size index k (3 or 4).
-  void add(const double j[4], int k, double r, bool fix_size)
+  double g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0;
+  double h00 = 0, h01 = 0, h02 = 0, h03 = 0, h04 = 0, h11 = 0, h12 = 0, h13 = 0, h14 = 0, h22 = 0, h23 = 0,
+         h24 = 0, h33 = 0, h44 = 0;
+  //! Adds one point: j[0..2] for (u, v, theta), j[3] for length (an end) or width (a long side).
+  void add(const double j[4], bool on_long, double r, bool fix_size)
   {
-    for (int p = 0; p < 3; ++p)
-    {
-      g[p] += j[p] * r;
-      for (int q = p; q < 3; ++q)
-        h[p][q] += j[p] * j[q];
-    }
+    const double j0 = j[0], j1 = j[1], j2 = j[2], js = j[3];
+    g0 += j0 * r;
+    h00 += j0 * j0;
+    h01 += j0 * j1;
+    h02 += j0 * j2;
+    g1 += j1 * r;
+    h11 += j1 * j1;
+    h12 += j1 * j2;
+    g2 += j2 * r;
+    h22 += j2 * j2;
     if (fix_size)
       return;  // only the (u, v, theta) block is solved
-    g[k] += j[3] * r;
-    for (int p = 0; p < 3; ++p)
-      h[p][k] += j[p] * j[3];
-    h[k][k] += j[3] * j[3];
-  }
-  void toEigen(Matrix5d& H, Vector5d& gv) const
-  {
-    for (int p = 0; p < 5; ++p)
+    if (on_long)
     {
-      gv(p) = g[p];
-      for (int q = 0; q < 5; ++q)
-        H(p, q) = h[p][q];
+      h04 += j0 * js;
+      h14 += j1 * js;
+      h24 += j2 * js;
+      g4 += js * r;
+      h44 += js * js;
     }
+    else
+    {
+      h03 += j0 * js;
+      h13 += j1 * js;
+      h23 += j2 * js;
+      g3 += js * r;
+      h33 += js * js;
+    }
+  }
+  void toEigen(Matrix5d& H, Vector5d& g) const
+  {
+    g << g0, g1, g2, g3, g4;
+    H << h00, h01, h02, h03, h04,  //
+        0, h11, h12, h13, h14,     //
+        0, 0, h22, h23, h24,       //
+        0, 0, 0, h33, 0,           //
+        0, 0, 0, 0, h44;
   }
 };
 
@@ -144,7 +162,7 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
         continue;
       if (reject && std::abs(r) > outlier_px)
         continue;
-      ne.add(j, on_long ? 4 : 3, r, fix_size);
+      ne.add(j, on_long, r, fix_size);
       sum_r2 += r * r;
       ++n;
       (on_long ? n_long : n_end)++;
