@@ -146,19 +146,13 @@ void openSpans(const std::vector<Span>& src, std::vector<Span>& scratch, std::ve
 struct PlaneFit
 {
   PlaneFit() = default;
-  //! From the sums of doubled coordinates (X = 2x, Y = 2y: integers, the window centre lies on
-  //! a half pixel) and grey levels, kept in integers. Every sum is an exact multiple of 1/4 well
-  //! below 2^50, so this gives bit for bit what plain double sums of x, y, x^2 ... would.
-  PlaneFit(int64_t cnt, int64_t X, int64_t Y, int64_t XX, int64_t XY, int64_t YY, int64_t V, int64_t XV, int64_t YV)
-    : n(double(cnt))
-    , sx(0.5 * double(X))
-    , sy(0.5 * double(Y))
-    , sxx(0.25 * double(XX))
-    , sxy(0.25 * double(XY))
-    , syy(0.25 * double(YY))
-    , sv(double(V))
-    , sxv(0.5 * double(XV))
-    , syv(0.5 * double(YV))
+  //! From the sums (n, X, Y, XX, XY, YY, V, XV, YV) of doubled coordinates (X = 2x, Y = 2y:
+  //! integers, the window centre lies on a whole or half pixel) and grey levels. Every sum is an
+  //! integer well below 2^53, exact in a double, so this gives bit for bit what plain double sums
+  //! of x, y, x^2 ... would.
+  explicit PlaneFit(const double s[9])
+    : n(s[0]), sx(0.5 * s[1]), sy(0.5 * s[2]), sxx(0.25 * s[3]), sxy(0.25 * s[4]), syy(0.25 * s[5]), sv(s[6])
+    , sxv(0.5 * s[7]), syv(0.5 * s[8])
   {
   }
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, sxv = 0, syv = 0;
@@ -177,22 +171,16 @@ struct PlaneFit
   }
 };
 
-//! One ring pixel: its position doubled and relative to the window centre (X = 2 (x - xc), an
-//! integer since the centre lies on a whole or half pixel) and its grey level.
-struct RingSample
-{
-  int16_t X, Y;
-  uint8_t value;
-};
-
-//! The samples of one ring (lamp or background), in a buffer sized once (build()): samples are
-//! written, never pushed; a ring larger than the buffer keeps its first samples.
+//! The samples of one ring (lamp or background): for each pixel its position doubled and
+//! relative to the window centre (X = 2 (x - xc), an integer since the centre lies on a whole or
+//! half pixel) and its grey level V, as doubles in separate arrays (the plane fit reads them two
+//! at a time). Buffers sized once (build()): samples are written, never pushed; a ring larger
+//! than the buffers keeps its first samples.
 struct Ring
 {
-  std::vector<RingSample> buf;
+  std::vector<double> X, Y, V;
   std::size_t n = 0;
-  const RingSample* begin() const { return buf.data(); }
-  const RingSample* end() const { return buf.data() + n; }
+  std::size_t capacity() const { return X.size(); }
 };
 
 //! Rows lo..hi and columns wx0..wx1 around one component (its bounding box grown by 4 px,
@@ -413,7 +401,8 @@ public:
     cut_points.reserve(4 * (w + h) + 16);
     for (Ring* r : { &ring_lamp, &ring_background })
     {
-      r->buf.assign(16 * (w + h) + 64, RingSample{ 0, 0, 0 });
+      for (auto* a : { &r->X, &r->Y, &r->V })
+        a->assign(16 * (w + h) + 64, 0.0);
       r->n = 0;
     }
     used.assign(kMaxPairedComponents, 0);
@@ -665,13 +654,15 @@ void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>&
   const int cx2 = win.wx0 + win.wx1, cy2 = win.lo + win.hi;  // the doubled window centre
   // pixels a .. b of one row, as many as the buffer still holds
   auto push = [&](Ring& ring, const uint8_t* row, int y, int a, int b) {
-    const std::size_t n = b >= a ? std::min(static_cast<std::size_t>(b - a + 1), ring.buf.size() - ring.n) : 0;
-    RingSample* out = ring.buf.data() + ring.n;
-    const int16_t Y = static_cast<int16_t>(2 * y - cy2);
+    const std::size_t n = b >= a ? std::min(static_cast<std::size_t>(b - a + 1), ring.capacity() - ring.n) : 0;
+    double *X = ring.X.data() + ring.n, *Y = ring.Y.data() + ring.n, *V = ring.V.data() + ring.n;
+    const double Yr = 2 * y - cy2;
     for (std::size_t k = 0; k < n; ++k)
     {
       const int x = a + static_cast<int>(k);
-      out[k] = RingSample{ static_cast<int16_t>(2 * x - cx2), Y, row[x] };
+      X[k] = 2 * x - cx2;
+      Y[k] = Yr;
+      V[k] = row[x];
     }
     ring.n += n;
   };
@@ -702,41 +693,73 @@ void LampDetectorImpl::startLevels(Levels& levels)
   std::array<uint32_t, 256> hout{};
   hin.fill(0);
   const uint32_t nin = static_cast<uint32_t>(ring_lamp.n), nout = static_cast<uint32_t>(ring_background.n);
-  for (const RingSample& r : ring_lamp)
-    ++hin[r.value];
-  for (const RingSample& r : ring_background)
-    ++hout[r.value];
+  for (std::size_t i = 0; i < ring_lamp.n; ++i)
+    ++hin[static_cast<int>(ring_lamp.V[i])];
+  for (std::size_t i = 0; i < ring_background.n; ++i)
+    ++hout[static_cast<int>(ring_background.V[i])];
   if (nin > 0)
     levels.lamp = Eigen::Vector3d(histogramQuantile(hin, nin, 0.9), 0.0, 0.0);
   if (nout > 0)
     levels.background = Eigen::Vector3d(histogramQuantile(hout, nout, 0.5), 0.0, 0.0);
 }
 
-//! The plane fitted to the samples of `ring` that lie within `tol` of plane p. Sums in integer
-//! registers, without branches on the samples (each one's weight is 0 or 1), so that
-//! mispredicted inlier tests do not stall the loop.
+//! The plane fitted to the samples of `ring` that lie within `tol` of plane p. Each sample
+//! weighs 0 or 1 (no branch: mispredicted inlier tests would stall the loop); the sums of n, X, Y,
+//! X^2 ... are sums of integers far below 2^53, exact in doubles in any order, so the SSE2 path
+//! (two samples at a time) and the scalar one give the same planes.
 namespace
 {
 PlaneFit fitPlane(const Ring& ring, const Eigen::Vector3d& p, double tol)
 {
-  int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, sxv = 0, syv = 0;
   const double p0 = p(0), p1 = 0.5 * p(1), p2 = 0.5 * p(2);  // p1 * X == p(1) * (0.5 X) exactly
-  for (const RingSample& r : ring)
+  const double *X = ring.X.data(), *Y = ring.Y.data(), *V = ring.V.data();
+  double s[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };  // n, X, Y, XX, XY, YY, V, XV, YV
+  std::size_t i = 0;
+#if CLN_VISION_SSE2
+  __m128d a[9];
+  for (__m128d& v : a)
+    v = _mm_setzero_pd();
+  const __m128d P0 = _mm_set1_pd(p0), P1 = _mm_set1_pd(p1), P2 = _mm_set1_pd(p2), T = _mm_set1_pd(tol);
+  const __m128d one = _mm_set1_pd(1.0), sign = _mm_set1_pd(-0.0);
+  for (; i + 2 <= ring.n; i += 2)
   {
-    const int X = r.X, Y = r.Y, v = r.value;
-    const int keep = std::abs(v - (p0 + p1 * X + p2 * Y)) <= tol;
-    const int kx = keep * X, ky = keep * Y;
-    n += keep;
-    sx += kx;
-    sy += ky;
-    sxx += kx * X;
-    sxy += kx * Y;
-    syy += ky * Y;
-    sv += keep * v;
-    sxv += kx * v;
-    syv += ky * v;
+    const __m128d x = _mm_loadu_pd(X + i), y = _mm_loadu_pd(Y + i), v = _mm_loadu_pd(V + i);
+    const __m128d r = _mm_sub_pd(v, _mm_add_pd(_mm_add_pd(P0, _mm_mul_pd(P1, x)), _mm_mul_pd(P2, y)));
+    const __m128d keep = _mm_cmple_pd(_mm_andnot_pd(sign, r), T);
+    const __m128d kx = _mm_and_pd(keep, x), ky = _mm_and_pd(keep, y);
+    a[0] = _mm_add_pd(a[0], _mm_and_pd(keep, one));
+    a[1] = _mm_add_pd(a[1], kx);
+    a[2] = _mm_add_pd(a[2], ky);
+    a[3] = _mm_add_pd(a[3], _mm_mul_pd(kx, x));
+    a[4] = _mm_add_pd(a[4], _mm_mul_pd(kx, y));
+    a[5] = _mm_add_pd(a[5], _mm_mul_pd(ky, y));
+    a[6] = _mm_add_pd(a[6], _mm_and_pd(keep, v));
+    a[7] = _mm_add_pd(a[7], _mm_mul_pd(kx, v));
+    a[8] = _mm_add_pd(a[8], _mm_mul_pd(ky, v));
   }
-  return PlaneFit(n, sx, sy, sxx, sxy, syy, sv, sxv, syv);
+  for (int k = 0; k < 9; ++k)
+  {
+    double lanes[2];
+    _mm_storeu_pd(lanes, a[k]);
+    s[k] = lanes[0] + lanes[1];
+  }
+#endif
+  for (; i < ring.n; ++i)
+  {
+    const double x = X[i], y = Y[i], v = V[i];
+    const double keep = std::abs(v - (p0 + p1 * x + p2 * y)) <= tol ? 1.0 : 0.0;
+    const double kx = keep * x, ky = keep * y;
+    s[0] += keep;
+    s[1] += kx;
+    s[2] += ky;
+    s[3] += kx * x;
+    s[4] += kx * y;
+    s[5] += ky * y;
+    s[6] += keep * v;
+    s[7] += kx * v;
+    s[8] += ky * v;
+  }
+  return PlaneFit(s);
 }
 }  // namespace
 
