@@ -288,6 +288,17 @@ void luminanceRowSums(const uint8_t* px, const float* jac, const float* ju, cons
   sum[2] = (l2[0] + l2[1]) + (l2[2] + l2[3]);
 }
 
+//! a += b.
+void accumulate(JacobianMoments& a, const JacobianMoments& b)
+{
+  a.j += b.j;
+  a.ju += b.ju;
+  a.jv += b.jv;
+  a.juu += b.juu;
+  a.juv += b.juv;
+  a.jvv += b.jvv;
+}
+
 //! Smallest grey level whose cumulative count exceeds q * n.
 int histogramQuantile(const std::array<uint32_t, 256>& h, uint32_t n, double q)
 {
@@ -880,15 +891,7 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
     for (int x = band.a; x < ia; ++x)
       edgePixel(x);
     if (ia <= ib)
-    {
-      const JacobianMoments r = tables.spanMoments(y, ia, ib);
-      inner.j += r.j;
-      inner.ju += r.ju;
-      inner.jv += r.jv;
-      inner.juu += r.juu;
-      inner.juv += r.juv;
-      inner.jvv += r.jvv;
-    }
+      accumulate(inner, tables.spanMoments(y, ia, ib));
     for (int x = ib + 1; x <= band.b; ++x)
       edgePixel(x);
   }
