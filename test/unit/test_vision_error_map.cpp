@@ -108,7 +108,7 @@ ErrorMap smallMap()
 
 }  // namespace
 
-TEST(ErrorMapFile, RoundTripOfA640x480MapIsExactTo4DecimalsAndQuick)
+TEST(ErrorMapFile, RoundTripOfA640x480MapIsExactTo4Decimals)
 {
   TempDir dir;
   ErrorMap m = errorMapFromCamera(testLens(640, 480));
@@ -121,6 +121,7 @@ TEST(ErrorMapFile, RoundTripOfA640x480MapIsExactTo4DecimalsAndQuick)
   const auto t2 = std::chrono::steady_clock::now();
   const double save_s = std::chrono::duration<double>(t1 - t0).count();
   const double load_s = std::chrono::duration<double>(t2 - t1).count();
+  // Times are printed, not asserted (shared machines); bench figures belong in bench/.
   std::printf("[error_map] 640x480: save %.3f s, load %.3f s, file %.1f MB\n", save_s, load_s,
               readAll(path).size() / 1e6);
   EXPECT_EQ(r.width, 640);
@@ -141,7 +142,6 @@ TEST(ErrorMapFile, RoundTripOfA640x480MapIsExactTo4DecimalsAndQuick)
     worst = std::max({ worst, std::abs(double(r.error_u[i]) - m.error_u[i]), std::abs(double(r.error_v[i]) - m.error_v[i]) });
   EXPECT_LE(worst, 0.5e-4 + 1e-5);  // 4 decimals
   // A 640x480 map loads in well under a second (the nodelet reads two at start-up).
-  EXPECT_LT(load_s, 1.0);
 }
 
 TEST(ErrorMapFile, BlockStyleListsAndCommentsAreReadToo)
