@@ -38,7 +38,8 @@ set(EIGEN3_INCLUDE_DIRS ${EIGEN3_INCLUDE_DIR})
 set(YAML_CPP_INCLUDE_DIRS ${YAML_CPP_INCLUDE_DIR})
 
 add_message_files(FILES Lamp.msg LampArray.msg GraphPosition.msg LocalizationStatus.msg BaseReference.msg
-  BaseControllerStatus.msg)
+  BaseControllerStatus.msg
+  DroppedFrame.msg)
 add_service_files(FILES SetResolution.srv)
 add_action_files(FILES Navigate.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
@@ -133,7 +134,7 @@ cln_library(map
   LINK geometry config)
 cln_library(control
   SOURCES src/control/base_supervisor.cpp src/control/path_tracker.cpp src/control/unicycle_control.cpp
-          src/control/wheel_odometry.cpp
+          src/control/wheel_odometry.cpp src/control/joint_state_check.cpp
   LINK geometry)
 # navigation: mission plan on the graph, hop-by-hop trajectory, obstacles, speed limit, parameters
 cln_library(navigation
@@ -145,6 +146,7 @@ cln_library(localization
           src/localization/lamp_geometry.cpp src/localization/lamp_localizer.cpp
           src/localization/localization_front_end.cpp src/localization/localization_health.cpp
           src/localization/localization_params.cpp src/localization/odometry_buffer.cpp
+          src/localization/input_checks.cpp
   LINK geometry config map vision)
 cln_library(sim
   SOURCES src/sim/base_model.cpp src/sim/camera_sim.cpp src/sim/ceiling_renderer.cpp src/sim/path_follower.cpp

@@ -22,6 +22,14 @@ initial_sigma_xy: 0.02       # (m) 1-sigma of the start pose (and floor of an in
 initial_sigma_yaw: 0.01      # (rad) same for yaw
 global_localization: false   # start with no pose and localize globally (start_node ignored)
 
+# --- input faults (doc/reliability.md) ------------------------------------------------------------
+max_lamps: 64                # a vision/lamps message with more entries is dropped whole (counted; the image is used for prediction only)
+time_jump_back: 1.0          # (s) a lamps/odom stamp or the ROS clock this much older than the newest: time went backwards (bag looped): buffers and tf cleared, re-initialised at the start pose (or globally)
+odom_max_speed: 5.0          # (m/s) an odom step faster than this (and longer than odom_jump_min) is a jump: the odometry continues from its last pose
+odom_max_turn_rate: 10.0     # (rad/s) same for rotation
+odom_jump_min: 0.2           # (m, rad) odom steps shorter than this (turns smaller) are never jumps
+odom_stall: 1.0              # (wall s) no odom this long while images come: a stall, logged and counted (images use the newest odometry, see odom_wait)
+
 # --- prediction: wheel odometry with variance growing linearly with motion (random walk) ---------------
 # The defaults are those of random wheel slip of 1 mm per sqrt(m) of each wheel's travel on a
 # 0.40 m wheel base (sigma_w = 0.001, the simulated robot of test/regression): along = sigma_w / sqrt(2),

@@ -11,6 +11,7 @@ image_topic: camera/image_raw # the lock-stepped topic: an image is published on
 required_topics: [camera/image_raw, camera/camera_info]  # the bag must hold these (else exit 1 naming them)
 wait_for_subscribers: [camera/image_raw, camera/camera_info]  # play only once each has a subscriber (topics not in the bag are skipped)
 sync_topics: [vision/lamps]   # outputs expected once per image with the image's stamp (first field a std_msgs/Header)
+drop_topics: [vision/dropped] # announcements of dropped images (image's header): such an image is answered at once, no sync_timeout wait
 wait_for_node: ""             # (node name) play only once this node (the recorder) subscribes to every sync topic; "" = none
 wait_timeout: 60.0            # (wall s) to wait for subscribers/publishers/recorder; then exit 2 naming what is missing
 sync_timeout: 5.0             # (wall s) to wait for one image's outputs; then a warning and the next image

@@ -34,7 +34,7 @@
   </include>
 
   <node if="$(eval record != '')" pkg="rosbag" type="record" name="replay_recorder" output="$(arg output)"
-        args="--output-name=$(arg record) --tcpnodelay /vision/lamps /lamps /localization/pose /localization/graph_position /localization/status /localization/markers /tf /tf_static /odom /ground_truth/pose /ground_truth/lamps /diagnostics"/>
+        args="--output-name=$(arg record) --tcpnodelay /vision/lamps /vision/dropped /lamps /localization/pose /localization/graph_position /localization/status /localization/markers /tf /tf_static /odom /ground_truth/pose /ground_truth/lamps /diagnostics"/>
 
   <node pkg="ceiling_lamp_nav" type="replay_player" name="replay_player" required="true" output="$(arg output)">
     <rosparam command="load" file="$(find ceiling_lamp_nav)/config/replay.yaml"/>

@@ -65,7 +65,8 @@ std::string normalizeTopic(const std::string& topic)
 BagReplayer::BagReplayer(const ros::NodeHandle& nh, BagReplayOptions options)
   : nh_(nh), opt_(std::move(options))
 {
-  for (auto* list : {&opt_.input_topics, &opt_.required_topics, &opt_.wait_for_subscribers, &opt_.sync_topics})
+  for (auto* list : {&opt_.input_topics, &opt_.required_topics, &opt_.wait_for_subscribers, &opt_.sync_topics,
+                     &opt_.drop_topics})
     for (auto& t : *list)
       t = normalizeTopic(t);
   opt_.image_topic = normalizeTopic(opt_.image_topic);
@@ -77,6 +78,8 @@ BagReplayer::~BagReplayer()
   if (sync_spinner_)
     sync_spinner_->stop();
   for (auto& s : sync_subs_)
+    s.shutdown();
+  for (auto& s : drop_subs_)
     s.shutdown();
   if (opened_)
     bag_.close();
@@ -234,8 +237,45 @@ void BagReplayer::outputCb(const std::string& topic, const topic_tools::ShapeShi
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  ++received_[topic][header.stamp];
+  if (contains(opt_.drop_topics, topic))
+    ++dropped_[header.stamp];
+  else
+    ++received_[topic][header.stamp];
   cv_.notify_all();
+}
+
+bool BagReplayer::answered(const std::string& topic, const ros::Time& stamp, std::size_t expected_count) const
+{
+  std::size_t count = 0;
+  auto t = received_.find(topic);
+  if (t != received_.end() && t->second.count(stamp))
+    count += t->second.at(stamp);
+  if (dropped_.count(stamp))
+    count += dropped_.at(stamp);
+  return count >= expected_count;
+}
+
+void BagReplayer::subscribeOutputs()
+{
+  std::vector<std::string> topics = opt_.sync_topics;
+  for (const auto& t : opt_.drop_topics)
+    if (!contains(topics, t))
+      topics.push_back(t);
+  for (const auto& t : topics)
+  {
+    ros::SubscribeOptions ops;
+    ops.template initByFullCallbackType<const topic_tools::ShapeShifter::ConstPtr&>(
+        t, 100, boost::bind(&BagReplayer::outputCb, this, t, boost::placeholders::_1));
+    ops.callback_queue = &sync_queue_;
+    ops.transport_hints = ros::TransportHints().tcpNoDelay();
+    ros::Subscriber sub = nh_.subscribe(ops);
+    if (contains(opt_.sync_topics, t))
+      sync_subs_.push_back(sub);
+    else
+      drop_subs_.push_back(sub);
+  }
+  sync_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &sync_queue_);
+  sync_spinner_->start();
 }
 
 bool BagReplayer::nodeSubscribesAll(const std::string& node, const std::vector<std::string>& topics) const
@@ -261,17 +301,7 @@ bool BagReplayer::nodeSubscribesAll(const std::string& node, const std::vector<s
 
 void BagReplayer::waitForStack()
 {
-  for (const auto& t : opt_.sync_topics)
-  {
-    ros::SubscribeOptions ops;
-    ops.template initByFullCallbackType<const topic_tools::ShapeShifter::ConstPtr&>(
-        t, 100, boost::bind(&BagReplayer::outputCb, this, t, boost::placeholders::_1));
-    ops.callback_queue = &sync_queue_;
-    ops.transport_hints = ros::TransportHints().tcpNoDelay();
-    sync_subs_.push_back(nh_.subscribe(ops));
-  }
-  sync_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &sync_queue_);
-  sync_spinner_->start();
+  subscribeOutputs();
 
   ros::Time bag_begin;
   {
@@ -342,17 +372,16 @@ bool BagReplayer::waitForOutputs(const ros::Time& stamp, std::size_t expected_co
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(opt_.sync_timeout);
   std::unique_lock<std::mutex> lock(mutex_);
   bool all = true;
+  bool announced = false;
   for (const auto& topic : active_sync_topics_)
   {
-    auto have = [&] {
-      auto t = received_.find(topic);
-      return stop_ || !ros::ok() ||
-             (t != received_.end() && t->second.count(stamp) && t->second.at(stamp) >= expected_count);
-    };
+    auto have = [&] { return stop_ || !ros::ok() || answered(topic, stamp, expected_count); };
     // wake up regularly so that a shut-down ROS (Ctrl-C) ends the wait
     while (!have() && std::chrono::steady_clock::now() < deadline)
       cv_.wait_for(lock, std::chrono::milliseconds(100));
-    if (have() && !stop_ && ros::ok())
+    if (have() && !stop_ && ros::ok() && dropped_.count(stamp))
+      announced = true;  // the stack dropped this image and said so: no output will come
+    else if (have() && !stop_ && ros::ok())
       ++result_.outputs_seen[topic];
     else
     {
@@ -364,6 +393,13 @@ bool BagReplayer::waitForOutputs(const ros::Time& stamp, std::size_t expected_co
                                       << opt_.sync_timeout << " s; going on with the next image");
       }
     }
+  }
+  if (announced)
+  {
+    ++result_.frames_dropped;
+    ROS_WARN_STREAM_THROTTLE(5.0, "replay: the stack dropped the image stamped " << stamp << " (announced on "
+                                                                              << joined(opt_.drop_topics)
+                                                                              << "); going on at once");
   }
   return all;
 }

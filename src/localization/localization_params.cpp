@@ -54,6 +54,23 @@ void addNode(ParamTable<C>& t)
            [](C& c) -> bool& { return c.front_end.start_global; });
 }
 
+void addInputFaults(ParamTable<C>& t)
+{
+  t.section("Input faults: broken messages, time going backwards, odometry jumps (doc/reliability.md)")
+      .add(rosOnly(paramSpec("max_lamps", "", "a vision/lamps message with more entries than this is dropped whole (counted; the image is used for prediction only)", ParamRange::atLeast(1.0))),
+           [](C& c) -> int& { return c.max_lamps; })
+      .add(rosOnly(paramSpec("time_jump_back", "s", "a lamps or odom stamp, or the ROS clock, this much older than the newest seen: time went backwards (bag looped); buffers cleared, re-initialised at the start pose (or globally)", kPositive)),
+           [](C& c) -> double& { return c.time_jump_back; })
+      .add(rosOnly(paramSpec("odom_max_speed", "m/s", "an odom step faster than this (and longer than odom_jump_min) is a jump, not motion: the odometry continues from its last pose", kPositive)),
+           [](C& c) -> double& { return c.odom_max_speed; })
+      .add(rosOnly(paramSpec("odom_max_turn_rate", "rad/s", "same for rotation", kPositive)),
+           [](C& c) -> double& { return c.odom_max_turn_rate; })
+      .add(rosOnly(paramSpec("odom_jump_min", "m, rad", "odom steps shorter than this (and turns smaller) are never jumps", kPositive)),
+           [](C& c) -> double& { return c.odom_jump_min; })
+      .add(rosOnly(paramSpec("odom_stall", "s", "no odom for this long (wall time) while images come: a stall, logged and counted (images then use the newest odometry, see odom_wait)", kPositive)),
+           [](C& c) -> double& { return c.odom_stall; });
+}
+
 void addGlobal(ParamTable<C>& t)
 {
   t.section("Global localization: pose hypotheses over the whole map (unknown start, kidnap)")
@@ -215,6 +232,7 @@ ParamTable<C> makeTable()
 {
   ParamTable<C> t;
   addNode(t);
+  addInputFaults(t);
   addPrediction(t);
   addMeasurement(t);
   addAssociation(t);

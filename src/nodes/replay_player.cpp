@@ -3,7 +3,7 @@
 // Exit status: 0 done, 1 unreadable bag or missing topics, 2 the stack never connected, 3 the stack
 // gave no output for ~max_consecutive_missing images in a row.
 // Parameters (private, see config/replay.yaml): bag, rate, publish_ground_truth, input_topics,
-// image_topic, required_topics, wait_for_subscribers, sync_topics, wait_for_node, wait_timeout,
+// image_topic, required_topics, wait_for_subscribers, sync_topics, drop_topics, wait_for_node, wait_timeout,
 // sync_timeout, max_consecutive_missing,
 // settle_time, linger_time, clock_period, odom_frame.
 #include "ceiling_lamp_nav/bag/bag_replayer.h"
@@ -60,6 +60,7 @@ int main(int argc, char** argv)
     param(pnh, "required_topics", opt.required_topics);
     param(pnh, "wait_for_subscribers", opt.wait_for_subscribers);
     param(pnh, "sync_topics", opt.sync_topics);
+    param(pnh, "drop_topics", opt.drop_topics);
     param(pnh, "wait_for_node", opt.wait_for_node);
     param(pnh, "wait_timeout", opt.wait_timeout);
     param(pnh, "sync_timeout", opt.sync_timeout);
@@ -100,8 +101,8 @@ int main(int argc, char** argv)
       per_topic += " " + kv.first + " " + std::to_string(kv.second) + "/" + std::to_string(r.images);
     }
     ROS_INFO("replay_player: done: %zu images, %zu messages, %.2f s of bag time in %.2f s wall, %zu map->odom "
-             "transforms dropped; outputs:%s",
-             r.images, r.messages, r.sim_duration, r.wall_duration, r.tf_dropped, per_topic.c_str());
+             "transforms dropped; %zu images dropped by the stack (announced); outputs:%s",
+             r.images, r.messages, r.sim_duration, r.wall_duration, r.tf_dropped, r.frames_dropped, per_topic.c_str());
     for (const auto& t : r.sync_topics_skipped)
       ROS_WARN("replay_player: nobody published %s; it was not waited for", t.c_str());
     if (missing > 0)

@@ -53,13 +53,9 @@ LocalizationRos::LocalizationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
     loadMap();
   if (!errors_.empty())
     return;  // the nodelet logs every problem (NODELET_FATAL) and nothing is subscribed
-  front_end_ = std::make_unique<LocalizationFrontEnd>(*queries_, params_.filter, params_.front_end, start_pose_);
-  front_end_->setSink([this](const LampImage&, const FrontEndOutput& out) { outputCb(out); });
-  if (params_.odom_source == "tf")
-    front_end_->setOdometryLookup([this](double) {
-      if (!pending_msgs_.empty())
-        addOdomFromTf(pending_msgs_.front()->header.stamp);
-    });
+  makeFrontEnd();
+  odom_jump_ = std::make_unique<OdometryJumpFilter>(params_.odom_max_speed, params_.odom_max_turn_rate,
+                                                    params_.odom_jump_min);
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
   advertiseAndSubscribe();
   std::ostringstream start;
@@ -73,6 +69,93 @@ LocalizationRos::LocalizationRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
 }
 
 LocalizationRos::~LocalizationRos() = default;
+
+void LocalizationRos::makeFrontEnd()
+{
+  front_end_ = std::make_unique<LocalizationFrontEnd>(*queries_, params_.filter, params_.front_end, start_pose_);
+  front_end_->setSink([this](const LampImage&, const FrontEndOutput& out) { outputCb(out); });
+  if (params_.odom_source == "tf")
+    front_end_->setOdometryLookup([this](double) {
+      if (!pending_msgs_.empty())
+        addOdomFromTf(pending_msgs_.front()->header.stamp);
+    });
+}
+
+void LocalizationRos::checkTimeJump(double t, const char* source)
+{
+  TimeJumpDetector& detector = time_jumps_.try_emplace(source, params_.time_jump_back).first->second;
+  const std::optional<double> before = detector.newest();
+  if (!detector.observe(t))
+    return;
+  // A new epoch for every source: each one's next time starts afresh.
+  for (auto& kv : time_jumps_)
+    if (&kv.second != &detector)
+      kv.second.reset();
+  restartAfterTimeJump(source, *before, t);
+}
+
+void LocalizationRos::restartAfterTimeJump(const std::string& what, double from, double to)
+{
+  ++time_resets_;
+  std::ostringstream s;
+  s << what << " went back from " << from << " s to " << to << " s";
+  last_time_reset_ = s.str();
+  ROS_ERROR_STREAM_THROTTLE(1.0, "[" << name_ << "] time went backwards: " << last_time_reset_
+                                     << " (bag played again? clock reset?); buffers and tf cleared, re-initialised "
+                                     << (params_.front_end.start_global ? "globally (no start pose)"
+                                                                        : "at the start pose " + start_name_));
+  front_end_->flush();  // the images waiting get their answers (from the old epoch's estimate)
+  makeFrontEnd();
+  odom_jump_->reset();
+  cameras_.clear();
+  tf_buffer_.clear();
+  // /tf_static is latched once: a new subscription receives the camera mount again.
+  tf_listener_.reset();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
+  last_tf_stamp_ = -1.0;
+  last_odom_from_tf_ = -1.0;
+  last_markers_ = ros::Time(0);
+  force_diagnostics_ = true;
+}
+
+std::vector<LampDetection> LocalizationRos::checkedLamps(const ceiling_lamp_nav::LampArray& msg)
+{
+  std::vector<LampDetection> lamps;
+  if (msg.lamps.size() <= static_cast<std::size_t>(params_.max_lamps))
+  {
+    lamps.reserve(msg.lamps.size());
+    for (const auto& l : msg.lamps)
+      lamps.push_back(lampFromMsg(l));
+  }
+  else
+    lamps.resize(msg.lamps.size());  // checked by size only
+  const std::string bad = checkLampDetections(lamps, static_cast<std::size_t>(params_.max_lamps));
+  if (bad.empty())
+    return lamps;
+  ++(msg.lamps.size() > static_cast<std::size_t>(params_.max_lamps) ? lamps_too_many_ : lamps_non_finite_);
+  last_problem_ = nh_.resolveName("vision/lamps") + ": " + bad;
+  ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << last_problem_ << " (image at " << msg.header.stamp
+                                     << "): the message is dropped whole (" << lamps_non_finite_ << " non-finite, "
+                                     << lamps_too_many_ << " too many so far); the image is used for prediction only");
+  return {};
+}
+
+void LocalizationRos::checkOdomStall(double now_wall)
+{
+  if (params_.odom_source != "topic" || last_odom_wall_ < 0.0 || last_image_wall_ < 0.0)
+    return;
+  const double age = now_wall - last_odom_wall_;
+  const bool images_coming = now_wall - last_image_wall_ < params_.odom_stall;
+  if (!odom_stalled_ && images_coming && age > params_.odom_stall)
+  {
+    odom_stalled_ = true;
+    ++odom_stalls_;
+    last_problem_ = "odometry stall: no " + nh_.resolveName("odom") + " for " + std::to_string(age) + " s";
+  }
+  if (odom_stalled_ && images_coming)
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] odometry stall: no " << nh_.resolveName("odom") << " for "
+                                       << age << " s while images come; images use the newest odometry pose");
+}
 
 void LocalizationRos::readParams()
 {
@@ -133,13 +216,48 @@ void LocalizationRos::advertiseAndSubscribe()
   initialpose_sub_ = nh_.subscribe("initialpose", 2, &LocalizationRos::initialPoseCb, this);
   global_srv_ = nh_.advertiseService("global_localization", &LocalizationRos::globalLocalizationCb, this);
   timer_ = nh_.createWallTimer(ros::WallDuration(0.05), &LocalizationRos::timerCb, this);
-  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->update(); });
+  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+    // After time went backwards the updater's own schedule lies in the future: publish now.
+    if (force_diagnostics_.exchange(false))
+      diagnostics_->force_update();
+    else
+      diagnostics_->update();
+  });
 }
 
 void LocalizationRos::odomCb(const nav_msgs::OdometryConstPtr& msg)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!front_end_->addOdometry(msg->header.stamp.toSec(), poseFromMsg(msg->pose.pose), now()))
+  const double t = msg->header.stamp.toSec();
+  const geometry_msgs::Pose& p = msg->pose.pose;
+  const std::string bad = checkOdometrySample(t, p.position.x, p.position.y, p.orientation.x, p.orientation.y,
+                                              p.orientation.z, p.orientation.w);
+  if (!bad.empty())
+  {
+    ++odom_invalid_;
+    last_problem_ = nh_.resolveName("odom") + ": " + bad;
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << last_problem_ << " (stamp " << msg->header.stamp
+                                       << "): ignored (" << odom_invalid_ << " so far)");
+    return;
+  }
+  checkTimeJump(t, "odom stamp");
+  if (odom_stalled_)
+  {
+    ROS_INFO_STREAM("[" << name_ << "] " << nh_.resolveName("odom") << " is back after a stall");
+    odom_stalled_ = false;
+  }
+  last_odom_wall_ = now();
+  bool jumped = false;
+  const Pose2d pose = odom_jump_->apply(t, poseFromMsg(p), &jumped);
+  if (jumped)
+  {
+    last_problem_ = nh_.resolveName("odom") + ": jump of " + odom_jump_->lastJump();
+    ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] odometry jump on " << nh_.resolveName("odom") << ": "
+                                       << odom_jump_->lastJump() << " (faster than odom_max_speed "
+                                       << params_.odom_max_speed << " m/s): not motion, the odometry continues from "
+                                       << "its last pose (" << odom_jump_->jumps() << " so far)");
+  }
+  if (!front_end_->addOdometry(t, pose, now()))
     ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << nh_.resolveName("odom") << ": odometry stamped "
                                       << msg->header.stamp << " is older than the last one; ignored (bag looped or "
                                          "clock jumped back? restart the node)");
@@ -237,6 +355,9 @@ void LocalizationRos::lampsCb(const ceiling_lamp_nav::LampArrayConstPtr& msg)
   std::lock_guard<std::mutex> lock(mutex_);
   LampImage image;
   image.stamp = msg->header.stamp.toSec();
+  checkTimeJump(image.stamp, "vision/lamps stamp");
+  last_image_wall_ = now();
+  std::vector<LampDetection> lamps = checkedLamps(*msg);  // none when dropped whole (logged)
   std::string why;
   const bool have_camera = cameraFor(msg->header, &image.camera);  // else prediction only (logged)
   if (have_camera && !applyLampIntrinsics(*msg, image.camera.intrinsics, &why))
@@ -246,11 +367,7 @@ void LocalizationRos::lampsCb(const ceiling_lamp_nav::LampArrayConstPtr& msg)
     ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << last_problem_ << "; the image is used for prediction only");
   }
   else if (have_camera)
-  {
-    image.lamps.reserve(msg->lamps.size());
-    for (const auto& l : msg->lamps)
-      image.lamps.push_back(lampFromMsg(l));
-  }
+    image.lamps = std::move(lamps);
   pending_msgs_.push_back(msg);
   front_end_->addImage(std::move(image), now());
 }
@@ -286,6 +403,10 @@ bool LocalizationRos::globalLocalizationCb(std_srvs::Empty::Request&, std_srvs::
 void LocalizationRos::timerCb(const ros::WallTimerEvent&)
 {
   std::lock_guard<std::mutex> lock(mutex_);
+  const ros::Time clock = ros::Time::now();
+  if (!clock.isZero())
+    checkTimeJump(clock.toSec(), "ROS clock");
+  checkOdomStall(now());
   front_end_->poll(now());
   if (markers_dirty_ && (ros::Time::now() - last_markers_).toSec() >= params_.markers_min_period)
     publishMarkers(markers_pending_, ros::Time::now(), false);
@@ -448,6 +569,14 @@ void LocalizationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("images without camera_info", no_camera_);
   stat.add("images without camera tf", no_extrinsics_);
   stat.add("lost events", s.lost_events);
+  stat.add("lamps messages dropped (non-finite field)", lamps_non_finite_);
+  stat.add("lamps messages dropped (more than max_lamps)", lamps_too_many_);
+  stat.add("odometry ignored (non-finite)", odom_invalid_);
+  stat.add("odometry jumps (removed)", odom_jump_->jumps());
+  stat.add("odometry stalls", odom_stalls_);
+  stat.add("odometry stalled", odom_stalled_);
+  stat.add("time went backwards (restarts)", time_resets_);
+  stat.add("last time jump", last_time_reset_);
   if (have_result_)
   {
     stat.add("last lamp", last_result_.last_lamp);

@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/ros/odometry_ros.h"
 
+#include "ceiling_lamp_nav/control/joint_state_check.h"
+
 #include <geometry_msgs/TransformStamped.h>
 
 #include <cmath>
@@ -8,24 +10,6 @@
 
 namespace ceiling_lamp_nav
 {
-namespace
-{
-std::string joinNames(const std::vector<std::string>& names)
-{
-  std::string s = "[";
-  for (std::size_t i = 0; i < names.size(); ++i)
-    s += (i ? ", '" : "'") + names[i] + "'";
-  return s + "]";
-}
-
-int indexOf(const std::vector<std::string>& names, const std::string& name)
-{
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name)
-      return static_cast<int>(i);
-  return -1;
-}
-}  // namespace
 
 void fillOdometryMsg(const WheelOdometry& odometry, const ros::Time& stamp, const OdometryMsgConfig& config,
                      nav_msgs::Odometry& msg)
@@ -135,6 +119,32 @@ OdometryRos::OdometryRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::str
                  msg_config_.odom_frame.c_str(), msg_config_.base_frame.c_str(), publish_tf_ ? " and tf" : "");
 }
 
+bool OdometryRos::acceptLayout(const sensor_msgs::JointState& msg, std::size_t* li, std::size_t* ri)
+{
+  const JointStateCheck check = checkJointState(msg.name, msg.position.size(), msg.velocity.size(),
+                                                msg.effort.size(), left_joint_, right_joint_);
+  if (check.problem == JointStateCheck::Problem::MissingJoints)
+  {
+    ++stats_.missing_joints;
+    stats_.last_missing = check.reason;
+    ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: %s on %s (set ~left_joint/~right_joint)", name_.c_str(),
+                             stats_.last_missing.c_str(), sub_.getTopic().c_str());
+    return false;
+  }
+  if (check.problem == JointStateCheck::Problem::Malformed)
+  {
+    ++stats_.malformed;
+    stats_.last_malformed = check.reason;
+    ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: malformed message on %s: %s (expected one wheel angle (rad) per name); "
+                                         "dropped",
+                             name_.c_str(), sub_.getTopic().c_str(), stats_.last_malformed.c_str());
+    return false;
+  }
+  *li = check.left;
+  *ri = check.right;
+  return true;
+}
+
 void OdometryRos::jointStatesCb(const sensor_msgs::JointStateConstPtr& msg)
 {
   if (!odometry_)
@@ -143,26 +153,9 @@ void OdometryRos::jointStatesCb(const sensor_msgs::JointStateConstPtr& msg)
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.received;
-    const int li = indexOf(msg->name, left_joint_);
-    const int ri = indexOf(msg->name, right_joint_);
-    if (li < 0 || ri < 0)
-    {
-      ++stats_.missing_joints;
-      stats_.last_missing = "expected joints '" + left_joint_ + "' and '" + right_joint_ + "', got " + joinNames(msg->name);
-      ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: %s on %s (set ~left_joint/~right_joint)", name_.c_str(),
-                               stats_.last_missing.c_str(), sub_.getTopic().c_str());
+    std::size_t li = 0, ri = 0;
+    if (!acceptLayout(*msg, &li, &ri))
       return;
-    }
-    const std::size_t need = static_cast<std::size_t>(std::max(li, ri)) + 1;
-    if (msg->position.size() < need)
-    {
-      ++stats_.malformed;
-      stats_.last_malformed = "position has " + std::to_string(msg->position.size()) + " entries for " +
-                              std::to_string(msg->name.size()) + " names " + joinNames(msg->name);
-      ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: %s on %s: expected one wheel angle (rad) per name", name_.c_str(),
-                               stats_.last_malformed.c_str(), sub_.getTopic().c_str());
-      return;
-    }
     if (msg->header.stamp.isZero())
     {
       ++stats_.zero_stamp;
@@ -182,9 +175,10 @@ void OdometryRos::jointStatesCb(const sensor_msgs::JointStateConstPtr& msg)
                             "reference reset (pose kept)",
                      name_.c_str(), sub_.getTopic().c_str(), t, odometry_->lastStamp() - t);
       odometry_->clearReference();
+      force_diagnostics_ = true;  // the updater's schedule lies in the future of the new clock
     }
-    const OdometryUpdate r = odometry_->update(t, msg->position[static_cast<std::size_t>(li)],
-                                               msg->position[static_cast<std::size_t>(ri)]);
+    const OdometryUpdate r = odometry_->update(t, msg->position[li],
+                                               msg->position[ri]);
     switch (r)
     {
       case OdometryUpdate::Integrated:
@@ -194,19 +188,19 @@ void OdometryRos::jointStatesCb(const sensor_msgs::JointStateConstPtr& msg)
       case OdometryUpdate::Initialized:
         break;
       case OdometryUpdate::Jump:
-        ROS_WARN_THROTTLE_NAMED(1.0, name_, "%s: encoder jump on %s (%d so far): %s; taken as the new reference",
+        ROS_ERROR_THROTTLE_NAMED(1.0, name_, "%s: encoder jump on %s (%d so far): %s; taken as the new reference",
                                 name_.c_str(), sub_.getTopic().c_str(), odometry_->jumps(), odometry_->lastJump().c_str());
         break;
       case OdometryUpdate::OutOfOrder:
-        ROS_WARN_THROTTLE_NAMED(5.0, name_, "%s: %s stamp %.6f s not newer than the last one (%.6f s): ignored",
+        ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: %s stamp out of order: %.6f s not newer than the last one (%.6f s): ignored",
                                 name_.c_str(), sub_.getTopic().c_str(), t, odometry_->lastStamp());
         return;
       case OdometryUpdate::Invalid:
         ++stats_.malformed;
         stats_.last_malformed = "non-finite wheel angle or stamp";
         ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: %s: non-finite wheel angle (%s=%f, %s=%f): ignored", name_.c_str(),
-                                 sub_.getTopic().c_str(), left_joint_.c_str(), msg->position[static_cast<std::size_t>(li)],
-                                 right_joint_.c_str(), msg->position[static_cast<std::size_t>(ri)]);
+                                 sub_.getTopic().c_str(), left_joint_.c_str(), msg->position[li],
+                                 right_joint_.c_str(), msg->position[ri]);
         return;
     }
     out = boost::make_shared<nav_msgs::Odometry>();
@@ -232,12 +226,22 @@ void OdometryRos::timerCb(const ros::TimerEvent&)
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = ros::Time::now().toSec();
-    if (odometry_->initialized() && odometry_->isStale(now))
-      ROS_WARN_THROTTLE_NAMED(5.0, name_, "%s: no usable %s for %.2f s (stale_timeout %.2f s): odometry is stale",
-                              name_.c_str(), sub_.getTopic().c_str(), now - odometry_->lastStamp(),
-                              odometry_->params().stale_timeout);
+    const bool stale = odometry_->initialized() && odometry_->isStale(now);
+    if (stale && !stats_.stalled)
+      ++stats_.stalls;
+    else if (!stale && stats_.stalled)
+      ROS_INFO_NAMED(name_, "%s: %s is back after a stall", name_.c_str(), sub_.getTopic().c_str());
+    stats_.stalled = stale;
+    if (stale)
+      ROS_ERROR_THROTTLE_NAMED(5.0, name_, "%s: odometry stall: no usable %s for %.2f s (stale_timeout %.2f s): "
+                                           "odometry is stale (%llu stalls so far)",
+                               name_.c_str(), sub_.getTopic().c_str(), now - odometry_->lastStamp(),
+                               odometry_->params().stale_timeout, static_cast<unsigned long long>(stats_.stalls));
   }
-  updater_.update();
+  if (force_diagnostics_.exchange(false))
+    updater_.force_update();
+  else
+    updater_.update();
 }
 
 void OdometryRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
@@ -284,6 +288,7 @@ void OdometryRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("malformed", stats_.malformed + stats_.zero_stamp);
   stat.add("last malformed", stats_.last_malformed);
   stat.add("stale", stale);
+  stat.add("stalls", stats_.stalls);
   stat.add("distance (m)", odometry_->distance());
   stat.add("rotation (rad)", odometry_->rotation());
   stat.add("x (m)", odometry_->pose().x);

@@ -179,6 +179,7 @@ void VisionRos::advertiseAndSubscribe()
 {
   // Outputs before inputs, so that the first frame finds them ready.
   lamps_pub_ = nh_.advertise<ceiling_lamp_nav::LampArray>("vision/lamps", 10);
+  dropped_pub_ = nh_.advertise<ceiling_lamp_nav::DroppedFrame>("vision/dropped", 10);
   if (params_.debug_report_image_address)
     address_pub_ = nh_.advertise<std_msgs::UInt64MultiArray>("vision/frame_address", 100);
   {
@@ -316,11 +317,20 @@ void VisionRos::imageCountCb(const sensor_msgs::ImageConstPtr&)
   ++stats_.received;
 }
 
-void VisionRos::drop(DropCause cause, const std::string& reason)
+void VisionRos::drop(DropCause cause, const std::string& reason, const std_msgs::Header& header)
 {
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  ++stats_.dropped[static_cast<int>(cause)];
-  stats_.last_drop_reason = std::string(causeName(cause)) + ": " + reason;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++stats_.dropped[static_cast<int>(cause)];
+    stats_.last_drop_reason = std::string(causeName(cause)) + ": " + reason;
+  }
+  // Announced at once, with the image's header: whoever waits for this image's vision/lamps (the
+  // replay player's lock-step) knows that none will come.
+  ceiling_lamp_nav::DroppedFramePtr out = boost::make_shared<ceiling_lamp_nav::DroppedFrame>();
+  out->header = header;
+  out->cause = causeName(cause);
+  out->reason = reason;
+  dropped_pub_.publish(out);
 }
 
 std::optional<double> VisionRos::cameraHeight(const std_msgs::Header& header)
@@ -361,6 +371,26 @@ std::optional<Eigen::Isometry3d> VisionRos::lookup(const std::string& target, co
     *why = e.what();
     return std::nullopt;
   }
+}
+
+void VisionRos::checkTimeJump(const std_msgs::Header& header)
+{
+  const std::optional<double> before = time_jump_.newest();
+  if (!time_jump_.observe(header.stamp.toSec()))
+    return;
+  ROS_ERROR_STREAM_THROTTLE(1.0, "[" << name_ << "] " << image_topic_ << ": time went backwards (image stamp "
+                                     << header.stamp << ", " << *before - header.stamp.toSec()
+                                     << " s older than the newest; bag played again?): tf cleared, odometric "
+                                        "prediction restarted");
+  prev_odom_base_.reset();
+  if (tf_buffer_)
+  {
+    tf_listener_.reset();
+    tf_buffer_->clear();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+  }
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  ++stats_.time_jumps;
 }
 
 void VisionRos::predictFromOdometry(const std_msgs::Header& header, int width, int height)
@@ -413,7 +443,7 @@ const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const
     ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": encoding '" << image.encoding
                                        << "' is not supported (expected " << supportedEncodings()
                                        << "); frame dropped. Configure the camera driver for one of those.");
-    drop(DropCause::BadEncoding, "'" + image.encoding + "'");
+    drop(DropCause::BadEncoding, "'" + image.encoding + "'", image.header);
     return nullptr;
   }
   const std::string geometry = checkImageMsg(image, *format);
@@ -422,7 +452,7 @@ const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const
     ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": malformed " << image.encoding
                                        << " image " << image.width << "x" << image.height << ": " << geometry
                                        << "; frame dropped");
-    drop(DropCause::Malformed, geometry);
+    drop(DropCause::Malformed, geometry, image.header);
     return nullptr;
   }
   if (!last_camera_ || !sameInfo(info, last_info_))
@@ -432,7 +462,7 @@ const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const
     if (!camera)
     {
       ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << info_topic_ << ": " << why << "; frame dropped");
-      drop(DropCause::BadCameraInfo, why);
+      drop(DropCause::BadCameraInfo, why, image.header);
       return nullptr;
     }
     last_camera_ = camera;
@@ -446,7 +476,7 @@ const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const
       << camera.height;
     ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << s.str()
                                        << "; frame dropped (camera_info must describe the image it comes with)");
-    drop(DropCause::SizeMismatch, s.str());
+    drop(DropCause::SizeMismatch, s.str(), image.header);
     return nullptr;
   }
   *format_out = *format;
@@ -462,6 +492,7 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
     ++stats_.matched;
   }
   std::lock_guard<std::mutex> process_lock(process_mutex_);
+  checkTimeJump(image->header);
   PixelFormat format = PixelFormat::Mono8;
   const CameraModel* camera = acceptFrame(*image, *info, &format);
   if (!camera)
@@ -486,7 +517,7 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
   catch (const std::exception& e)
   {
     ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": " << e.what() << "; frame dropped");
-    drop(DropCause::DetectorError, e.what());
+    drop(DropCause::DetectorError, e.what(), image->header);
   }
 }
 
@@ -655,6 +686,8 @@ void VisionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   for (int c = 0; c < static_cast<int>(DropCause::Count_); ++c)
     stat.add(std::string("Dropped: ") + causeName(static_cast<DropCause>(c)), stats_.dropped[c]);
   stat.add("Last drop reason", stats_.last_drop_reason);
+  stat.add("Drops announced on", dropped_pub_.getTopic());
+  stat.add("Time went backwards (tf cleared)", stats_.time_jumps);
   stat.add("Resolution", std::to_string(stats_.width) + "x" + std::to_string(stats_.height));
   stat.add("Encoding", stats_.encoding);
   const double mean = stats_.window_frames ? stats_.window_time_sum_us / stats_.window_frames : 0.0;

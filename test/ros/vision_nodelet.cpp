@@ -2,6 +2,7 @@
 // manager) with rendered ceiling frames in every accepted encoding and with malformed messages,
 // and checks vision/lamps, /diagnostics and the lazy debug image. Every wait is bounded and
 // event-based (a message or a counter), never a sleep deciding pass or fail.
+#include "ceiling_lamp_nav/DroppedFrame.h"
 #include "ceiling_lamp_nav/LampArray.h"
 #include "ceiling_lamp_nav/vision/reference_lenses.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
@@ -37,9 +38,10 @@ struct Fixture
 {
   ros::NodeHandle nh;
   ros::Publisher image_pub, info_pub;
-  ros::Subscriber lamps_sub, diag_sub;
+  ros::Subscriber lamps_sub, diag_sub, dropped_sub;
   std::mutex mutex;
   std::map<uint64_t, ceiling_lamp_nav::LampArray> lamps;  // by stamp (ns)
+  std::map<uint64_t, ceiling_lamp_nav::DroppedFrame> dropped;  // vision/dropped, by stamp (ns)
   std::map<std::string, std::string> diag;                // last "Lamp detection" status values
   int diag_count = 0;
   uint32_t next_stamp_s = 1000;
@@ -50,6 +52,13 @@ struct Fixture
     info_pub = nh.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 50);
     lamps_sub = nh.subscribe("vision/lamps", 100, &Fixture::lampsCb, this);
     diag_sub = nh.subscribe("/diagnostics", 100, &Fixture::diagCb, this);
+    dropped_sub = nh.subscribe("vision/dropped", 100, &Fixture::droppedCb, this);
+  }
+
+  void droppedCb(const ceiling_lamp_nav::DroppedFrameConstPtr& m)
+  {
+    std::lock_guard<std::mutex> l(mutex);
+    dropped[m->header.stamp.toNSec()] = *m;
   }
 
   void lampsCb(const ceiling_lamp_nav::LampArrayConstPtr& m)
@@ -301,6 +310,20 @@ TEST(VisionNodelet, MalformedAndUnsupportedFramesAreDroppedAndCounted)
       [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) { c.K[0] = 0.0; } },
     { "non-finite intrinsics", "Dropped: bad camera_info",
       [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) { c.P[5] = std::nan(""); } },
+    { "all-zero camera_info intrinsics", "Dropped: bad camera_info",
+      [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) {
+        c.K.fill(0.0);
+        c.P.fill(0.0);
+        c.R.fill(0.0);
+        c.D.assign(5, 0.0);
+      } },
+    { "non-finite distortion", "Dropped: bad camera_info",
+      [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) { c.D.assign(5, 0.0); c.D[1] = std::nan(""); } },
+    { "distortion model not plumb_bob", "Dropped: bad camera_info",
+      [](sensor_msgs::Image&, sensor_msgs::CameraInfo& c) {
+        c.distortion_model = "equidistant";
+        c.D.assign(4, 0.01);
+      } },
     { "unknown encoding", "Dropped: bad encoding",
       [](sensor_msgs::Image& i, sensor_msgs::CameraInfo&) { i.encoding = "bayer_rggb8"; } },
     { "16-bit encoding", "Dropped: bad encoding",
@@ -324,9 +347,18 @@ TEST(VisionNodelet, MalformedAndUnsupportedFramesAreDroppedAndCounted)
     bad_stamps.push_back(img->header.stamp.toNSec());
     EXPECT_TRUE(fx.waitFor([&] { return fx.diagValue(b.counter) == before_cause + 1; }))
         << b.what << ": '" << b.counter << "' did not count it";
+    // Announced at once on vision/dropped with the image's header and the cause.
+    const uint64_t stamp = img->header.stamp.toNSec();
+    EXPECT_TRUE(fx.waitFor([&] { return fx.dropped.count(stamp) > 0; })) << b.what << ": not announced on vision/dropped";
     std::lock_guard<std::mutex> l(fx.mutex);
     EXPECT_EQ(fx.diagValue("Frames dropped"), before_total + 1) << b.what;
     EXPECT_EQ(fx.diagValue(b.counter), before_cause + 1) << b.what;
+    if (fx.dropped.count(stamp))
+    {
+      EXPECT_EQ(fx.dropped[stamp].header.frame_id, img->header.frame_id) << b.what;
+      EXPECT_EQ("Dropped: " + fx.dropped[stamp].cause, b.counter) << b.what;
+      EXPECT_FALSE(fx.dropped[stamp].reason.empty()) << b.what;
+    }
   }
   // A good frame after the bad ones is processed (nothing was left in a bad state), and no bad
   // frame produced a LampArray.
@@ -336,6 +368,7 @@ TEST(VisionNodelet, MalformedAndUnsupportedFramesAreDroppedAndCounted)
   ASSERT_TRUE(fx.waitFor([&] { return fx.lamps.count(key) > 0; }));
   std::lock_guard<std::mutex> l(fx.mutex);
   EXPECT_EQ(fx.lamps[key].lamps.size(), 1u);
+  EXPECT_EQ(fx.dropped.count(key), 0u) << "a good frame was announced as dropped";
   for (uint64_t s : bad_stamps)
     EXPECT_EQ(fx.lamps.count(s), 0u) << "a dropped frame was published (stamp " << s << " ns)";
 }

@@ -44,6 +44,10 @@ struct BagReplayOptions
   //! Outputs expected once per image with the image's header stamp (first field a std_msgs/Header).
   //! Topics that nobody publishes when playback starts are not waited for (and reported).
   std::vector<std::string> sync_topics{"vision/lamps"};
+  //! Announcements of dropped frames (first field a std_msgs/Header, the dropped image's): one
+  //! with an image's stamp answers that image for every sync topic at once (no sync_timeout
+  //! wait). Optional: not waited for, and nobody publishing one is fine.
+  std::vector<std::string> drop_topics{"vision/dropped"};
   //! A node (e.g. the rosbag recorder of replay.launch) that must have subscribed to every sync
   //! topic before playing, so that it records from the first output; empty: none.
   std::string wait_for_node;
@@ -66,6 +70,7 @@ struct BagReplayResult
   std::size_t tf_dropped = 0;        //!< transforms into the odom frame removed from /tf
   std::map<std::string, std::size_t> outputs_seen;     //!< per sync topic: images whose output came
   std::map<std::string, std::size_t> outputs_missing;  //!< per sync topic: images whose output timed out
+  std::size_t frames_dropped = 0;    //!< images answered by a drop announcement (drop_topics)
   std::vector<std::string> sync_topics_skipped;        //!< sync topics nobody published
   double sim_duration = 0.0;         //!< s of bag time played
   double wall_duration = 0.0;        //!< wall s from first message to last output
@@ -117,6 +122,9 @@ private:
   void publishClock(const ros::Time& t);
   void sleepUntil(const ros::WallTime& target, const ros::Time& sim_at_target);
   void outputCb(const std::string& topic, const topic_tools::ShapeShifter::ConstPtr& msg);
+  void subscribeOutputs();
+  //! An image's outputs came, or a drop announcement for it (caller holds mutex_).
+  bool answered(const std::string& topic, const ros::Time& stamp, std::size_t expected_count) const;
 
   ros::NodeHandle nh_;
   BagReplayOptions opt_;
@@ -132,10 +140,12 @@ private:
   ros::CallbackQueue sync_queue_;
   std::unique_ptr<ros::AsyncSpinner> sync_spinner_;
   std::vector<ros::Subscriber> sync_subs_;
+  std::vector<ros::Subscriber> drop_subs_;
   std::vector<std::string> active_sync_topics_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::string, std::map<ros::Time, std::size_t>> received_;  // topic -> stamp -> count
+  std::map<ros::Time, std::size_t> dropped_;                          // stamp -> drop announcements
   std::atomic<bool> stop_{false};
   BagReplayResult result_;
 };

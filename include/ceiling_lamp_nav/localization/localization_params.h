@@ -31,6 +31,13 @@ struct LocalizationNodeParams
   bool publish_tf = true;
   double node_radius = 0.5;                //!< (m) graph_position names a node within this
   double markers_min_period = 0.5;         //!< (s) markers republished at most this often
+  // input faults (read by the ROS node only; localization/input_checks.h)
+  int max_lamps = 64;                      //!< a lamps message with more entries is dropped whole
+  double time_jump_back = 1.0;             //!< (s) a stamp or clock this much older than the newest: time went backwards
+  double odom_max_speed = 5.0;             //!< (m/s) an odometry step faster than this (and > odom_jump_min) is a jump
+  double odom_max_turn_rate = 10.0;        //!< (rad/s) same for rotation
+  double odom_jump_min = 0.2;              //!< (m, rad) steps shorter than this are never jumps
+  double odom_stall = 1.0;                 //!< (wall s) no odom this long while images come: a stall (logged, counted)
 };
 
 //! @brief The table of every localization parameter (rows in the order of config/localization.yaml).

@@ -12,8 +12,17 @@
 //! `localization/graph_position`, `localization/status` (one each per processed image),
 //! tf map->odom (image stamp + `~transform_tolerance`), latched `localization/markers`,
 //! /diagnostics. Every parameter is documented in config/localization.yaml.
+//!
+//! Input faults (doc/reliability.md): a lamps message with a non-finite field or more than
+//! `~max_lamps` entries is dropped whole (the image still gets its outputs, from the prediction);
+//! a non-finite odom is ignored; an odom jump (faster than `~odom_max_speed`) is removed (the
+//! odometry continues from its last pose); time going backwards by more than `~time_jump_back`
+//! (lamps or odom stamps, or the ROS clock: a bag played again) flushes the waiting images, clears
+//! every buffer (tf too) and re-initialises at the start pose, or globally without one. Each is
+//! logged (throttled) and counted on /diagnostics.
 
 #include "ceiling_lamp_nav/LampArray.h"
+#include "ceiling_lamp_nav/localization/input_checks.h"
 #include "ceiling_lamp_nav/localization/localization_front_end.h"
 #include "ceiling_lamp_nav/localization/localization_params.h"
 #include "ceiling_lamp_nav/map/map_queries.h"
@@ -28,9 +37,11 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <atomic>
 #include <chrono>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -70,6 +81,15 @@ private:
   };
 
   void readParams();
+  //! (Re)creates the front end at the start pose (or globally) with its sink and odometry lookup.
+  void makeFrontEnd();
+  //! Feeds `t` to the time-jump detector; on a jump back, restarts (see the file comment).
+  void checkTimeJump(double t, const char* source);
+  void restartAfterTimeJump(const std::string& what, double from, double to);
+  //! The lamps of `msg`, or none when the message must be dropped whole (counted, logged).
+  std::vector<LampDetection> checkedLamps(const ceiling_lamp_nav::LampArray& msg);
+  //! Odometry stall: no odom (wall time) for ~odom_stall while images come (logged, counted).
+  void checkOdomStall(double now_wall);
   void loadMap();
   void advertiseAndSubscribe();
   bool cameraFor(const std_msgs::Header& header, CameraGeometry* cam);
@@ -118,6 +138,15 @@ private:
   std::set<std::string> markers_pending_;
   uint64_t no_camera_ = 0, no_extrinsics_ = 0;
   std::string last_problem_;
+  // input faults
+  //! one per source (lamps stamps, odom stamps, the ROS clock): sources lag each other
+  std::map<std::string, TimeJumpDetector> time_jumps_;
+  std::unique_ptr<OdometryJumpFilter> odom_jump_;
+  uint64_t lamps_non_finite_ = 0, lamps_too_many_ = 0, odom_invalid_ = 0, time_resets_ = 0, odom_stalls_ = 0;
+  std::string last_time_reset_;
+  double last_odom_wall_ = -1.0, last_image_wall_ = -1.0;
+  bool odom_stalled_ = false;
+  std::atomic<bool> force_diagnostics_{ false };  //!< set on a time jump (the updater's schedule is then wrong)
   LocalizationResult last_result_;
   bool have_result_ = false;
 

@@ -12,6 +12,7 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -48,6 +49,8 @@ public:
   void jointStatesCb(const sensor_msgs::JointStateConstPtr& msg);
 
 private:
+  //! The wheel joints' indices, or false (counted, logged) when the layout is wrong (mutex_ held).
+  bool acceptLayout(const sensor_msgs::JointState& msg, std::size_t* li, std::size_t* ri);
   void timerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
 
@@ -59,12 +62,15 @@ private:
   double backwards_reset_ = 1.0;  // s
   double min_rate_ = 0.0;         // Hz
   std::string param_error_;
+  std::atomic<bool> force_diagnostics_{ false };  // set when time went backwards
 
   std::mutex mutex_;  // guards everything below (callbacks and timer run on the MT handles)
   std::unique_ptr<WheelOdometry> odometry_;
   struct Stats
   {
     uint64_t received = 0, integrated = 0, missing_joints = 0, malformed = 0, zero_stamp = 0, restarts = 0;
+    uint64_t stalls = 0;   // times the odometry went stale (no usable reading for stale_timeout)
+    bool stalled = false;
     uint64_t window_integrated = 0;
     int window_jumps_start = 0;
     double window_start = -1.0;  // ros time (s) of the diagnostics window start

@@ -5,7 +5,8 @@
 //! tracker, lamp shapes) is LampPipeline, shared with the offline pipeline and detect_lamps.
 //!
 //! Subscribes `camera/image_raw` + `camera/camera_info` (image_transport, exact stamps), publishes
-//! `vision/lamps` (one LampArray per processed image, the image's header) and, only while someone
+//! `vision/lamps` (one LampArray per processed image, the image's header), `vision/dropped` (one
+//! DroppedFrame per frame received and not processed, the image's header: an extension) and, only while someone
 //! subscribes, `vision/debug_image` (rectified frame with the detections drawn) and
 //! `camera/image_rect` (mono8, the rectified luminance, the image's header). Both are rectified
 //! through ViSP (Rectifier: vpImageTools::remap, maps built once per lens, the frame's memory
@@ -24,8 +25,10 @@
 //! other frames go through camera_info as before. A map that cannot be read stops the nodelet
 //! from starting (startupErrors()).
 
+#include "ceiling_lamp_nav/DroppedFrame.h"
 #include "ceiling_lamp_nav/VisionConfig.h"
 #include "ceiling_lamp_nav/capture/pixel_format.h"
+#include "ceiling_lamp_nav/localization/input_checks.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
 #include "ceiling_lamp_nav/vision/rectifier.h"
 #include "ceiling_lamp_nav/vision/vision_params.h"
@@ -99,6 +102,7 @@ private:
     uint64_t debug_published = 0;
     uint64_t rect_published = 0;
     uint64_t odom_predictions = 0;  //!< frames whose tracker prediction came from odometry
+    uint64_t time_jumps = 0;        //!< image stamps that went back (bag looped): tf cleared
     size_t tracks_active = 0;
     int width = 0, height = 0;
     std::string encoding;
@@ -111,7 +115,8 @@ private:
   void imageCountCb(const sensor_msgs::ImageConstPtr& image);
   void diagTimerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
-  void drop(DropCause cause, const std::string& reason);
+  //! Counts the drop and announces it on `vision/dropped` (DroppedFrame, the image's header).
+  void drop(DropCause cause, const std::string& reason, const std_msgs::Header& header);
   //! The frame's pixel format and camera model, or why it must be dropped (logged and counted).
   const CameraModel* acceptFrame(const sensor_msgs::Image& image, const sensor_msgs::CameraInfo& info,
                                  PixelFormat* format);
@@ -122,6 +127,9 @@ private:
                                           const ros::Time& stamp, bool latest_ok, std::string* why);
   //! Gives the tracker the odometric image motion since the previous frame (see the file comment).
   void predictFromOdometry(const std_msgs::Header& header, int width, int height);
+  //! Time went backwards at this image: clears tf (re-subscribed, /tf_static is latched) and the
+  //! odometric prediction's previous pose; logged and counted.
+  void checkTimeJump(const std_msgs::Header& header);
   //! The rectified luminance of the last frame (through rectifier_), published on
   //! camera/image_rect when `publish`; the debug image is drawn on it when wanted.
   void publishRectified(const GrayView& view, const sensor_msgs::Image& image, bool publish);
@@ -149,6 +157,8 @@ private:
   // The odometric prediction: the robot pose at the previous frame.
   std::optional<Eigen::Isometry3d> prev_odom_base_;
   ros::Time prev_stamp_;
+  //! Image stamps going back by more than 1 s (a bag played again): tf cleared, prediction reset.
+  TimeJumpDetector time_jump_{ 1.0 };
   std::optional<CameraModel> last_camera_;  //!< last valid model converted (skip re-conversion)
   sensor_msgs::CameraInfo last_info_;       //!< its message (cheap comparison per frame)
 
@@ -168,6 +178,7 @@ private:
   image_transport::CameraSubscriber camera_sub_;
   image_transport::Subscriber count_sub_;
   ros::Publisher lamps_pub_;
+  ros::Publisher dropped_pub_;  //!< vision/dropped: one DroppedFrame per dropped frame
   std::mutex connect_mutex_;  //!< held across advertise so debugConnectCb sees a valid publisher
   image_transport::Publisher debug_pub_;
   std::atomic<bool> debug_wanted_{ false };
