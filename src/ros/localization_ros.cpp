@@ -145,7 +145,9 @@ void LocalizationRos::checkOdomStall(double now_wall)
   if (params_.odom_source != "topic" || last_odom_wall_ < 0.0 || last_image_wall_ < 0.0)
     return;
   const double age = now_wall - last_odom_wall_;
-  const bool images_coming = now_wall - last_image_wall_ < params_.odom_stall;
+  // Images keep coming while odom does not (the end of a bag, where both stop, is no stall).
+  const bool images_coming =
+      last_image_wall_ - last_odom_wall_ > params_.odom_stall && now_wall - last_image_wall_ < params_.odom_stall;
   if (!odom_stalled_ && images_coming && age > params_.odom_stall)
   {
     odom_stalled_ = true;
