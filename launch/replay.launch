@@ -5,7 +5,9 @@
      Sets use_sim_time; the player (replay_player) publishes /clock and the bag's camera/*, odom,
      joint_states, /tf (without any transform into odom, e.g. a recorded map -> odom) and
      /tf_static, but only once the stack has subscribed, and never an image before the previous
-     image's outputs were seen, so no frame is lost to queueing at any rate. record:= writes the
+     image's outputs were seen, so no frame is lost to queueing at any rate; a frame the stack
+     drops is announced on vision/dropped and answered at once (no sync_timeout wait, so a bag
+     with broken frames replays at full speed and still ends by itself). record:= writes the
      stack's outputs and the bag's ground truth (for score_run) to a bag; the recorder is
      subscribed before the first message and closes the bag when the launch ends. -->
 <launch>
