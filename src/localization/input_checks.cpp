@@ -23,10 +23,18 @@ const char* nonFiniteField(const LampDetection& d)
 }
 }  // namespace
 
+std::string checkLampCount(std::size_t count, std::size_t max_lamps)
+{
+  if (count > max_lamps)
+    return std::to_string(count) + " lamps, more than max_lamps " + std::to_string(max_lamps);
+  return {};
+}
+
 std::string checkLampDetections(const std::vector<LampDetection>& lamps, std::size_t max_lamps)
 {
-  if (lamps.size() > max_lamps)
-    return std::to_string(lamps.size()) + " lamps, more than max_lamps " + std::to_string(max_lamps);
+  const std::string too_many = checkLampCount(lamps.size(), max_lamps);
+  if (!too_many.empty())
+    return too_many;
   for (std::size_t i = 0; i < lamps.size(); ++i)
     if (const char* field = nonFiniteField(lamps[i]))
     {

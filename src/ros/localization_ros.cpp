@@ -120,19 +120,19 @@ void LocalizationRos::restartAfterTimeJump(const std::string& what, double from,
 
 std::vector<LampDetection> LocalizationRos::checkedLamps(const ceiling_lamp_nav::LampArray& msg)
 {
+  const auto max_lamps = static_cast<std::size_t>(params_.max_lamps);
   std::vector<LampDetection> lamps;
-  if (msg.lamps.size() <= static_cast<std::size_t>(params_.max_lamps))
+  std::string bad = checkLampCount(msg.lamps.size(), max_lamps);  // before converting anything
+  if (bad.empty())
   {
     lamps.reserve(msg.lamps.size());
     for (const auto& l : msg.lamps)
       lamps.push_back(lampFromMsg(l));
+    bad = checkLampDetections(lamps, max_lamps);
   }
-  else
-    lamps.resize(msg.lamps.size());  // checked by size only
-  const std::string bad = checkLampDetections(lamps, static_cast<std::size_t>(params_.max_lamps));
   if (bad.empty())
     return lamps;
-  ++(msg.lamps.size() > static_cast<std::size_t>(params_.max_lamps) ? lamps_too_many_ : lamps_non_finite_);
+  ++(msg.lamps.size() > max_lamps ? lamps_too_many_ : lamps_non_finite_);
   last_problem_ = nh_.resolveName("vision/lamps") + ": " + bad;
   ROS_ERROR_STREAM_THROTTLE(5.0, "[" << name_ << "] " << last_problem_ << " (image at " << msg.header.stamp
                                      << "): the message is dropped whole (" << lamps_non_finite_ << " non-finite, "

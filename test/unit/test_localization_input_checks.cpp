@@ -62,6 +62,8 @@ TEST(LampChecks, MoreThanMaxLampsIsRefusedWithTheCount)
   const std::string why = checkLampDetections(lamps, 4);
   EXPECT_NE(why.find("5 lamps"), std::string::npos) << why;
   EXPECT_NE(why.find("max_lamps 4"), std::string::npos) << why;
+  EXPECT_EQ(checkLampCount(64, 64), "");
+  EXPECT_EQ(checkLampCount(1000000, 64), "1000000 lamps, more than max_lamps 64");
 }
 
 TEST(OdometryChecks, NonFiniteOrZeroQuaternionIsRefused)

@@ -17,6 +17,10 @@
 namespace ceiling_lamp_nav
 {
 
+//! @brief Why a lamps message of `count` entries must be dropped whole (more than `max_lamps`),
+//! or empty (checked before the lamps are converted, so a huge message costs nothing).
+std::string checkLampCount(std::size_t count, std::size_t max_lamps);
+
 //! @brief Why a lamps message must be dropped whole, or empty when it is usable: more than
 //! `max_lamps` entries, or a non-finite field (names the lamp index and the field).
 std::string checkLampDetections(const std::vector<LampDetection>& lamps, std::size_t max_lamps);
