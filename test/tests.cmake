@@ -149,6 +149,8 @@ cln_rostest(replay_launch)
 cln_rostest(sim_nodelet)
 cln_rostest(sim_recorder LINK bag)
 cln_rostest(vision_nodelet LINK ros_conversions sim)
+# images twice as fast as the vision nodelet can process them: superseded frames dropped and counted
+cln_rostest(overload LINK bag eval)
 cln_rostest(vision_error_map LINK nodelets ros_conversions sim)
 cln_rostest(zero_copy)
 add_dependencies(replay_launch replay_player)

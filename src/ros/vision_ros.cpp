@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -41,6 +42,8 @@ const char* causeName(DropCause c)
       return "size differs from camera_info";
     case DropCause::DetectorError:
       return "detector error";
+    case DropCause::Superseded:
+      return "superseded";
     case DropCause::Count_:
       break;
   }
@@ -311,10 +314,23 @@ void VisionRos::debugConnectCb()
   debug_wanted_ = debug_pub_.getNumSubscribers() > 0;
 }
 
-void VisionRos::imageCountCb(const sensor_msgs::ImageConstPtr&)
+void VisionRos::imageCountCb(const sensor_msgs::ImageConstPtr& image)
 {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   ++stats_.received;
+  stats_.newest_received = std::max(stats_.newest_received, image->header.stamp);
+}
+
+bool VisionRos::superseded(const std_msgs::Header& header)
+{
+  // Processing slower than the camera: the subscriber queue would hand over ever older frames (up
+  // to queue_size frames late). A frame that a newer one has overtaken while it waited is dropped,
+  // so the newest frame is always the next processed and the lamps keep up with the camera. A
+  // stamp going back (a bag played again) is no overtaking: the newest is then forgotten.
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  if (stats_.newest_received > header.stamp + ros::Duration(1.0))
+    stats_.newest_received = header.stamp;
+  return stats_.newest_received > header.stamp;
 }
 
 void VisionRos::drop(DropCause cause, const std::string& reason, const std_msgs::Header& header)
@@ -493,6 +509,15 @@ void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_ms
   }
   std::lock_guard<std::mutex> process_lock(process_mutex_);
   checkTimeJump(image->header);
+  if (superseded(image->header))
+  {
+    ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": a newer image arrived while this one waited; "
+                                      << "frame dropped (processing is slower than the camera)");
+    drop(DropCause::Superseded, "a newer image arrived while this one waited", image->header);
+    return;
+  }
+  if (params_.test_processing_delay > 0.0)
+    std::this_thread::sleep_for(std::chrono::duration<double>(params_.test_processing_delay));
   PixelFormat format = PixelFormat::Mono8;
   const CameraModel* camera = acceptFrame(*image, *info, &format);
   if (!camera)

@@ -33,7 +33,9 @@ ParamTable<C> makeTable()
              s.clamp = true;
              return s;
            }()),
-           [](C& c) -> int& { return c.queue_size; });
+           [](C& c) -> int& { return c.queue_size; })
+      .add(rosOnly(paramSpec("test_processing_delay", "s", "test only: extra time spent on every frame, standing in for a slow computer (0 = none); frames that arrive meanwhile are superseded, dropped and counted", ParamRange::closed(0.0, 10.0))),
+           [](C& c) -> double& { return c.test_processing_delay; });
   t.section("Lamp detector (live-tunable: dynamic_reconfigure, cfg/Vision.cfg)")
       .add(live("threshold", "grey level", "fixed luminance threshold, used when adaptive_threshold is false", ParamRange::closed(1, 255)),
            [](C& c) -> int& { return c.detector.threshold; })

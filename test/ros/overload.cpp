@@ -79,11 +79,11 @@ TEST(Overload, FramesThatCannotBeProcessedAreDroppedAndCountedAndThePoseStaysCor
 
   const double received = diagnostics.number("Images received");
   const double processed = diagnostics.number("Frames processed");
-  const double skipped = diagnostics.number("Frames skipped (arrived while busy)");
-  std::printf("[score] overload: vision received %.0f images, processed %.0f, skipped while busy %.0f\n", received,
+  const double skipped = diagnostics.number("Dropped: superseded");
+  std::printf("[score] overload: vision received %.0f images, processed %.0f, superseded %.0f\n", received,
               processed, skipped);
   ASSERT_GT(received, 0.0) << "no vision diagnostics with 'Images received'";
-  ASSERT_GE(skipped, 0.0) << "the vision diagnostics do not count frames skipped while busy";
+  ASSERT_GE(skipped, 0.0) << "the vision diagnostics do not count superseded frames";
   // Twice as fast as they can be processed: about half are taken, the rest dropped and counted.
   EXPECT_GT(processed, 0.3 * received) << "processed " << processed << " of " << received;
   EXPECT_LT(processed, 0.7 * received) << "processed " << processed << " of " << received

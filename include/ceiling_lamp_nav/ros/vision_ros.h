@@ -64,6 +64,7 @@ enum class DropCause
   BadCameraInfo,    //!< camera_info degenerate or with an unsupported model/binning/ROI
   SizeMismatch,     //!< image size differs from its camera_info
   DetectorError,    //!< the detector threw (reported with its message)
+  Superseded,       //!< a newer image arrived while this one waited (processing slower than the camera)
   Count_
 };
 
@@ -88,6 +89,7 @@ private:
   struct Stats
   {
     uint64_t received = 0;   //!< images seen on the image topic (matched or not)
+    ros::Time newest_received;  //!< stamp of the newest image seen on the image topic
     uint64_t matched = 0;    //!< images that arrived with their camera_info
     uint64_t processed = 0;  //!< images that produced a LampArray
     uint64_t in_place = 0;   //!< of which read in place (mono8, step == width)
@@ -113,6 +115,9 @@ private:
   void configCb(VisionConfig& config, uint32_t level);
   void debugConnectCb();
   void imageCountCb(const sensor_msgs::ImageConstPtr& image);
+  //! @brief True when an image newer than `header` has already arrived (this one waited in the
+  //! queue while the nodelet was busy): it is then dropped as superseded.
+  bool superseded(const std_msgs::Header& header);
   void diagTimerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   //! Counts the drop and announces it on `vision/dropped` (DroppedFrame, the image's header).

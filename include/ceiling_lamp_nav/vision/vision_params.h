@@ -33,6 +33,8 @@ struct VisionNodeParams
   std::string base_frame = "base_link";
   std::string odom_frame = "odom";  //!< odometry frame of the tracker's prediction ("" = off)
   int queue_size = 5;
+  //! (s) test only: extra time spent on every frame, a stand-in for a slow computer (0 = none)
+  double test_processing_delay = 0.0;
   double diagnostic_period = 1.0;
   double expected_rate_min = 5.0;
   double expected_rate_max = 60.0;
