@@ -24,6 +24,20 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
+# Sanitizer and fuzzing builds, each in its own build directory (doc/testing.md, "Sanitizers and
+# fuzzing"): CLN_SANITIZE (scripts/test.sh --sanitize, build-sanitize) instruments every target
+# with AddressSanitizer + UndefinedBehaviorSanitizer; CLN_FUZZ (clang, scripts/fuzz.sh,
+# build-fuzz) adds libFuzzer's coverage and builds the fuzz/ targets. A report aborts the process.
+option(CLN_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer on every target" OFF)
+option(CLN_FUZZ "libFuzzer targets of fuzz/ (clang; implies the sanitizers)" OFF)
+if(CLN_SANITIZE OR CLN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CLN_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 set(CLN_CATKIN_COMPONENTS
   roscpp nodelet pluginlib std_msgs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure image_transport camera_info_manager
@@ -61,6 +75,9 @@ catkin_package(
 set_property(DIRECTORY PROPERTY INCLUDE_DIRECTORIES "")
 
 set(CLN_WARNINGS -Wall -Wextra -Werror)
+if(CLN_FUZZ)
+  set(CLN_WARNINGS -Wall -Wextra)  # clang warns where gcc does not; the gcc build keeps -Werror
+endif()
 set(CLN_GENERATED_INCLUDE ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 
 # cln_library(<area> SOURCES ... [LINK ...] [ROS]): lib${PROJECT_NAME}_<area>.so. LINK names other
@@ -173,6 +190,8 @@ cln_library(nodelets ROS
 cln_library(bag ROS
   SOURCES src/bag/bag_replayer.cpp src/bag/bag_trajectories.cpp src/bag/run_collector.cpp src/bag/scenario_recorder.cpp
   LINK ros_conversions eval sim)
+# the structural check of a bag file before rosbag reads it (ROS-free; fuzzed: fuzz/fuzz_bag.cpp)
+target_sources(${PROJECT_NAME}_bag PRIVATE src/bag/bag_file_check.cpp)
 
 # --- executables ------------------------------------------------------------------------------
 # cln_executable(<name> <source> LINK ... [ROS]): installed to the package's bin directory.
@@ -223,4 +242,31 @@ set_target_properties(${PROJECT_NAME}_opencv_baselines PROPERTIES EXCLUDE_FROM_A
 
 if(CATKIN_ENABLE_TESTING)
   include(${PROJECT_SOURCE_DIR}/test/tests.cmake)
+endif()
+# libFuzzer targets (CLN_FUZZ) and the replay of their corpora as tests
+include(${PROJECT_SOURCE_DIR}/fuzz/fuzz.cmake)
+
+# The sanitizer build (CLN_SANITIZE; scripts/test.sh --sanitize): rostest starts nodelet managers
+# and nodes from Debian's uninstrumented binaries (/usr/lib/nodelet/nodelet, rosout) that load the
+# instrumented libraries, so the sanitizer runtimes are preloaded into every process of a rostest;
+# `sanitize_unit` builds the unit tests only (what CI runs under the sanitizers).
+if(CLN_SANITIZE AND CATKIN_ENABLE_TESTING)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE cln_asan_rt
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE cln_ubsan_rt
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  get_property(cln_all_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${cln_all_tests})
+    if(t MATCHES "_rostest_")
+      set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "LD_PRELOAD=${cln_asan_rt} ${cln_ubsan_rt}")
+    endif()
+  endforeach()
+  get_property(cln_all_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+  set(cln_unit_targets)
+  foreach(t ${cln_all_targets})
+    if(t MATCHES "^test_" OR t MATCHES "^fuzz_replay_")
+      list(APPEND cln_unit_targets ${t})
+    endif()
+  endforeach()
+  add_custom_target(sanitize_unit DEPENDS ${cln_unit_targets})
 endif()

@@ -52,6 +52,8 @@
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>benchmark</test_depend>
+  <!-- scripts/fuzz.sh: libFuzzer targets (clang-14, libclang-rt-14-dev, libomp-14-dev on Debian 12) -->
+  <test_depend>clang</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

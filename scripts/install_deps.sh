@@ -26,6 +26,9 @@ PACKAGES=(
   libvisp-dev libopencv-dev libeigen3-dev libyaml-cpp-dev
   # tests and benchmarks (python3-venv: scripts/test.sh puts the lizard linter in build/venv)
   libgtest-dev googletest libbenchmark-dev python3-venv
+  # sanitizer and fuzzing builds (scripts/test.sh --sanitize, scripts/fuzz.sh): clang with libFuzzer
+  # and the sanitizer runtimes, and clang's OpenMP for the vision library
+  clang-14 libclang-rt-14-dev libomp-14-dev
   # rviz and screenshots (headless)
   rviz xvfb xauth imagemagick
 )

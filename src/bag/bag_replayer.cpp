@@ -1,4 +1,5 @@
 #include "ceiling_lamp_nav/bag/bag_replayer.h"
+#include "ceiling_lamp_nav/bag/bag_file_check.h"
 
 #include <ros/master.h>
 #include <rosbag/exceptions.h>
@@ -89,6 +90,9 @@ void BagReplayer::open()
     throw BagReplayError("no bag given (parameter ~bag / launch argument bag:=ABS_PATH)", 1);
   if (!std::ifstream(path).good())
     throw BagReplayError("cannot read bag '" + path + "': no such file or not readable", 1);
+  // rosbag trusts the file's lengths and offsets; a damaged bag is refused before it reads one.
+  if (const std::string why = checkBagFile(path); !why.empty())
+    throw BagReplayError("cannot open bag " + why, 1);
   try
   {
     bag_.open(path, rosbag::bagmode::Read);

@@ -13,6 +13,9 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 namespace ceiling_lamp_nav
 {
 
@@ -169,6 +172,42 @@ std::optional<std::string> readTextFile(const std::string& path, YamlProblems& p
   return text.str();
 }
 
+namespace
+{
+
+//! Documents counted before parseYamlDocument gives up.
+constexpr int kMaxYamlDocuments = 16;
+
+//! Ignores the events: only the documents are counted.
+class DocumentCounter : public YAML::EventHandler
+{
+public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+//! The documents of `text`, at most kMaxYamlDocuments: yaml-cpp 0.7's LoadAll never returns on a
+//! ',' outside a flow collection (it reads empty documents forever). Throws as LoadAll does.
+int countYamlDocuments(const std::string& text)
+{
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentCounter counter;
+  int n = 0;
+  while (n < kMaxYamlDocuments && parser.HandleNextDocument(counter))
+    ++n;
+  return n;
+}
+
+}  // namespace
+
 YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bool allow_empty)
 {
   // Binary or wrongly encoded content would reach the messages as raw bytes (a scalar quoted in
@@ -180,9 +219,14 @@ YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bo
     return YAML::Node(YAML::NodeType::Undefined);
   }
   std::vector<YAML::Node> docs;
+  int count = 0;
   try
   {
-    docs = YAML::LoadAll(text);
+    count = countYamlDocuments(text);
+    if (count == 1)
+      docs.push_back(YAML::Load(text));
+    else
+      docs.resize(static_cast<std::size_t>(count));
   }
   catch (const YAML::Exception& e)
   {
@@ -198,6 +242,12 @@ YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bo
     if (allow_empty)
       return YAML::Node(YAML::NodeType::Null);
     problems.fileError("file is empty");
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  if (count >= kMaxYamlDocuments)
+  {
+    problems.fileError("holds " + std::to_string(count) + " or more YAML documents (a stray ',' outside brackets "
+                       "reads as endless empty ones); the file must be a single document");
     return YAML::Node(YAML::NodeType::Undefined);
   }
   if (docs.size() > 1)

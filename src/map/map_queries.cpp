@@ -74,13 +74,17 @@ MapQueries::MapQueries(TopologicalMap map, double grid_cell) : map_(std::move(ma
 
 std::int64_t MapQueries::cellKey(long cx, long cy) const
 {
-  return (static_cast<std::int64_t>(cx) << 32) ^ (static_cast<std::int64_t>(cy) & 0xffffffffLL);
+  // Shifted as unsigned: a left shift of a negative value is undefined (C++17).
+  const std::uint64_t key = (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffULL);
+  return static_cast<std::int64_t>(key);
 }
 
 long MapQueries::cellOf(double v) const
 {
   // Clamp so absurd query coordinates cannot overflow the key.
   const double c = std::floor(v / cell_);
+  if (std::isnan(c))
+    return 0;  // a NaN query (converting it to long is undefined) finds nothing near
   return static_cast<long>(std::clamp(c, -1e9, 1e9));
 }
 

@@ -1,0 +1,2 @@
+lamps: [1,
+nodes: []
