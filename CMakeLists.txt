@@ -30,6 +30,9 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # build-fuzz) adds libFuzzer's coverage and builds the fuzz/ targets. A report aborts the process.
 option(CLN_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer on every target" OFF)
 option(CLN_FUZZ "libFuzzer targets of fuzz/ (clang; implies the sanitizers)" OFF)
+if(CLN_SANITIZE)
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g -DNDEBUG")  # the usual level for ASan: half the compile time of -O3
+endif()
 if(CLN_SANITIZE OR CLN_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -75,8 +78,10 @@ catkin_package(
 set_property(DIRECTORY PROPERTY INCLUDE_DIRECTORIES "")
 
 set(CLN_WARNINGS -Wall -Wextra -Werror)
-if(CLN_FUZZ)
-  set(CLN_WARNINGS -Wall -Wextra)  # clang warns where gcc does not; the gcc build keeps -Werror
+if(CLN_FUZZ OR CLN_SANITIZE)
+  # not errors: clang warns where gcc does not, and gcc's flow warnings (maybe-uninitialized) give
+  # false positives on instrumented code; the normal build keeps -Werror
+  set(CLN_WARNINGS -Wall -Wextra)
 endif()
 set(CLN_GENERATED_INCLUDE ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 

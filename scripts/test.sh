@@ -69,9 +69,11 @@ sanitize_run() {
   mkdir -p "$ROS_LOG_DIR"
   local launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+  mkdir -p "$CLN_BUILD"
   cmake -S "$CLN_ROOT" -B "$CLN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLN_SANITIZE=ON \
     -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=ON \
-    "${launcher[@]}" >"$CLN_BUILD.cmake.log" 2>&1 || { tail -n 40 "$CLN_BUILD.cmake.log"; echo "sanitize: 0 passed, 1 failed"; TOTAL_FAILED=$((TOTAL_FAILED + 1)); return 1; }
+    "${launcher[@]}" >"$CLN_BUILD/cmake.log" 2>&1 ||
+    { tail -n 40 "$CLN_BUILD/cmake.log"; echo "sanitize: 0 passed, 1 failed"; TOTAL_FAILED=$((TOTAL_FAILED + 1)); return 1; }
   local targets=(all tests) filter=()
   if [ "$scope" = unit ]; then
     targets=(sanitize_unit)
