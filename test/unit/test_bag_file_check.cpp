@@ -92,12 +92,16 @@ TEST(BagFileCheck, PointersThatLeadNowhereAreRefused)
   const std::size_t pos = fieldValue(bag, "chunk_pos");
   ++bag[pos];
   EXPECT_NE(check(bag).find("where no chunk is"), std::string::npos) << check(bag);
-  // the first index entry's offset one byte off (rosbag writes the header fields sorted: conn,
-  // count, op, ver; then the data length and 12-byte entries, time then offset)
+  // the first index entry's offset one byte off (the seed's writer, Python rosbag, puts op first in
+  // a record header: header length, then the field "op=\x04"; the data follows the header and the
+  // data length, 12-byte entries, time then offset)
   bag = good;
-  const std::size_t index = bag.find(std::string("op=") + '\x04');
-  ASSERT_NE(index, std::string::npos);
-  const std::size_t data = bag.find("ver=", index) + 4 + 4 + 4;  // past ver's value and the data length
+  const std::size_t op = bag.find(std::string("\x04\0\0\0op=\x04", 8));
+  ASSERT_NE(op, std::string::npos);
+  const std::size_t start = op - 4;
+  const uint32_t header_len = static_cast<uint8_t>(bag[start]) | (static_cast<uint8_t>(bag[start + 1]) << 8);
+  const std::size_t data = start + 4 + header_len + 4;
+  ASSERT_LT(data + 12, bag.size());
   ++bag[data + 8];
   EXPECT_NE(check(bag).find("which is no message"), std::string::npos) << check(bag);
   // bytes after the index
