@@ -206,6 +206,27 @@ int countYamlDocuments(const std::string& text)
   return n;
 }
 
+//! Whether `text` needs its documents counted: a document marker ("---" or "...") at the start of a
+//! line other than the first, or a ',' as its first token (comments and blanks skipped), which
+//! yaml-cpp 0.7 reads as endless empty documents. Every other text holds one document at most.
+bool mayHoldSeveralDocuments(const std::string& text)
+{
+  if (text.find("\n---") != std::string::npos || text.find("\n...") != std::string::npos || text.rfind("...", 0) == 0)
+    return true;
+  std::size_t i = 0;
+  while (i < text.size())
+  {
+    const char c = text[i];
+    if (c == '#')
+      i = text.find('\n', i) == std::string::npos ? text.size() : text.find('\n', i);
+    else if (c == ' ' || c == '\t' || c == '\r' || c == '\n')
+      ++i;
+    else
+      return c == ',';
+  }
+  return false;
+}
+
 }  // namespace
 
 YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bool allow_empty)
@@ -222,7 +243,8 @@ YAML::Node parseYamlDocument(const std::string& text, YamlProblems& problems, bo
   int count = 0;
   try
   {
-    count = countYamlDocuments(text);
+    // one pass for the usual file; documents are counted first only where a marker may start a second
+    count = mayHoldSeveralDocuments(text) ? countYamlDocuments(text) : 1;
     if (count == 1)
       docs.push_back(YAML::Load(text));
     else
