@@ -7,6 +7,9 @@
 # --- input -----------------------------------------------------------------------------------
 queue_size: 5                 # (messages, default 5) image and camera_info queue and exact-stamp
                               # matching window; raise it for bag replay at high rates
+test_processing_delay: 0.0    # (s, default 0) test only: extra time spent on every frame, a
+                              # stand-in for a slow computer. A frame that a newer one overtakes
+                              # while it waits is dropped as superseded (counted, announced)
 # --- lamp detector (dynamic_reconfigure) ----------------------------------------------------
 threshold: 160                # (grey level 1..255, default 160) fixed luminance threshold, used
                               # when adaptive_threshold is false

@@ -163,6 +163,7 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
     params_dirty_ = false;
   }
   setUpDiagnostics();
+  worker_ = std::thread([this] { processLoop(); });
   advertiseAndSubscribe();
 }
 
@@ -209,6 +210,13 @@ VisionRos::~VisionRos()
   camera_sub_.shutdown();
   count_sub_.shutdown();
   diag_timer_.stop();
+  {
+    std::lock_guard<std::mutex> lock(pending_mutex_);
+    stop_ = true;
+  }
+  pending_cv_.notify_all();
+  if (worker_.joinable())
+    worker_.join();
 }
 
 void VisionRos::loadMapShape(const std::string& path)
@@ -314,23 +322,10 @@ void VisionRos::debugConnectCb()
   debug_wanted_ = debug_pub_.getNumSubscribers() > 0;
 }
 
-void VisionRos::imageCountCb(const sensor_msgs::ImageConstPtr& image)
+void VisionRos::imageCountCb(const sensor_msgs::ImageConstPtr&)
 {
   std::lock_guard<std::mutex> lock(stats_mutex_);
   ++stats_.received;
-  stats_.newest_received = std::max(stats_.newest_received, image->header.stamp);
-}
-
-bool VisionRos::superseded(const std_msgs::Header& header)
-{
-  // Processing slower than the camera: the subscriber queue would hand over ever older frames (up
-  // to queue_size frames late). A frame that a newer one has overtaken while it waited is dropped,
-  // so the newest frame is always the next processed and the lamps keep up with the camera. A
-  // stamp going back (a bag played again) is no overtaking: the newest is then forgotten.
-  std::lock_guard<std::mutex> lock(stats_mutex_);
-  if (stats_.newest_received > header.stamp + ros::Duration(1.0))
-    stats_.newest_received = header.stamp;
-  return stats_.newest_received > header.stamp;
 }
 
 void VisionRos::drop(DropCause cause, const std::string& reason, const std_msgs::Header& header)
@@ -501,21 +496,55 @@ const CameraModel* VisionRos::acceptFrame(const sensor_msgs::Image& image, const
 
 void VisionRos::imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info)
 {
-  const auto t0 = std::chrono::steady_clock::now();
   freq_status_->tick();
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.matched;
   }
-  std::lock_guard<std::mutex> process_lock(process_mutex_);
-  checkTimeJump(image->header);
-  if (superseded(image->header))
+  // One slot for the frame to process next, taken by the processing thread (processLoop). When
+  // processing is slower than the camera, a frame still waiting there when a newer one comes is
+  // dropped as superseded (counted, announced): the newest frame is always the next processed,
+  // nothing queues up behind a busy nodelet, and the callbacks never wait for the processing
+  // (so the subscriber queues cannot overflow unseen).
+  sensor_msgs::ImageConstPtr superseded;
   {
-    ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": a newer image arrived while this one waited; "
-                                      << "frame dropped (processing is slower than the camera)");
-    drop(DropCause::Superseded, "a newer image arrived while this one waited", image->header);
-    return;
+    std::lock_guard<std::mutex> lock(pending_mutex_);
+    superseded = pending_image_;
+    pending_image_ = image;
+    pending_info_ = info;
   }
+  if (superseded)
+  {
+    ROS_WARN_STREAM_THROTTLE(5.0, "[" << name_ << "] " << image_topic_ << ": a newer image came while this one waited; "
+                                      << "frame dropped (processing is slower than the camera)");
+    drop(DropCause::Superseded, "a newer image came while this one waited", superseded->header);
+  }
+  pending_cv_.notify_one();
+}
+
+void VisionRos::processLoop()
+{
+  for (;;)
+  {
+    sensor_msgs::ImageConstPtr image;
+    sensor_msgs::CameraInfoConstPtr info;
+    {
+      std::unique_lock<std::mutex> lock(pending_mutex_);
+      pending_cv_.wait(lock, [this] { return stop_ || pending_image_; });
+      if (stop_)
+        return;
+      image.swap(pending_image_);
+      info.swap(pending_info_);
+    }
+    std::lock_guard<std::mutex> busy(process_mutex_);
+    processFrame(image, info);
+  }
+}
+
+void VisionRos::processFrame(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  checkTimeJump(image->header);
   if (params_.test_processing_delay > 0.0)
     std::this_thread::sleep_for(std::chrono::duration<double>(params_.test_processing_delay));
   PixelFormat format = PixelFormat::Mono8;

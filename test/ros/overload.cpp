@@ -12,6 +12,7 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -59,37 +60,52 @@ private:
 TEST(Overload, FramesThatCannotBeProcessedAreDroppedAndCountedAndThePoseStaysCorrect)
 {
   ros::NodeHandle nh, pnh("~");
-  const double run_time = pnh.param("run_time", 20.0);  // sim seconds to collect
+  const double run_time = pnh.param("run_time", 20.0);  // sim seconds to count over
+  const double delay = pnh.param("/vision/test_processing_delay", 0.0);  // s per frame, vision's
+  ASSERT_GT(delay, 0.0) << "/vision/test_processing_delay is not set";
   RunCollector collector(nh);
   VisionDiagnostics diagnostics(nh);
   ros::AsyncSpinner spinner(2);
   spinner.start();
 
-  // Wait for the simulator's clock, then collect run_time seconds of sim time.
-  ros::Time start;
-  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(60.0 + 4.0 * run_time);
-  while (ros::ok() && ros::WallTime::now() < give_up && (start = ros::Time::now()).isZero())
+  // Wait for the simulator's clock and a warm-up, then count over run_time seconds of sim time.
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(60.0 + 6.0 * run_time);
+  while (ros::ok() && ros::WallTime::now() < give_up && ros::Time::now().isZero())
     ros::WallDuration(0.05).sleep();
-  ASSERT_FALSE(start.isZero()) << "no /clock from the simulator";
+  ASSERT_FALSE(ros::Time::now().isZero()) << "no /clock from the simulator";
+  ros::WallDuration(3.0).sleep();  // the first vision diagnostics (1 s period)
+  const double received0 = diagnostics.number("Images received");
+  const double processed0 = diagnostics.number("Frames processed");
+  const double superseded0 = std::max(0.0, diagnostics.number("Dropped: superseded"));
+  ASSERT_GE(received0, 0.0) << "no vision diagnostics with 'Images received'";
+  const ros::Time start = ros::Time::now();
+  const ros::WallTime wall0 = ros::WallTime::now();
   while (ros::ok() && ros::WallTime::now() < give_up && (ros::Time::now() - start).toSec() < run_time)
     ros::WallDuration(0.1).sleep();
   ASSERT_GE((ros::Time::now() - start).toSec(), run_time) << "the simulation did not run " << run_time << " s";
-  ros::WallDuration(1.5).sleep();  // the last diagnostics (1 s period) and outputs
+  const double wall = (ros::WallTime::now() - wall0).toSec();
+  ros::WallDuration(1.5).sleep();  // the diagnostics of the last frames (1 s period)
   spinner.stop();
 
-  const double received = diagnostics.number("Images received");
-  const double processed = diagnostics.number("Frames processed");
-  const double skipped = diagnostics.number("Dropped: superseded");
-  std::printf("[score] overload: vision received %.0f images, processed %.0f, superseded %.0f\n", received,
-              processed, skipped);
-  ASSERT_GT(received, 0.0) << "no vision diagnostics with 'Images received'";
-  ASSERT_GE(skipped, 0.0) << "the vision diagnostics do not count superseded frames";
-  // Twice as fast as they can be processed: about half are taken, the rest dropped and counted.
-  EXPECT_GT(processed, 0.3 * received) << "processed " << processed << " of " << received;
-  EXPECT_LT(processed, 0.7 * received) << "processed " << processed << " of " << received
-                                       << ": the processing delay did not slow the nodelet down";
-  EXPECT_GT(skipped, 0.3 * received) << "skipped " << skipped << " of " << received;
-  EXPECT_LE(processed + skipped, received + 2) << "frames counted twice";
+  const double received = diagnostics.number("Images received") - received0;
+  const double processed = diagnostics.number("Frames processed") - processed0;
+  const double superseded = diagnostics.number("Dropped: superseded") - superseded0;
+  // Frames the slowed nodelet can take in that wall time. The counts are /diagnostics snapshots
+  // (1 s period) taken up to 1 s late, the last one after a 1.5 s wait: up to 2.5 s more.
+  const double capacity = wall / delay;
+  const double capacity_max = (wall + 2.5) / delay;
+  std::printf("[score] overload: in %.1f s wall (%.0f s sim) vision received %.0f images, processed %.0f "
+              "(capacity %.0f), superseded %.0f\n",
+              wall, run_time, received, processed, capacity, superseded);
+  ASSERT_GE(superseded, 0.0) << "the vision diagnostics do not count superseded frames ('Dropped: superseded')";
+  ASSERT_GE(received, 1.9 * capacity) << "images did not arrive at least twice as fast as they can be processed "
+                                         "(the simulator fell behind real time): the scenario does not hold";
+  EXPECT_LE(processed, capacity_max + 1.0) << "more frames processed than the delay allows";
+  EXPECT_GE(processed, 0.6 * capacity) << "the nodelet idled while frames were waiting";
+  // Every frame is accounted for: processed, or dropped and counted; none waits in a queue.
+  EXPECT_GE(processed + superseded, received - 3.0) << "frames neither processed nor counted as dropped";
+  EXPECT_LE(processed + superseded, received + 3.0) << "frames counted twice";
+  EXPECT_GT(superseded, 0.3 * received) << "superseded " << superseded << " of " << received;
 
   const RunScore score = scoreRun(collector.runData());
   std::printf("%s", formatReport(score).c_str());

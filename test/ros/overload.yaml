@@ -1,5 +1,5 @@
 # Overload test (test/ros/overload.test): home -> lab_junction on the faculty map at 0.5 m/s,
-# 352x288 at 10 fps; the vision nodelet is slowed to 5 fps by a test-only processing delay.
+# 352x288 at 10 fps; the vision nodelet is slowed to 2.5 fps by a test-only processing delay (0.4 s per frame).
 # Schema: test/regression/faculty_corridor.yaml.
 name: overload
 map: maps/faculty.yaml

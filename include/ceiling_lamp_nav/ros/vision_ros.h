@@ -48,7 +48,9 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <condition_variable>
 #include <mutex>
+#include <thread>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,7 +66,7 @@ enum class DropCause
   BadCameraInfo,    //!< camera_info degenerate or with an unsupported model/binning/ROI
   SizeMismatch,     //!< image size differs from its camera_info
   DetectorError,    //!< the detector threw (reported with its message)
-  Superseded,       //!< a newer image arrived while this one waited (processing slower than the camera)
+  Superseded,       //!< a newer image came while this one waited (processing slower than the camera)
   Count_
 };
 
@@ -82,14 +84,14 @@ public:
   //! each names the parameter, the file and what is wrong. Non-empty: nothing is subscribed.
   const std::vector<std::string>& startupErrors() const { return errors_; }
 
-  //! @brief The per-frame path (public so that tools and tests can drive it without topics).
+  //! @brief The per-frame entry (public so that tools and tests can drive it without topics):
+  //! hands the frame to the processing thread, which publishes its outputs (or its drop).
   void imageCb(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info);
 
 private:
   struct Stats
   {
     uint64_t received = 0;   //!< images seen on the image topic (matched or not)
-    ros::Time newest_received;  //!< stamp of the newest image seen on the image topic
     uint64_t matched = 0;    //!< images that arrived with their camera_info
     uint64_t processed = 0;  //!< images that produced a LampArray
     uint64_t in_place = 0;   //!< of which read in place (mono8, step == width)
@@ -115,9 +117,10 @@ private:
   void configCb(VisionConfig& config, uint32_t level);
   void debugConnectCb();
   void imageCountCb(const sensor_msgs::ImageConstPtr& image);
-  //! @brief True when an image newer than `header` has already arrived (this one waited in the
-  //! queue while the nodelet was busy): it is then dropped as superseded.
-  bool superseded(const std_msgs::Header& header);
+  //! @brief The processing thread: takes the frame in the slot, processes it, waits for the next.
+  void processLoop();
+  //! @brief The per-frame work on one image with its camera_info (process_mutex_ held).
+  void processFrame(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info);
   void diagTimerCb(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   //! Counts the drop and announces it on `vision/dropped` (DroppedFrame, the image's header).
@@ -155,7 +158,13 @@ private:
   std::vector<std::string> error_map_files_;  //!< the maps in use, one per resolution
 
   // The per-frame path and its buffers (allocated once, re-allocated on size change only).
-  std::mutex process_mutex_;
+  std::mutex process_mutex_;  //!< held while a frame is processed
+  std::mutex pending_mutex_;
+  std::condition_variable pending_cv_;
+  bool stop_ = false;  //!< (pending_mutex_) the processing thread ends
+  std::thread worker_;  //!< runs processLoop()
+  sensor_msgs::ImageConstPtr pending_image_;  //!< the frame to process next (one slot; see imageCb)
+  sensor_msgs::CameraInfoConstPtr pending_info_;
   LampPipeline pipeline_;
   Rectifier rectifier_;
   double map_plane_height_ = 0.0;  //!< (m) the map's lamp plane above the floor (with map sizes)
