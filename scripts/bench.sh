@@ -10,7 +10,11 @@
 # wall time includes waiting for a core), read from Google Benchmark's JSON output.
 # Before the summary: the whole vision table (naive and composed OpenCV pipelines, remap, connected
 # components), bench_tracker (the tracking back ends) and bench_localization (one image's
-# association + filter update with 2, 10 and 50 lamps in view). doc/performance.md explains them.
+# association + filter update with 2, 10 and 50 lamps in view), and the running stack's latency
+# and CPU (scripts/bench_latency.sh: test/bench/latency.test at each resolution, 30 fps), whose
+# figures are appended to the summary lines:
+#   ...; latency p50 A / p99 B / max C ms, manager CPU D % of one core at 30 fps
+# (CLN_BENCH_LATENCY_SECONDS, default 20, per resolution; 0 skips it). doc/performance.md explains them.
 # Usage: scripts/bench.sh [--benchmark_min_time=SECONDS] [other Google Benchmark options]
 # Build directory: $CLN_BUILD (default build/).
 set -euo pipefail
@@ -37,8 +41,17 @@ echo
 echo
 "$(bench_bin bench_localization)" --benchmark_counters_tabular=true "${args[@]}"
 echo
-python3 - "$json" <<'EOF'
+latency="$out_dir/bench_latency.txt"
+: >"$latency"
+if [ "${CLN_BENCH_LATENCY_SECONDS:-20}" != 0 ]; then
+  echo "latency: scripts/bench_latency.sh ${CLN_BENCH_LATENCY_SECONDS:-20} (three rostests, about a minute each)"
+  "$CLN_ROOT/scripts/bench_latency.sh" "${CLN_BENCH_LATENCY_SECONDS:-20}" >"$out_dir/bench_latency.log" 2>&1 ||
+    { tail -n 30 "$out_dir/bench_latency.log"; exit 1; }
+  cp "$CLN_BUILD/bench_latency.txt" "$latency"
+fi
+python3 - "$json" "$latency" <<'EOF'
 import json
+import re
 import sys
 
 with open(sys.argv[1]) as f:
@@ -56,6 +69,14 @@ def cpu_us(b):
     return b["cpu_time"] * TO_US[b.get("time_unit", "ns")]
 
 
+LATENCY = {}
+with open(sys.argv[2]) as f:
+    for line in f:
+        m = re.match(r"latency (\d+x\d+): p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms .*CPU ([\d.]+) %", line)
+        if m:
+            LATENCY[m.group(1)] = "; latency p50 %s / p99 %s / max %s ms, manager CPU %s %% of one core at 30 fps" % m.groups()[1:]
+
+
 def accuracy(b):
     return " ".join("%s=%.3f" % (k, b[k]) for k in ("err_mean_px", "err_max_px", "theta_max_deg") if k in b)
 
@@ -63,6 +84,7 @@ def accuracy(b):
 for width, height in ((176, 144), (640, 480), (352, 288)):
     ours, floor, cv = (get("%s/%d" % (n, width)) for n in ("BM_Pipeline", "BM_ReadFrame", "BM_OpenCvComposition"))
     x, f, z = cpu_us(ours), cpu_us(floor), cpu_us(cv)
-    print("pipeline %dx%d: %.1f us/frame = %.1f x floor; OpenCV composition %.1f us (%.1f x slower)"
-          " | ours %s | OpenCV %s" % (width, height, x, x / f, z, z / x, accuracy(ours), accuracy(cv)))
+    print("pipeline %dx%d: %.1f us/frame = %.1f x floor; OpenCV composition %.1f us (%.1f x slower)%s"
+          " | ours %s | OpenCV %s" % (width, height, x, x / f, z, z / x, LATENCY.get("%dx%d" % (width, height), ""),
+                                      accuracy(ours), accuracy(cv)))
 EOF
