@@ -90,7 +90,7 @@ sanitize_run() {
   export ASAN_OPTIONS="halt_on_error=1:print_stacktrace=1:detect_leaks=1:log_path=$reports/asan"
   export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
   export LSAN_OPTIONS="suppressions=$CLN_ROOT/test/sanitize/lsan.supp:print_suppressions=0"
-  run_ctest "sanitize"
+  run_ctest "sanitize" "${filter[@]}"
   unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
   local n
   n=$(find "$reports" -type f | wc -l)

@@ -198,6 +198,7 @@ target_compile_options(latency_bench PRIVATE ${CLN_WARNINGS})
 target_include_directories(latency_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(latency_bench ${catkin_LIBRARIES})
 add_dependencies(latency_bench ${PROJECT_NAME}_bench_nodelets ${PROJECT_NAME}_nodelets)
+add_dependencies(tests latency_bench)
 add_rostest(test/bench/latency_smoke.test DEPENDENCIES latency_bench)
 # the localization update of one image (association + filter) with 2, 10 and 50 lamps in view
 add_executable(bench_localization EXCLUDE_FROM_ALL bench/bench_localization.cpp)
