@@ -159,7 +159,10 @@ private:
         for (const auto& t : m.instantiate<tf2_msgs::TFMessage>()->transforms)
           static_tf_.push_back(t);
       else if (topic == "/camera/camera_info")
-        infos[m.instantiate<sensor_msgs::CameraInfo>()->header.stamp] = m.instantiate<sensor_msgs::CameraInfo>();
+      {
+        const sensor_msgs::CameraInfoConstPtr info = m.instantiate<sensor_msgs::CameraInfo>();
+        infos[info->header.stamp] = info;
+      }
       else if (topic == "/camera/image_raw")
         samples_.push_back({ m.getTime().toSec(), m.instantiate<sensor_msgs::Image>(), nullptr, nullptr });
       else if (topic == "/odom")
