@@ -2,6 +2,8 @@
 #include "ceiling_lamp_nav/bag/bag_file_check.h"
 
 #include <ros/master.h>
+#include <ros/network.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 #include <rosbag/exceptions.h>
 #include <rosbag/view.h>
 #include <rosgraph_msgs/Clock.h>
@@ -14,6 +16,8 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <utility>
 
@@ -282,24 +286,85 @@ void BagReplayer::subscribeOutputs()
   sync_spinner_->start();
 }
 
-bool BagReplayer::nodeSubscribesAll(const std::string& node, const std::vector<std::string>& topics) const
+namespace
 {
+//! The bus connections of a node (its getBusInfo answer), or false when it cannot be asked.
+bool busInfoOf(const std::string& node, XmlRpc::XmlRpcValue* info)
+{
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = node;
+  if (!ros::master::execute("lookupNode", args, result, payload, false))
+    return false;
+  std::string host;
+  uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port))
+    return false;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue call;
+  call[0] = ros::this_node::getName();
+  XmlRpc::XmlRpcValue answer;
+  if (!client.execute("getBusInfo", call, answer) || answer.getType() != XmlRpc::XmlRpcValue::TypeArray ||
+      answer.size() < 3 || static_cast<int>(answer[0]) != 1)
+    return false;
+  *info = answer[2];
+  return true;
+}
+
+//! Whether `info` (a publisher's getBusInfo) holds an outbound connection of `topic` to `node`:
+//! entries are [id, destination caller id, direction, transport, topic, connected, ...].
+bool hasOutbound(XmlRpc::XmlRpcValue& info, const std::string& topic, const std::string& node)
+{
+  if (info.getType() != XmlRpc::XmlRpcValue::TypeArray)
+    return false;
+  for (int i = 0; i < info.size(); ++i)
+  {
+    XmlRpc::XmlRpcValue& c = info[i];
+    if (c.getType() != XmlRpc::XmlRpcValue::TypeArray || c.size() < 5)
+      continue;
+    if (c[1].getType() == XmlRpc::XmlRpcValue::TypeString && c[2].getType() == XmlRpc::XmlRpcValue::TypeString &&
+        c[4].getType() == XmlRpc::XmlRpcValue::TypeString && static_cast<std::string>(c[1]) == node &&
+        static_cast<std::string>(c[2]) == "o" && static_cast<std::string>(c[4]) == topic)
+      return true;
+  }
+  return false;
+}
+}  // namespace
+
+bool BagReplayer::nodeConnectedToAll(const std::string& node, const std::vector<std::string>& topics) const
+{
+  // Registered with the master is not enough: the subscriber connects to each publisher on its
+  // own afterwards, and a message published before that connection is not received. So ask every
+  // publisher of each topic (its getBusInfo) whether it already has a connection to `node`.
   XmlRpc::XmlRpcValue args, result, payload;
   args[0] = ros::this_node::getName();
   if (!ros::master::execute("getSystemState", args, result, payload, false) || payload.size() < 2)
     return false;
-  XmlRpc::XmlRpcValue& subscribers = payload[1];  // [[topic, [node, ...]], ...]
-  std::set<std::string> subscribed;
-  for (int i = 0; i < subscribers.size(); ++i)
+  std::map<std::string, std::set<std::string>> publishers, subscribers;  // topic -> nodes
+  for (int kind = 0; kind < 2; ++kind)
   {
-    XmlRpc::XmlRpcValue& nodes = subscribers[i][1];
-    for (int j = 0; j < nodes.size(); ++j)
-      if (static_cast<std::string>(nodes[j]) == node)
-        subscribed.insert(static_cast<std::string>(subscribers[i][0]));
+    XmlRpc::XmlRpcValue& list = payload[kind];  // [[topic, [node, ...]], ...]
+    for (int i = 0; i < list.size(); ++i)
+      for (int j = 0; j < list[i][1].size(); ++j)
+        (kind == 0 ? publishers : subscribers)[static_cast<std::string>(list[i][0])].insert(
+            static_cast<std::string>(list[i][1][j]));
   }
+  std::map<std::string, XmlRpc::XmlRpcValue> bus;  // publisher node -> its connections
   for (const auto& t : topics)
-    if (!subscribed.count(nh_.resolveName(t)))
+  {
+    const std::string topic = nh_.resolveName(t);
+    if (!subscribers[topic].count(node))
       return false;
+    for (const auto& pub : publishers[topic])
+    {
+      if (pub == ros::this_node::getName())
+        continue;
+      if (!bus.count(pub) && !busInfoOf(pub, &bus[pub]))
+        return false;
+      if (!hasOutbound(bus[pub], topic, node))
+        return false;
+    }
+  }
   return true;
 }
 
@@ -331,8 +396,8 @@ void BagReplayer::waitForStack()
       if (p->second.getNumSubscribers() == 0)
         waiting.push_back("a subscriber of " + t);
     }
-    if (!opt_.wait_for_node.empty() && !nodeSubscribesAll(opt_.wait_for_node, opt_.sync_topics))
-      waiting.push_back(opt_.wait_for_node + " subscribing to " + joined(opt_.sync_topics));
+    if (!opt_.wait_for_node.empty() && !nodeConnectedToAll(opt_.wait_for_node, opt_.sync_topics))
+      waiting.push_back(opt_.wait_for_node + " connected to every publisher of " + joined(opt_.sync_topics));
     std::vector<std::string> no_publisher;
     for (std::size_t i = 0; i < sync_subs_.size(); ++i)
       if (sync_subs_[i].getNumPublishers() == 0)

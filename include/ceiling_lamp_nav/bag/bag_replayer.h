@@ -48,8 +48,8 @@ struct BagReplayOptions
   //! with an image's stamp answers that image for every sync topic at once (no sync_timeout
   //! wait). Optional: not waited for, and nobody publishing one is fine.
   std::vector<std::string> drop_topics{"vision/dropped"};
-  //! A node (e.g. the rosbag recorder of replay.launch) that must have subscribed to every sync
-  //! topic before playing, so that it records from the first output; empty: none.
+  //! A node (e.g. the rosbag recorder of replay.launch) that must be connected to every publisher
+  //! of every sync topic before playing, so that it records from the first output; empty: none.
   std::string wait_for_node;
   double wait_timeout = 60.0;  //!< wall s to wait for subscribers and output publishers
   double sync_timeout = 5.0;   //!< wall s to wait for one image's outputs before moving on
@@ -116,7 +116,7 @@ public:
 
 private:
   void waitForStack();
-  bool nodeSubscribesAll(const std::string& node, const std::vector<std::string>& topics) const;
+  bool nodeConnectedToAll(const std::string& node, const std::vector<std::string>& topics) const;
   bool waitForOutputs(const ros::Time& stamp, std::size_t expected_count);
   void checkOutputs(const ros::Time& stamp, std::size_t expected_count, int& consecutive_missing);
   void publishClock(const ros::Time& t);
