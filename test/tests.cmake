@@ -142,6 +142,8 @@ cln_rostest(capture_nodelet)
 cln_rostest(localization_invalid_map)
 cln_rostest(localization_nodelet LINK bag map)
 cln_rostest(localization_faults)
+# the same test node, the nodelet started without a start pose
+add_rostest(test/ros/localization_faults_global.test DEPENDENCIES localization_faults)
 cln_rostest(odometry_nodelet)
 cln_rostest(odometry_faults)
 cln_rostest(param_reader LINK ros_conversions localization vision)

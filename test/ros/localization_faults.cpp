@@ -12,12 +12,17 @@
 //     restarts at the start pose (the pose drops back from +1 m to home), its outputs carry the new
 //     stamps, the pose follows the odometry again (not frozen), and the camera mount is found again
 //     after the tf buffer was cleared.
+// With ~global true (localization_faults_global.test: the nodelet started with
+// global_localization, no start pose) the robot is first placed at home through initialpose, and
+// after time went backwards the nodelet must restart globally (LOST, searching the whole map, as
+// amcl does when it has no start pose), not at the pose it was given.
 // Every wait is bounded; nothing passes or fails on timing.
 #include "ceiling_lamp_nav/LampArray.h"
 #include "ceiling_lamp_nav/LocalizationStatus.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <ros/param.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -48,6 +53,8 @@ protected:
     status_sub_ = nh_.subscribe("localization/status", 100, &LocalizationFaults::statusCb, this);
     pose_sub_ = nh_.subscribe("localization/pose", 100, &LocalizationFaults::poseCb, this);
     diag_sub_ = nh_.subscribe("/diagnostics", 100, &LocalizationFaults::diagCb, this);
+    initialpose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("initialpose", 2, true);
+    global_ = ros::param::param("~global", false);
     t_ = ros::Time(200.0);
     clock(t_);
     ASSERT_TRUE(waitWall([&] {
@@ -198,7 +205,31 @@ protected:
   }
 
   ros::NodeHandle nh_;
-  ros::Publisher clock_pub_, odom_pub_, info_pub_, lamps_pub_;
+  //! The status of the image stamped t (state LOST+1 when there is none).
+  ceiling_lamp_nav::LocalizationStatus statusAt(const ros::Time& t)
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    if (statuses_.count(t))
+      return statuses_[t];
+    ceiling_lamp_nav::LocalizationStatus none;
+    none.state = ceiling_lamp_nav::LocalizationStatus::LOST + 1;
+    return none;
+  }
+
+  //! Places the robot at home (0, 0, 0) through initialpose, as an operator in rviz would.
+  void placeAtHome()
+  {
+    geometry_msgs::PoseWithCovarianceStamped p;
+    p.header.stamp = t_;
+    p.header.frame_id = "map";
+    p.pose.pose.orientation.w = 1.0;
+    p.pose.covariance[0] = p.pose.covariance[7] = 1e-4;
+    p.pose.covariance[35] = 1e-4;
+    initialpose_pub_.publish(p);
+  }
+
+  ros::Publisher clock_pub_, odom_pub_, info_pub_, lamps_pub_, initialpose_pub_;
+  bool global_ = false;  // started with global_localization (no start pose)
   ros::Subscriber status_sub_, pose_sub_, diag_sub_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   std::mutex mutex_;
@@ -211,6 +242,19 @@ protected:
 
 TEST_F(LocalizationFaults, EveryInputFaultCountedNoHangAndRecovery)
 {
+  if (global_)
+  {
+    // Started without a start pose: LOST, searching globally, until placed at home.
+    ASSERT_TRUE(frame());
+    EXPECT_EQ(statusAt(t_).state, ceiling_lamp_nav::LocalizationStatus::LOST) << statusAt(t_).reason;
+    EXPECT_NE(statusAt(t_).reason.find("global localization"), std::string::npos) << statusAt(t_).reason;
+    ASSERT_TRUE(waitWall([&] { return initialpose_pub_.getNumSubscribers() > 0; }, 20.0));
+    placeAtHome();
+    ros::WallDuration(0.3).sleep();
+    ASSERT_TRUE(framesUntil([&] {
+      return statusAt(t_).state != ceiling_lamp_nav::LocalizationStatus::LOST && std::fabs(poseAt(t_) - x_) < 0.05;
+    }, 20)) << "initialpose not taken: " << statusAt(t_).reason;
+  }
   // 1. No camera mount yet: images are used for prediction only, counted.
   for (int i = 0; i < 5; ++i)
     ASSERT_TRUE(frame()) << "no status for frame " << i << " without the camera mount";
@@ -272,13 +316,27 @@ TEST_F(LocalizationFaults, EveryInputFaultCountedNoHangAndRecovery)
   ros::WallDuration(0.3).sleep();
   for (int i = 0; i < 3; ++i)
     ASSERT_TRUE(frame()) << "no status after time went backwards (frozen filter?)";
-  EXPECT_LT(std::fabs(poseAt(t_) - 0.03), 0.1) << "not re-initialised at the start pose: x = " << poseAt(t_);
+  if (global_)
+  {
+    // No start pose to go back to: the search over the whole map starts again.
+    EXPECT_EQ(statusAt(t_).state, ceiling_lamp_nav::LocalizationStatus::LOST) << statusAt(t_).reason;
+    EXPECT_NE(statusAt(t_).reason.find("global localization"), std::string::npos)
+        << "not restarted globally: " << statusAt(t_).reason;
+  }
+  else
+  {
+    EXPECT_LT(std::fabs(poseAt(t_) - 0.03), 0.1) << "not re-initialised at the start pose: x = " << poseAt(t_);
+    EXPECT_EQ(statusAt(t_).reason.find("global localization"), std::string::npos) << statusAt(t_).reason;
+  }
   EXPECT_TRUE(framesUntil([&] { return diagNumber("time went backwards (restarts)") >= 1; }))
       << "restarts '" << diag("time went backwards (restarts)") << "'";
   EXPECT_NE(diag("last time jump").find("went back"), std::string::npos) << diag("last time jump");
   for (int i = 0; i < 10; ++i)
     ASSERT_TRUE(frame());
-  EXPECT_NEAR(poseAt(t_), x_, 0.1) << "the pose does not follow the odometry after the restart";
+  if (!global_)
+    EXPECT_NEAR(poseAt(t_), x_, 0.1) << "the pose does not follow the odometry after the restart";
+  else
+    EXPECT_EQ(statusAt(t_).state, ceiling_lamp_nav::LocalizationStatus::LOST) << "committed without any lamp";
   // The camera mount (on /tf_static, latched) was found again after the tf buffer was cleared.
   const long no_tf_after = diagNumber("images without camera tf");
   for (int i = 0; i < 12; ++i)

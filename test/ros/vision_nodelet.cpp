@@ -43,6 +43,9 @@ struct Fixture
   std::map<uint64_t, ceiling_lamp_nav::LampArray> lamps;  // by stamp (ns)
   std::map<uint64_t, ceiling_lamp_nav::DroppedFrame> dropped;  // vision/dropped, by stamp (ns)
   std::map<std::string, std::string> diag;                // last "Lamp detection" status values
+  //! last "Lamp detection" values of the tf test's nodelets, by namespace ("tfs", "tfd")
+  std::map<std::string, std::map<std::string, std::string>> tf_diag;
+  std::map<std::string, int> tf_diag_count;  // statuses received, by namespace
   int diag_count = 0;
   uint32_t next_stamp_s = 1000;
 
@@ -75,8 +78,18 @@ struct Fixture
       const std::string suffix = "Lamp detection";
       // (the nodelets of the tf test, in tfs/ and tfd/, report too)
       const bool tf_test = s.name.find("tfs") != std::string::npos || s.name.find("tfd") != std::string::npos;
-      if (!tf_test && s.name.size() >= suffix.size() &&
-          s.name.compare(s.name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      const bool detection = s.name.size() >= suffix.size() &&
+                             s.name.compare(s.name.size() - suffix.size(), suffix.size(), suffix) == 0;
+      if (tf_test && detection)
+      {
+        const std::string ns = s.name.find("tfs") != std::string::npos ? "tfs" : "tfd";
+        auto& values = tf_diag[ns];
+        ++tf_diag_count[ns];
+        values.clear();
+        for (const auto& kv : s.values)
+          values[kv.key] = kv.value;
+      }
+      if (!tf_test && detection)
       {
         diag.clear();
         for (const auto& kv : s.values)
@@ -702,6 +715,70 @@ TEST(VisionNodelet, CameraMountOnTfAtALowRateRecoversLikeOnTfStatic)
     EXPECT_NEAR(a[0].v, truth.v, 2.0);
   }
   timer.stop();
+}
+
+TEST(VisionNodelet, StampsGoingBackClearTfAndTheLatchedMountComesBack)
+{
+  // A bag played again in a loop: image stamps jump back by 10 s. The nodelet counts the jump,
+  // clears its tf buffer (whose transforms belong to the later times) and re-subscribes, so the
+  // latched /tf_static mount comes again and the border-cut lamp is recovered as before.
+  Fixture& fx = *g_fx;
+  MapVision on_static(fx.nh, "tfs");
+  ASSERT_TRUE(fx.waitFor([&] { return on_static.connected(); }));
+  const CameraModel camera = referenceWideLens();
+  LampTruth truth;
+  const std::vector<uint8_t> grey = cutLampFrame(camera, truth);
+  auto jumps = [&] {
+    auto it = fx.tf_diag["tfs"].find("Time went backwards (tf cleared)");
+    return it == fx.tf_diag["tfs"].end() ? -1 : std::stoi(it->second);
+  };
+  // Frames at stamps that advance by 0.1 s from `t` until one is recovered (bounded); returns
+  // the next stamp, or a zero time when none was recovered.
+  auto recoverFrom = [&](ros::Time t) {
+    for (int i = 0; i < 100; ++i, t += ros::Duration(0.1))
+    {
+      on_static.send(camera, grey, "tf_test_camera_static", t);
+      const uint64_t key = t.toNSec();
+      if (!fx.waitFor([&] { return on_static.lamps.count(key) > 0; }))
+        return ros::Time();
+      {
+        std::lock_guard<std::mutex> l(fx.mutex);
+        if (on_static.recoveredAt(key))
+          return t + ros::Duration(0.1);
+      }
+      ros::WallDuration(0.05).sleep();
+    }
+    return ros::Time();
+  };
+  // Two statuses after now: the second one counts every frame sent before now.
+  auto freshDiagnostics = [&] {
+    int seen = 0;
+    {
+      std::lock_guard<std::mutex> l(fx.mutex);
+      seen = fx.tf_diag_count["tfs"];
+    }
+    return fx.waitFor([&] { return fx.tf_diag_count["tfs"] >= seen + 2; });
+  };
+  const ros::Time after = recoverFrom(ros::Time::now());
+  ASSERT_FALSE(after.isZero()) << "the lamp was never recovered with the mount on /tf_static";
+  ASSERT_TRUE(freshDiagnostics()) << "no diagnostics from tfs/vision";
+  int before = 0;
+  {
+    std::lock_guard<std::mutex> l(fx.mutex);
+    before = jumps();
+  }
+  // Back by 10 s, as a bag played again.
+  const ros::Time again = recoverFrom(after - ros::Duration(10.0));
+  EXPECT_FALSE(again.isZero()) << "after the stamps went back the mount never came again";
+  EXPECT_TRUE(fx.waitFor([&] { return jumps() == before + 1; }))
+      << "time jumps counted: " << jumps() << ", expected " << before + 1;
+  // Small steps back (reordering) are no jump.
+  on_static.send(camera, grey, "tf_test_camera_static", again - ros::Duration(0.3));
+  const ros::Time last = recoverFrom(again);
+  EXPECT_FALSE(last.isZero());
+  ASSERT_TRUE(freshDiagnostics());
+  std::lock_guard<std::mutex> l(fx.mutex);
+  EXPECT_EQ(jumps(), before + 1);
 }
 
 int main(int argc, char** argv)
