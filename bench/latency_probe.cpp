@@ -156,8 +156,12 @@ private:
     {
       const std::string& topic = m.getTopic();
       if (topic == "/tf_static")
-        for (const auto& t : m.instantiate<tf2_msgs::TFMessage>()->transforms)
-          static_tf_.push_back(t);
+      {
+        // (held here: a range-for over a member of the temporary would read freed memory)
+        const tf2_msgs::TFMessageConstPtr tf = m.instantiate<tf2_msgs::TFMessage>();
+        if (tf)
+          static_tf_.insert(static_tf_.end(), tf->transforms.begin(), tf->transforms.end());
+      }
       else if (topic == "/camera/camera_info")
       {
         const sensor_msgs::CameraInfoConstPtr info = m.instantiate<sensor_msgs::CameraInfo>();
