@@ -442,6 +442,9 @@ public:
   //! size, its area is compared in rectified px (raw area times the lens Jacobian at its centre:
   //! barrel distortion shrinks lamps toward the border in raw pixels, not in rectified ones).
   int areaVerdict(const RunComponent& comp) const;
+  //! Squared relative size difference (length, width; within edge_slack px counts as equal) of
+  //! `out` to the nearest known lamp shape; infinity without shapes.
+  double knownSizeDistance2(const LampDetection& out) const;
   //! Shape tests of a measured lamp against the expected size (only with one): a whole lamp's
   //! aspect ratio and fill, a partial lamp's visible part no larger than the largest lamp.
   bool shapeFits(const LampDetection& out) const;
@@ -454,6 +457,9 @@ public:
   //! Measures pairs of too-small components that may be the two tubes of one lamp; marks the
   //! pairs that make a lamp in `used`.
   void measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps);
+  //! A union `joint` of components `a` and `b` (null: too small to be a lamp alone) is one lamp:
+  //! whole, within kPairedSizeTolerance of a known shape and closer to one than each part alone.
+  bool pairedSizeFits(const GrayView& img, const LampDetection& joint, const RunComponent* a, const RunComponent* b);
   void addLamp(const LampDetection& det, std::vector<LampDetection>& lamps);
   //! Measures one component; false when nothing of it survives as a lamp.
   bool measure(const GrayView& img, const RunComponent& comp, LampDetection& out);
@@ -1039,16 +1045,8 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
     rel = 0.5;
   // Size check against the nearest known lamp size: a wider lamp of the map is no outlier.
   // Sizes within edge_slack px count as equal (soft edges, blur).
-  double best_size_d2 = std::numeric_limits<double>::infinity();
-  const double slack = std::max(0.0, params.edge_slack);
-  for (const LampShape& sh : shapes)
-  {
-    const double dl = std::max(0.0, std::abs(out.length - sh.length_px) - slack) / sh.length_px;
-    const double dw = std::max(0.0, std::abs(out.width - sh.width_px) - slack) / sh.width_px;
-    best_size_d2 = std::min(best_size_d2, dl * dl + dw * dw);
-  }
   if (!shapes.empty())
-    rel *= std::exp(-0.5 * best_size_d2 / (0.1 * 0.1));
+    rel *= std::exp(-0.5 * knownSizeDistance2(out) / (0.1 * 0.1));
   out.reliability = std::clamp(rel, 0.0, 1.0);
   out.sigma_u = su;
   out.sigma_v = sv;
@@ -1099,6 +1097,19 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
   out.sigma_v = std::max(0.3, std::sqrt(std::max(0.0, fit.cov[1][1])));
   out.sigma_theta = std::max(0.005, std::sqrt(std::max(0.0, fit.cov[2][2])));
   out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
+}
+
+double LampDetectorImpl::knownSizeDistance2(const LampDetection& out) const
+{
+  double best = std::numeric_limits<double>::infinity();
+  const double slack = std::max(0.0, params.edge_slack);
+  for (const LampShape& sh : shapes)
+  {
+    const double dl = std::max(0.0, std::abs(out.length - sh.length_px) - slack) / sh.length_px;
+    const double dw = std::max(0.0, std::abs(out.width - sh.width_px) - slack) / sh.width_px;
+    best = std::min(best, dl * dl + dw * dw);
+  }
+  return best;
 }
 
 int LampDetectorImpl::areaVerdict(const RunComponent& comp) const
@@ -1416,11 +1427,14 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
   stats.recovered += det.recovered ? 1 : 0;
 }
 
-//! Two tubes of one lamp with a dim gap between them are two components, each too small for a
-//! lamp. Two too-small components whose boxes lie within half the widest expected lamp of each
-//! other and whose union has a lamp's area are measured as one (the hull of both, gap included);
-//! the union must then pass the same shape tests as any lamp (aspect, fill: two blobs side by
-//! side that are no rectangle fail), and a cut union must be completed from the known shape.
+//! Two tubes of one lamp with a dim gap between them are two components. Two components whose
+//! boxes lie within half the widest expected lamp of each other and whose union has a lamp's
+//! area are measured as one (the hull of both, gap included); the union must then pass the same
+//! shape tests as any lamp (aspect, fill: two blobs side by side that are no rectangle fail), and
+//! a cut union must be completed from the known shape. Two too-small components are paired so.
+//! A component big enough to be a lamp on its own (a map with a narrow single-tube lamp makes
+//! each tube of its two-tube lamps one) is paired only with known lamp shapes, when the union is
+//! whole and closer to a known shape than either part (pairedSizeFits).
 void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps)
 {
   const auto& comps = labeler.components();
@@ -1429,15 +1443,19 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
   if (!geometric() || !params.pair_tubes)
     return;
   const double gap = std::max(2.0, 0.5 * expected->max_width);
+  // -1 too small, 0 a lamp on its own, +1 too large; 0 takes part only with known shapes.
+  auto pairable = [&](int verdict) { return verdict < 0 || (verdict == 0 && !shapes.empty()); };
   for (std::size_t i = 0; i < n; ++i)
   {
-    if (used[i] || areaVerdict(comps[i]) >= 0)
+    const int va = areaVerdict(comps[i]);
+    if (used[i] || !pairable(va))
       continue;
     for (std::size_t j = i + 1; j < n && !used[i]; ++j)
     {
       const RunComponent& a = comps[i];
       const RunComponent& b = comps[j];
-      if (used[j] || areaVerdict(b) >= 0)
+      const int vb = used[j] ? 1 : areaVerdict(b);
+      if (!pairable(vb))
         continue;
       const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
       const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
@@ -1459,10 +1477,33 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       // visible part lie up to half a lamp off, and a pair of tubes makes a wide part.
       if (!ok || (det.partial && !det.recovered))
         continue;
+      if ((va == 0 || vb == 0) && !pairedSizeFits(img, det, va == 0 ? &a : nullptr, vb == 0 ? &b : nullptr))
+        continue;
       used[i] = used[j] = 1;
       addLamp(det, lamps);
     }
   }
+}
+
+//! Largest relative size difference (root of knownSizeDistance2) of a union of two components
+//! that are each a lamp on their own by area, for the union to be one lamp.
+constexpr double kPairedSizeTolerance = 0.25;
+
+bool LampDetectorImpl::pairedSizeFits(const GrayView& img, const LampDetection& joint, const RunComponent* a,
+                                      const RunComponent* b)
+{
+  if (joint.partial)
+    return false;  // a recovered union has the known size whatever its parts are
+  const double d2 = knownSizeDistance2(joint);
+  if (!(d2 <= kPairedSizeTolerance * kPairedSizeTolerance))
+    return false;
+  for (const RunComponent* part : { a, b })
+  {
+    LampDetection alone;
+    if (part && measure(img, *part, alone) && knownSizeDistance2(alone) <= d2)
+      return false;  // this part alone is as good a lamp as the union
+  }
+  return true;
 }
 
 void LampDetector::rectify(const GrayView& image, uint8_t* out, size_t out_step) const
