@@ -468,8 +468,12 @@ private:
   // The steps of measure(), in order. They pass their results through the scratch spans above
   // (hull, opened, refined, their rings), `coverage`, `edges` and `cut_points`.
   void rowHull(const RunComponent& comp, const Window& win);
-  void fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
-  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels);
+  //! True when the lamp level came from the mask's peak (lampLevelFromPeak: glare).
+  bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
+  bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
+  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const std::vector<Span>& from);
+  //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
+  bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
   void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
@@ -529,18 +533,22 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   // 2. Local lamp level L and background level B as planes over the component (vignetting
   //    varies across a lamp), first from rings around the detection mask.
   Levels levels;
-  fitLevelsNearMask(img, win, levels);
+  const bool glare = fitLevelsNearMask(img, win, levels);
 
   // 3. Refined outline: the global threshold only detects; with a bright halo its mask reaches
   //    several px beyond the tube (the halo at the edge is ~1/3 of the way from ceiling to tube).
   //    The edge is where the luminance crosses the local midpoint (L + B) / 2; each row's span
   //    is trimmed to the outermost pixels above it, then opened again against fringes. The
   //    levels are fitted again on rings of this outline.
-  trimToMidpoint(img, win, levels);
+  //    A glaring lamp (its level from the mask's peak) is trimmed again from each new outline
+  //    and its levels, until the outline stops at the lamp's edge.
+  trimToMidpoint(img, win, levels, opened);
   openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
   if (!anySpan(refined, win))
     return false;
   fitLevelsNearOutline(img, win, levels);
+  if (glare && !trimGlare(img, win, levels))
+    return false;
 
   // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
   //    CoG) over the detection mask.
@@ -592,7 +600,7 @@ void LampDetectorImpl::rowHull(const RunComponent& comp, const Window& win)
 //! L from a ring 2..3 px inside the opened mask, B from a ring 3 px outside; each fitted twice,
 //! the second time without samples far from the first plane (louvre bars and the halo rim
 //! inside the detection mask for L; tile seams and reflections for B). Only for the midpoint.
-void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels)
+bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels)
 {
   // Chessboard erosions and dilations compose (radius 2 then 2 is radius 4, clipping included).
   erodeSpans(opened, e2, 2, win.lo, win.hi);
@@ -601,14 +609,75 @@ void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
   dilateSpans(d2, d3, 1, win.lo, win.hi, img.width);
   // A lamp at most 4 px across (thin lamps far away, small images) has no ring 2 px inside its
   // mask: its level comes from the mask itself (its high quantile, the lamp's own peak).
-  if (anySpan(e2, win))
+  const bool interior = anySpan(e2, win);
+  if (interior)
     fitLevels(img, e2, e4, d3, d2, win, levels, 1);
   else
     fitLevels(img, opened, e2, d3, d2, win, levels, 1);
+  return lampLevelFromPeak(img, interior ? e2 : opened, win, levels);
 }
 
-//! tmp = each row of `opened` trimmed to its outermost pixels brighter than (L + B) / 2.
-void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels)
+//! A bright lamp's glare can lie above the detection threshold over many px around it (a lamp
+//! clipped at 255 with a halo of 200 at its edge): the ring inside the mask is then on the
+//! glare, not on the lamp, and the midpoint of its level and the background's lies below the
+//! threshold, so that nothing is trimmed and the glare's outline is measured as the lamp's. When
+//! that ring's level is less than halfway from the background to the mask's own peak (the high
+//! quantile of the pixels in `mask`, the lamp's plateau), the peak is the lamp level.
+bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
+                                         Levels& levels)
+{
+  std::array<uint32_t, 256>& h = histogram;
+  h.fill(0);
+  uint32_t n = 0;
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    const Span& s = mask[y];
+    const uint8_t* row = img.row(y);
+    for (int x = s.a; !s.empty() && x <= s.b; ++x)
+      ++h[row[x]];
+    n += s.empty() ? 0 : static_cast<uint32_t>(s.b - s.a + 1);
+  }
+  if (n == 0)
+    return false;
+  const double peak = histogramQuantile(h, n, 0.9), background = levels.background(0);
+  if (levels.lamp(0) >= background + 0.5 * (peak - background))
+    return false;
+  levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
+  return true;
+}
+
+//! Most trims of a glaring lamp's outline (each moves it inward by the glare above the midpoint).
+constexpr int kMaxGlareTrims = 8;
+
+bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels& levels)
+{
+  const int mr = std::max(0, params.morphology_radius);
+  auto pixels = [&](const std::vector<Span>& spans) {
+    long n = 0;
+    for (int y = win.lo; y <= win.hi; ++y)
+      n += spans[y].empty() ? 0 : spans[y].b - spans[y].a + 1;
+    return n;
+  };
+  long before = pixels(refined);
+  for (int k = 0; k < kMaxGlareTrims; ++k)
+  {
+    lampLevelFromPeak(img, refined, win, levels);
+    trimToMidpoint(img, win, levels, refined);
+    openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);
+    if (!anySpan(refined, win))
+      return false;
+    fitLevelsNearOutline(img, win, levels);
+    const long after = pixels(refined);
+    if (after >= before)
+      break;
+    before = after;
+  }
+  return true;
+}
+
+//! tmp = each row of `from` trimmed to its outermost pixels brighter than (L + B) / 2.
+void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels,
+                                      const std::vector<Span>& from)
 {
   const Eigen::Vector3d& plane_l = levels.lamp;
   const Eigen::Vector3d& plane_b = levels.background;
@@ -616,7 +685,7 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
   for (int y = win.lo; y <= win.hi; ++y)
   {
     Span r;
-    const Span& s0 = opened[y];
+    const Span& s0 = from[y];
     if (!s0.empty())
     {
       const uint8_t* row = img.row(y);
