@@ -352,8 +352,13 @@ int chooseThreshold(const GrayView& img, const LampDetectorParams& params, uint3
   return std::clamp(t, params.adaptive_min, params.adaptive_max);
 }
 
-//! Only the first this many components of a frame are tried in pairs (two tubes of one lamp).
+//! Only the first this many components of a frame that may be a tube (kMinTubeArea) are tried
+//! in pairs (two tubes of one lamp).
 constexpr std::size_t kMaxPairedComponents = 64;
+//! A component smaller than this fraction of the smallest expected lamp area (rectified px) is
+//! no tube of a lamp (noise specks in a halo): it is not tried in pairs, nor counted in
+//! kMaxPairedComponents.
+constexpr double kMinTubeArea = 0.1;
 
 class LampDetectorImpl
 {
@@ -416,7 +421,7 @@ public:
         a->assign(16 * (w + h) + 64, 0.0);
       r->n = 0;
     }
-    used.assign(kMaxPairedComponents, 0);
+    pair_candidates.reserve(kMaxPairedComponents);
     // Debug rectification maps from our own full plumb_bob model, or from E.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
     for (int v = 0; v < camera.height; ++v)
@@ -453,7 +458,10 @@ public:
   //! Run list measured together with the component's own (-1: none): the other tube of a
   //! two-tube lamp, see measureTubePairs().
   int32_t partner_first_run = -1;
-  std::vector<uint8_t> used;  //!< per component: measured as one tube of a pair
+  std::vector<uint8_t> used;  //!< per component: measured as one tube of a pair (grows, never shrinks)
+  std::vector<std::size_t> pair_candidates;  //!< components tried in pairs (measureTubePairs)
+  //! Area of `comp` in rectified px (raw area times the lens Jacobian at its box centre).
+  double rectifiedArea(const RunComponent& comp) const;
   //! Measures pairs of too-small components that may be the two tubes of one lamp; marks the
   //! pairs that make a lamp in `used`.
   void measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps);
@@ -1181,6 +1189,12 @@ double LampDetectorImpl::knownSizeDistance2(const LampDetection& out) const
   return best;
 }
 
+double LampDetectorImpl::rectifiedArea(const RunComponent& comp) const
+{
+  const size_t centre = tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2);
+  return comp.area * std::max(1e-3, static_cast<double>(tables.jacobian[centre]));
+}
+
 int LampDetectorImpl::areaVerdict(const RunComponent& comp) const
 {
   if (!geometric())
@@ -1190,8 +1204,7 @@ int LampDetectorImpl::areaVerdict(const RunComponent& comp) const
       return -1;
     return comp.area > params.max_area * scale ? 1 : 0;
   }
-  const size_t centre = tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2);
-  const double area = comp.area * std::max(1e-3, static_cast<double>(tables.jacobian[centre]));
+  const double area = rectifiedArea(comp);
   if (area < params.min_area_factor * expected->min_area)
     return -1;
   return area > params.max_area_factor * expected->max_area ? 1 : 0;
@@ -1470,7 +1483,7 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
   for (std::size_t i = 0; i < d.labeler.components().size(); ++i)
   {
     const RunComponent& comp = d.labeler.components()[i];
-    if (i < kMaxPairedComponents && d.used[i])
+    if (d.used[i])
       continue;
     const int verdict = d.areaVerdict(comp);
     if (verdict != 0)
@@ -1507,25 +1520,31 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
 void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps)
 {
   const auto& comps = labeler.components();
-  const std::size_t n = std::min(comps.size(), kMaxPairedComponents);
-  std::fill(used.begin(), used.end(), 0);
+  if (used.size() < comps.size())
+    used.resize(comps.size());  // grows once to the most components of any frame
+  std::fill(used.begin(), used.begin() + static_cast<std::ptrdiff_t>(comps.size()), 0);
   if (!geometric() || !params.pair_tubes)
     return;
   const double gap = std::max(2.0, 0.5 * expected->max_width);
   // -1 too small, 0 a lamp on its own, +1 too large; 0 takes part only with known shapes.
   auto pairable = [&](int verdict) { return verdict < 0 || (verdict == 0 && !shapes.empty()); };
-  for (std::size_t i = 0; i < n; ++i)
+  pair_candidates.clear();
+  for (std::size_t i = 0; i < comps.size() && pair_candidates.size() < kMaxPairedComponents; ++i)
+    if (rectifiedArea(comps[i]) >= kMinTubeArea * expected->min_area && pairable(areaVerdict(comps[i])))
+      pair_candidates.push_back(i);
+  const std::size_t n = pair_candidates.size();
+  for (std::size_t ci = 0; ci < n; ++ci)
   {
+    const std::size_t i = pair_candidates[ci];
     const int va = areaVerdict(comps[i]);
-    if (used[i] || !pairable(va))
-      continue;
-    for (std::size_t j = i + 1; j < n && !used[i]; ++j)
+    for (std::size_t cj = ci + 1; cj < n && !used[i]; ++cj)
     {
+      const std::size_t j = pair_candidates[cj];
       const RunComponent& a = comps[i];
       const RunComponent& b = comps[j];
-      const int vb = used[j] ? 1 : areaVerdict(b);
-      if (!pairable(vb))
+      if (used[j])
         continue;
+      const int vb = areaVerdict(b);
       const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
       const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
       if (std::max(dx, dy) > gap)

@@ -2,6 +2,9 @@
 // wide (soft edges shift each side by about a pixel) and two tubes with a dim gap between them
 // (two components, each too small), at 176x144 with the map's lamp sizes and the camera height
 // known. Every fully visible lamp is found, accurately, and exit signs beside them are not.
+// At 352x288: two tubes that are each as large as a lamp of the map (it also has a narrow
+// single-tube lamp) are one lamp, and lamps with glare above the threshold around them are
+// measured at their own edge.
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
@@ -14,6 +17,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace ceiling_lamp_nav;
@@ -132,4 +136,104 @@ TEST(DetectorRecall, ThinLampsAndTwoTubesAreFound)
     EXPECT_LT(n.err_max, 1.0) << st.name;
     EXPECT_EQ(n.signs_detected, 0) << st.name;
   }
+}
+
+namespace
+{
+//! Fully visible lamps of `sc` over 60 random poses of a 352x288 camera, with the map's lamp
+//! sizes `sizes`: how many are found (whole, centre within 1.5 px) with their length and width
+//! within 15 % of the truth.
+struct SizedCounts
+{
+  int full = 0, found = 0, sized = 0;
+  double err_max = 0.0;
+};
+
+SizedCounts countSized(const CeilingScene& sc, const std::vector<std::pair<double, double>>& sizes,
+                       const RenderOptions& opt)
+{
+  const CameraModel cam = referenceWideLens(352, 288);
+  CeilingRenderer renderer(cam);
+  LampPipeline pipeline;
+  pipeline.setMapLampSizes(sizes, sc.ceiling_z);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(-4.0, 4.0), uy(-1.0, 1.0), uyaw(-M_PI, M_PI);
+  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
+  SizedCounts n;
+  for (int k = 0; k < 60; ++k)
+  {
+    const Eigen::Isometry3d pose = upwardCameraPose(ux(rng), uy(rng), uyaw(rng), kCameraZ);
+    std::mt19937 noise(300 + k);
+    renderer.render(sc, pose, opt, noise, px.data(), static_cast<size_t>(cam.width));
+    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
+    const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
+    for (const CeilingLamp& l : sc.lamps)
+    {
+      const LampTruth t = projectLamp(cam, pose, l);
+      if (!t.fully_visible)
+        continue;
+      ++n.full;
+      const LampDetection* m = nearestDetection(d, t.u, t.v, 1.5);
+      if (!m || m->partial)
+        continue;
+      ++n.found;
+      n.err_max = std::max(n.err_max, std::hypot(m->u - t.u, m->v - t.v));
+      n.sized += std::abs(m->length / t.length_px - 1.0) < 0.15 && std::abs(m->width / t.width_px - 1.0) < 0.15;
+    }
+  }
+  return n;
+}
+
+//! Single row of lamps along x, `length` x `width` m, 2.8 m up.
+CeilingScene row(double length, double width, int tubes, int bars, double radiance)
+{
+  CeilingScene s;
+  s.ceiling_z = 2.8;
+  s.ceiling_albedo = 0.3;
+  for (int i = -3; i <= 3; ++i)
+  {
+    CeilingLamp l;
+    l.x = 2.3 * i;
+    l.z = s.ceiling_z;
+    l.length = length;
+    l.width = width;
+    l.tubes = tubes;
+    l.tube_gap = 0.22;
+    l.gap_level = 0.0;
+    l.louvre_bars = bars;
+    l.radiance = radiance;
+    s.lamps.push_back(l);
+  }
+  return s;
+}
+}  // namespace
+
+// Each tube of a two-tube lamp is as large as a lamp on its own when the map also has a narrow
+// single-tube lamp (random_world seed 43: 1.10x0.35 m with a dark gap, branch 1.44x0.14 m): the
+// two tubes are still one lamp, at its centre and of its size, not two lamps half a gap off.
+TEST(DetectorRecall, TwoTubesEachLargeEnoughForALampAreOneLamp)
+{
+  const CeilingScene sc = row(1.10, 0.35, 2, 0, 1.0);
+  const SizedCounts n = countSized(sc, { { 1.10, 0.35 }, { 1.44, 0.14 } }, RenderOptions());
+  std::printf("[score] two tubes beside a narrow lamp size: full lamps %d found %d sized %d, error max %.3f px\n",
+              n.full, n.found, n.sized, n.err_max);
+  ASSERT_GE(n.full, 15);
+  EXPECT_GE(n.found, 0.9 * n.full);
+  EXPECT_GE(n.sized, 0.9 * n.full);
+}
+
+// A lamp far brighter than the sensor's range, with glare above the threshold over many px
+// around it (random_world seeds 2 and 36): measured at its own edge, not at the glare's.
+TEST(DetectorRecall, GlaringLampsAreMeasuredAtTheirEdge)
+{
+  const CeilingScene sc = row(1.33, 0.35, 1, 8, 1.6);
+  RenderOptions opt;
+  opt.halo_strength = 0.29;
+  opt.halo_radius = 0.23;
+  const SizedCounts n = countSized(sc, { { 1.33, 0.35 } }, opt);
+  std::printf("[score] glaring lamps: full lamps %d found %d sized %d, error max %.3f px\n", n.full, n.found, n.sized,
+              n.err_max);
+  ASSERT_GE(n.full, 15);
+  EXPECT_GE(n.found, 0.9 * n.full);
+  EXPECT_GE(n.sized, 0.9 * n.full);
 }
