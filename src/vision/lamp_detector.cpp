@@ -421,6 +421,7 @@ public:
         a->assign(16 * (w + h) + 64, 0.0);
       r->n = 0;
     }
+    used.assign(labeler.components().capacity(), 0);  // the most components a frame can have
     pair_candidates.reserve(kMaxPairedComponents);
     // Debug rectification maps from our own full plumb_bob model, or from E.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
@@ -458,7 +459,7 @@ public:
   //! Run list measured together with the component's own (-1: none): the other tube of a
   //! two-tube lamp, see measureTubePairs().
   int32_t partner_first_run = -1;
-  std::vector<uint8_t> used;  //!< per component: measured as one tube of a pair (grows, never shrinks)
+  std::vector<uint8_t> used;  //!< per component: measured as one tube of a pair
   std::vector<std::size_t> pair_candidates;  //!< components tried in pairs (measureTubePairs)
   //! Area of `comp` in rectified px (raw area times the lens Jacobian at its box centre).
   double rectifiedArea(const RunComponent& comp) const;
@@ -1521,7 +1522,7 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
 {
   const auto& comps = labeler.components();
   if (used.size() < comps.size())
-    used.resize(comps.size());  // grows once to the most components of any frame
+    used.resize(comps.size());  // not reached: sized to the labeler's capacity in build()
   std::fill(used.begin(), used.begin() + static_cast<std::ptrdiff_t>(comps.size()), 0);
   if (!geometric() || !params.pair_tubes)
     return;
