@@ -1518,6 +1518,29 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
 //! A component big enough to be a lamp on its own (a map with a narrow single-tube lamp makes
 //! each tube of its two-tube lamps one) is paired only with known lamp shapes, when the union is
 //! whole and closer to a known shape than either part (pairedSizeFits).
+namespace
+{
+//! Pixels between the bounding boxes of a and b (0 when they overlap or touch).
+int boxGap(const RunComponent& a, const RunComponent& b)
+{
+  const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
+  const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
+  return std::max(dx, dy);
+}
+
+//! a with the area and bounding box of a and b together (its own run list: b's is the partner).
+RunComponent unionOf(const RunComponent& a, const RunComponent& b)
+{
+  RunComponent u = a;
+  u.area = a.area + b.area;
+  u.x_min = std::min(a.x_min, b.x_min);
+  u.y_min = std::min(a.y_min, b.y_min);
+  u.x_max = std::max(a.x_max, b.x_max);
+  u.y_max = std::max(a.y_max, b.y_max);
+  return u;
+}
+}  // namespace
+
 void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps)
 {
   const auto& comps = labeler.components();
@@ -1546,16 +1569,9 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       if (used[j])
         continue;
       const int vb = areaVerdict(b);
-      const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
-      const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
-      if (std::max(dx, dy) > gap)
+      if (boxGap(a, b) > gap)
         continue;
-      RunComponent u = a;
-      u.area = a.area + b.area;
-      u.x_min = std::min(a.x_min, b.x_min);
-      u.y_min = std::min(a.y_min, b.y_min);
-      u.x_max = std::max(a.x_max, b.x_max);
-      u.y_max = std::max(a.y_max, b.y_max);
+      const RunComponent u = unionOf(a, b);
       if (areaVerdict(u) != 0)
         continue;
       LampDetection det;
