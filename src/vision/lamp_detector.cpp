@@ -352,8 +352,13 @@ int chooseThreshold(const GrayView& img, const LampDetectorParams& params, uint3
   return std::clamp(t, params.adaptive_min, params.adaptive_max);
 }
 
-//! Only the first this many components of a frame are tried in pairs (two tubes of one lamp).
+//! Only the first this many components of a frame that may be a tube (kMinTubeArea) are tried
+//! in pairs (two tubes of one lamp).
 constexpr std::size_t kMaxPairedComponents = 64;
+//! A component smaller than this fraction of the smallest expected lamp area (rectified px) is
+//! no tube of a lamp (noise specks in a halo): it is not tried in pairs, nor counted in
+//! kMaxPairedComponents.
+constexpr double kMinTubeArea = 0.1;
 
 class LampDetectorImpl
 {
@@ -416,7 +421,8 @@ public:
         a->assign(16 * (w + h) + 64, 0.0);
       r->n = 0;
     }
-    used.assign(kMaxPairedComponents, 0);
+    used.assign(labeler.components().capacity(), 0);  // the most components a frame can have
+    pair_candidates.reserve(kMaxPairedComponents);
     // Debug rectification maps from our own full plumb_bob model, or from E.
     cv::Mat mx(camera.height, camera.width, CV_32FC1), my(camera.height, camera.width, CV_32FC1);
     for (int v = 0; v < camera.height; ++v)
@@ -442,6 +448,9 @@ public:
   //! size, its area is compared in rectified px (raw area times the lens Jacobian at its centre:
   //! barrel distortion shrinks lamps toward the border in raw pixels, not in rectified ones).
   int areaVerdict(const RunComponent& comp) const;
+  //! Squared relative size difference (length, width; within edge_slack px counts as equal) of
+  //! `out` to the nearest known lamp shape; infinity without shapes.
+  double knownSizeDistance2(const LampDetection& out) const;
   //! Shape tests of a measured lamp against the expected size (only with one): a whole lamp's
   //! aspect ratio and fill, a partial lamp's visible part no larger than the largest lamp.
   bool shapeFits(const LampDetection& out) const;
@@ -451,9 +460,15 @@ public:
   //! two-tube lamp, see measureTubePairs().
   int32_t partner_first_run = -1;
   std::vector<uint8_t> used;  //!< per component: measured as one tube of a pair
+  std::vector<std::size_t> pair_candidates;  //!< components tried in pairs (measureTubePairs)
+  //! Area of `comp` in rectified px (raw area times the lens Jacobian at its box centre).
+  double rectifiedArea(const RunComponent& comp) const;
   //! Measures pairs of too-small components that may be the two tubes of one lamp; marks the
   //! pairs that make a lamp in `used`.
   void measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps);
+  //! A union `joint` of components `a` and `b` (null: too small to be a lamp alone) is one lamp:
+  //! whole, within kPairedSizeTolerance of a known shape and closer to one than each part alone.
+  bool pairedSizeFits(const GrayView& img, const LampDetection& joint, const RunComponent* a, const RunComponent* b);
   void addLamp(const LampDetection& det, std::vector<LampDetection>& lamps);
   //! Measures one component; false when nothing of it survives as a lamp.
   bool measure(const GrayView& img, const RunComponent& comp, LampDetection& out);
@@ -462,8 +477,12 @@ private:
   // The steps of measure(), in order. They pass their results through the scratch spans above
   // (hull, opened, refined, their rings), `coverage`, `edges` and `cut_points`.
   void rowHull(const RunComponent& comp, const Window& win);
-  void fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
-  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels);
+  //! True when the lamp level came from the mask's peak (lampLevelFromPeak: glare).
+  bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
+  bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
+  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const std::vector<Span>& from);
+  //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
+  bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
   void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
@@ -523,18 +542,22 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   // 2. Local lamp level L and background level B as planes over the component (vignetting
   //    varies across a lamp), first from rings around the detection mask.
   Levels levels;
-  fitLevelsNearMask(img, win, levels);
+  const bool glare = fitLevelsNearMask(img, win, levels);
 
   // 3. Refined outline: the global threshold only detects; with a bright halo its mask reaches
   //    several px beyond the tube (the halo at the edge is ~1/3 of the way from ceiling to tube).
   //    The edge is where the luminance crosses the local midpoint (L + B) / 2; each row's span
   //    is trimmed to the outermost pixels above it, then opened again against fringes. The
   //    levels are fitted again on rings of this outline.
-  trimToMidpoint(img, win, levels);
+  //    A glaring lamp (its level from the mask's peak) is trimmed again from each new outline
+  //    and its levels, until the outline stops at the lamp's edge.
+  trimToMidpoint(img, win, levels, opened);
   openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
   if (!anySpan(refined, win))
     return false;
   fitLevelsNearOutline(img, win, levels);
+  if (glare && !trimGlare(img, win, levels))
+    return false;
 
   // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
   //    CoG) over the detection mask.
@@ -586,7 +609,7 @@ void LampDetectorImpl::rowHull(const RunComponent& comp, const Window& win)
 //! L from a ring 2..3 px inside the opened mask, B from a ring 3 px outside; each fitted twice,
 //! the second time without samples far from the first plane (louvre bars and the halo rim
 //! inside the detection mask for L; tile seams and reflections for B). Only for the midpoint.
-void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels)
+bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels)
 {
   // Chessboard erosions and dilations compose (radius 2 then 2 is radius 4, clipping included).
   erodeSpans(opened, e2, 2, win.lo, win.hi);
@@ -595,14 +618,75 @@ void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
   dilateSpans(d2, d3, 1, win.lo, win.hi, img.width);
   // A lamp at most 4 px across (thin lamps far away, small images) has no ring 2 px inside its
   // mask: its level comes from the mask itself (its high quantile, the lamp's own peak).
-  if (anySpan(e2, win))
+  const bool interior = anySpan(e2, win);
+  if (interior)
     fitLevels(img, e2, e4, d3, d2, win, levels, 1);
   else
     fitLevels(img, opened, e2, d3, d2, win, levels, 1);
+  return lampLevelFromPeak(img, interior ? e2 : opened, win, levels);
 }
 
-//! tmp = each row of `opened` trimmed to its outermost pixels brighter than (L + B) / 2.
-void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels)
+//! A bright lamp's glare can lie above the detection threshold over many px around it (a lamp
+//! clipped at 255 with a halo of 200 at its edge): the ring inside the mask is then on the
+//! glare, not on the lamp, and the midpoint of its level and the background's lies below the
+//! threshold, so that nothing is trimmed and the glare's outline is measured as the lamp's. When
+//! that ring's level is less than halfway from the background to the mask's own peak (the high
+//! quantile of the pixels in `mask`, the lamp's plateau), the peak is the lamp level.
+bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
+                                         Levels& levels)
+{
+  std::array<uint32_t, 256>& h = histogram;
+  h.fill(0);
+  uint32_t n = 0;
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    const Span& s = mask[y];
+    const uint8_t* row = img.row(y);
+    for (int x = s.a; !s.empty() && x <= s.b; ++x)
+      ++h[row[x]];
+    n += s.empty() ? 0 : static_cast<uint32_t>(s.b - s.a + 1);
+  }
+  if (n == 0)
+    return false;
+  const double peak = histogramQuantile(h, n, 0.9), background = levels.background(0);
+  if (levels.lamp(0) >= background + 0.5 * (peak - background))
+    return false;
+  levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
+  return true;
+}
+
+//! Most trims of a glaring lamp's outline (each moves it inward by the glare above the midpoint).
+constexpr int kMaxGlareTrims = 8;
+
+bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels& levels)
+{
+  const int mr = std::max(0, params.morphology_radius);
+  auto pixels = [&](const std::vector<Span>& spans) {
+    long n = 0;
+    for (int y = win.lo; y <= win.hi; ++y)
+      n += spans[y].empty() ? 0 : spans[y].b - spans[y].a + 1;
+    return n;
+  };
+  long before = pixels(refined);
+  for (int k = 0; k < kMaxGlareTrims; ++k)
+  {
+    lampLevelFromPeak(img, refined, win, levels);
+    trimToMidpoint(img, win, levels, refined);
+    openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);
+    if (!anySpan(refined, win))
+      return false;
+    fitLevelsNearOutline(img, win, levels);
+    const long after = pixels(refined);
+    if (after >= before)
+      break;
+    before = after;
+  }
+  return true;
+}
+
+//! tmp = each row of `from` trimmed to its outermost pixels brighter than (L + B) / 2.
+void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels,
+                                      const std::vector<Span>& from)
 {
   const Eigen::Vector3d& plane_l = levels.lamp;
   const Eigen::Vector3d& plane_b = levels.background;
@@ -610,7 +694,7 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
   for (int y = win.lo; y <= win.hi; ++y)
   {
     Span r;
-    const Span& s0 = opened[y];
+    const Span& s0 = from[y];
     if (!s0.empty())
     {
       const uint8_t* row = img.row(y);
@@ -1039,16 +1123,8 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
     rel = 0.5;
   // Size check against the nearest known lamp size: a wider lamp of the map is no outlier.
   // Sizes within edge_slack px count as equal (soft edges, blur).
-  double best_size_d2 = std::numeric_limits<double>::infinity();
-  const double slack = std::max(0.0, params.edge_slack);
-  for (const LampShape& sh : shapes)
-  {
-    const double dl = std::max(0.0, std::abs(out.length - sh.length_px) - slack) / sh.length_px;
-    const double dw = std::max(0.0, std::abs(out.width - sh.width_px) - slack) / sh.width_px;
-    best_size_d2 = std::min(best_size_d2, dl * dl + dw * dw);
-  }
   if (!shapes.empty())
-    rel *= std::exp(-0.5 * best_size_d2 / (0.1 * 0.1));
+    rel *= std::exp(-0.5 * knownSizeDistance2(out) / (0.1 * 0.1));
   out.reliability = std::clamp(rel, 0.0, 1.0);
   out.sigma_u = su;
   out.sigma_v = sv;
@@ -1101,6 +1177,25 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
   out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
 }
 
+double LampDetectorImpl::knownSizeDistance2(const LampDetection& out) const
+{
+  double best = std::numeric_limits<double>::infinity();
+  const double slack = std::max(0.0, params.edge_slack);
+  for (const LampShape& sh : shapes)
+  {
+    const double dl = std::max(0.0, std::abs(out.length - sh.length_px) - slack) / sh.length_px;
+    const double dw = std::max(0.0, std::abs(out.width - sh.width_px) - slack) / sh.width_px;
+    best = std::min(best, dl * dl + dw * dw);
+  }
+  return best;
+}
+
+double LampDetectorImpl::rectifiedArea(const RunComponent& comp) const
+{
+  const size_t centre = tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2);
+  return comp.area * std::max(1e-3, static_cast<double>(tables.jacobian[centre]));
+}
+
 int LampDetectorImpl::areaVerdict(const RunComponent& comp) const
 {
   if (!geometric())
@@ -1110,8 +1205,7 @@ int LampDetectorImpl::areaVerdict(const RunComponent& comp) const
       return -1;
     return comp.area > params.max_area * scale ? 1 : 0;
   }
-  const size_t centre = tables.index((comp.x_min + comp.x_max) / 2, (comp.y_min + comp.y_max) / 2);
-  const double area = comp.area * std::max(1e-3, static_cast<double>(tables.jacobian[centre]));
+  const double area = rectifiedArea(comp);
   if (area < params.min_area_factor * expected->min_area)
     return -1;
   return area > params.max_area_factor * expected->max_area ? 1 : 0;
@@ -1390,7 +1484,7 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
   for (std::size_t i = 0; i < d.labeler.components().size(); ++i)
   {
     const RunComponent& comp = d.labeler.components()[i];
-    if (i < kMaxPairedComponents && d.used[i])
+    if (d.used[i])
       continue;
     const int verdict = d.areaVerdict(comp);
     if (verdict != 0)
@@ -1416,39 +1510,68 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
   stats.recovered += det.recovered ? 1 : 0;
 }
 
-//! Two tubes of one lamp with a dim gap between them are two components, each too small for a
-//! lamp. Two too-small components whose boxes lie within half the widest expected lamp of each
-//! other and whose union has a lamp's area are measured as one (the hull of both, gap included);
-//! the union must then pass the same shape tests as any lamp (aspect, fill: two blobs side by
-//! side that are no rectangle fail), and a cut union must be completed from the known shape.
+//! Two tubes of one lamp with a dim gap between them are two components. Two components whose
+//! boxes lie within half the widest expected lamp of each other and whose union has a lamp's
+//! area are measured as one (the hull of both, gap included); the union must then pass the same
+//! shape tests as any lamp (aspect, fill: two blobs side by side that are no rectangle fail), and
+//! a cut union must be completed from the known shape. Two too-small components are paired so.
+//! A component big enough to be a lamp on its own (a map with a narrow single-tube lamp makes
+//! each tube of its two-tube lamps one) is paired only with known lamp shapes, when the union is
+//! whole and closer to a known shape than either part (pairedSizeFits).
+namespace
+{
+//! Pixels between the bounding boxes of a and b (0 when they overlap or touch).
+int boxGap(const RunComponent& a, const RunComponent& b)
+{
+  const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
+  const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
+  return std::max(dx, dy);
+}
+
+//! a with the area and bounding box of a and b together (its own run list: b's is the partner).
+RunComponent unionOf(const RunComponent& a, const RunComponent& b)
+{
+  RunComponent u = a;
+  u.area = a.area + b.area;
+  u.x_min = std::min(a.x_min, b.x_min);
+  u.y_min = std::min(a.y_min, b.y_min);
+  u.x_max = std::max(a.x_max, b.x_max);
+  u.y_max = std::max(a.y_max, b.y_max);
+  return u;
+}
+}  // namespace
+
 void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDetection>& lamps)
 {
   const auto& comps = labeler.components();
-  const std::size_t n = std::min(comps.size(), kMaxPairedComponents);
-  std::fill(used.begin(), used.end(), 0);
+  if (used.size() < comps.size())
+    used.resize(comps.size());  // not reached: sized to the labeler's capacity in build()
+  std::fill(used.begin(), used.begin() + static_cast<std::ptrdiff_t>(comps.size()), 0);
   if (!geometric() || !params.pair_tubes)
     return;
   const double gap = std::max(2.0, 0.5 * expected->max_width);
-  for (std::size_t i = 0; i < n; ++i)
+  // -1 too small, 0 a lamp on its own, +1 too large; 0 takes part only with known shapes.
+  auto pairable = [&](int verdict) { return verdict < 0 || (verdict == 0 && !shapes.empty()); };
+  pair_candidates.clear();
+  for (std::size_t i = 0; i < comps.size() && pair_candidates.size() < kMaxPairedComponents; ++i)
+    if (rectifiedArea(comps[i]) >= kMinTubeArea * expected->min_area && pairable(areaVerdict(comps[i])))
+      pair_candidates.push_back(i);
+  const std::size_t n = pair_candidates.size();
+  for (std::size_t ci = 0; ci < n; ++ci)
   {
-    if (used[i] || areaVerdict(comps[i]) >= 0)
-      continue;
-    for (std::size_t j = i + 1; j < n && !used[i]; ++j)
+    const std::size_t i = pair_candidates[ci];
+    const int va = areaVerdict(comps[i]);
+    for (std::size_t cj = ci + 1; cj < n && !used[i]; ++cj)
     {
+      const std::size_t j = pair_candidates[cj];
       const RunComponent& a = comps[i];
       const RunComponent& b = comps[j];
-      if (used[j] || areaVerdict(b) >= 0)
+      if (used[j])
         continue;
-      const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
-      const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
-      if (std::max(dx, dy) > gap)
+      const int vb = areaVerdict(b);
+      if (boxGap(a, b) > gap)
         continue;
-      RunComponent u = a;
-      u.area = a.area + b.area;
-      u.x_min = std::min(a.x_min, b.x_min);
-      u.y_min = std::min(a.y_min, b.y_min);
-      u.x_max = std::max(a.x_max, b.x_max);
-      u.y_max = std::max(a.y_max, b.y_max);
+      const RunComponent u = unionOf(a, b);
       if (areaVerdict(u) != 0)
         continue;
       LampDetection det;
@@ -1459,10 +1582,33 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       // visible part lie up to half a lamp off, and a pair of tubes makes a wide part.
       if (!ok || (det.partial && !det.recovered))
         continue;
+      if ((va == 0 || vb == 0) && !pairedSizeFits(img, det, va == 0 ? &a : nullptr, vb == 0 ? &b : nullptr))
+        continue;
       used[i] = used[j] = 1;
       addLamp(det, lamps);
     }
   }
+}
+
+//! Largest relative size difference (root of knownSizeDistance2) of a union of two components
+//! that are each a lamp on their own by area, for the union to be one lamp.
+constexpr double kPairedSizeTolerance = 0.25;
+
+bool LampDetectorImpl::pairedSizeFits(const GrayView& img, const LampDetection& joint, const RunComponent* a,
+                                      const RunComponent* b)
+{
+  if (joint.partial)
+    return false;  // a recovered union has the known size whatever its parts are
+  const double d2 = knownSizeDistance2(joint);
+  if (!(d2 <= kPairedSizeTolerance * kPairedSizeTolerance))
+    return false;
+  for (const RunComponent* part : { a, b })
+  {
+    LampDetection alone;
+    if (part && measure(img, *part, alone) && knownSizeDistance2(alone) <= d2)
+      return false;  // this part alone is as good a lamp as the union
+  }
+  return true;
 }
 
 void LampDetector::rectify(const GrayView& image, uint8_t* out, size_t out_step) const
