@@ -84,14 +84,28 @@ sanitize_run() {
   [ "$scope" = all ] && install_lizard
   cln_source_devel
   local reports="$CLN_BUILD/sanitizer_reports"
-  rm -rf "$reports" && mkdir -p "$reports"
-  # halt on the first report, with its stack; every process writes its reports to $reports;
-  # leak suppressions (ROS's one-time allocations, the Python interpreter): test/sanitize/lsan.supp
-  export ASAN_OPTIONS="halt_on_error=1:print_stacktrace=1:detect_leaks=1:log_path=$reports/asan"
+  rm -rf "$reports" "$CLN_BUILD/sanitizer_reports_not_counted" && mkdir -p "$reports"
+  # halt on the first report, with its stack; every process writes its reports to $reports
+  # (file names asan.<executable>.<pid>); suppressions, each with its reason: test/sanitize/asan.supp
+  # (a use-after-free inside Debian's nodelet library at exit) and test/sanitize/lsan.supp (ROS's
+  # and the Python interpreter's one-time allocations)
+  export ASAN_OPTIONS="halt_on_error=1:print_stacktrace=1:detect_leaks=1:log_exe_name=1:log_path=$reports/asan:suppressions=$CLN_ROOT/test/sanitize/asan.supp"
   export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
   export LSAN_OPTIONS="suppressions=$CLN_ROOT/test/sanitize/lsan.supp:print_suppressions=0"
   run_ctest "sanitize" "${filter[@]}"
   unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
+  # rosbag record (Debian's, not built here) keeps each subscriber alive through a shared_ptr in
+  # its own callback, a cycle it never breaks: a leak at its exit that LeakSanitizer reports as
+  # indirect leaks whose stacks end inside the uninstrumented library. Leak-only reports of that
+  # executable are listed, not counted; any other report of it is.
+  local f
+  for f in "$reports"/asan.record.*; do
+    [ -e "$f" ] || continue
+    if grep -q "ERROR: LeakSanitizer" "$f" && ! grep -q "ERROR: AddressSanitizer" "$f" && ! grep -q "Direct leak" "$f"; then
+      echo "sanitize: not counted (rosbag record's subscriber cycle at exit, see scripts/test.sh): $f"
+      mkdir -p "$CLN_BUILD/sanitizer_reports_not_counted" && mv "$f" "$CLN_BUILD/sanitizer_reports_not_counted/"
+    fi
+  done
   local n
   n=$(find "$reports" -type f | wc -l)
   if [ "$n" -gt 0 ]; then
