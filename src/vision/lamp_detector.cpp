@@ -65,29 +65,27 @@ void firstRowCovering(const std::vector<Span>& spans, int from, int to, int step
   }
 }
 
-//! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi).
+//! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi); rows
+//! outside lo..hi count as empty. An empty span among rows y - r .. y + r needs no test of its
+//! own: its a > b makes the largest a exceed the smallest b, so the result is empty as well.
 void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
 {
   for (int y = lo; y <= hi; ++y)
   {
     Span out;
-    int a = std::numeric_limits<int>::min(), b = std::numeric_limits<int>::max();
-    bool empty = false;
-    for (int dy = -r; dy <= r && !empty; ++dy)
+    if (y - r >= lo && y + r <= hi)
     {
-      const int yy = y + dy;
-      if (yy < lo || yy > hi || src[yy].empty())
-        empty = true;
-      else
+      int a = src[y - r].a, b = src[y - r].b;
+      for (int yy = y - r + 1; yy <= y + r; ++yy)
       {
         a = std::max(a, src[yy].a);
         b = std::min(b, src[yy].b);
       }
-    }
-    if (!empty)
-    {
-      out.a = a + r;
-      out.b = b - r;
+      if (a <= b)
+      {
+        out.a = a + r;
+        out.b = b - r;
+      }
     }
     dst[y] = out;
   }
@@ -183,6 +181,11 @@ struct Ring
   std::size_t capacity() const { return X.size(); }
 };
 
+//! Windows whose width + height reach these many px sample their rings at every second
+//! (every fourth) pixel, see ringStride().
+constexpr int kRingStrideFrom = 200;
+constexpr int kRingStride4From = 250;
+
 //! Rows lo..hi and columns wx0..wx1 around one component (its bounding box grown by 4 px,
 //! clipped to the image); (xc, yc) is the origin of its level planes (raw px).
 struct Window
@@ -204,6 +207,17 @@ Window componentWindow(const RunComponent& comp, int W, int H)
   win.xc = 0.5 * (win.wx0 + win.wx1);
   win.yc = 0.5 * (win.lo + win.hi);
   return win;
+}
+
+//! Every how many pixels (1, 2 or 4; along each row, staggered from row to row) the level
+//! planes sample their rings: the rings of a large lamp hold thousands of pixels, far more than
+//! a plane of three parameters needs (every fourth pixel moves the BM_Pipeline accuracy
+//! counters by under 5 %); small lamps (176x144) keep every pixel, where the planes of thin
+//! rings need them.
+int ringStride(const Window& win)
+{
+  const int size = win.ww + (win.hi - win.lo + 1);
+  return size >= kRingStride4From ? 4 : size >= kRingStrideFrom ? 2 : 1;
 }
 
 bool anySpan(const std::vector<Span>& spans, const Window& win)
@@ -484,9 +498,9 @@ private:
   // Level planes from the rings in \ in_core (lamp) and out \ out_core (background).
   void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
                  const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win, Levels& levels,
-                 int passes);
+                 int passes, int stride);
   void collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win);
+                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win, int stride);
   void startLevels(Levels& levels);
   void refitLevels(Levels& levels, int passes) const;
 
@@ -496,12 +510,29 @@ private:
   {
     return d1[y].contains(x) ? coverage[static_cast<size_t>(y - win.lo) * win.ww + (x - win.wx0)] : 0.0f;
   }
+  //! Adds the outline point at raw (x, y) of row y (kind 0, x fractional) or of column x (kind
+  //! 1, y fractional), mapped to the rectified frame. The whole coordinate needs no
+  //! interpolation: two table entries per coordinate instead of LensTables::rawToRectified()'s
+  //! four, with the same result (its other weight is 0).
   void addEdge(double x, double y, uint8_t kind)
   {
     if (edges.size() >= edges.capacity())
       return;
-    const Point2d r = tables.rawToRectified(x, y);
-    edges.push_back(EdgePoint{ r.x, r.y, kind });
+    if (tables.width < 2 || tables.height < 2)
+    {
+      const Point2d r = tables.rawToRectified(x, y);
+      edges.push_back(EdgePoint{ r.x, r.y, kind });
+      return;
+    }
+    const bool along_row = kind == 0;
+    const double t = along_row ? x : y;  // the fractional coordinate
+    const int n = along_row ? tables.width : tables.height;
+    const int t0 = std::clamp(static_cast<int>(std::floor(t)), 0, n - 2);
+    const double f = t - t0;
+    const size_t i0 = along_row ? tables.index(t0, static_cast<int>(y)) : tables.index(static_cast<int>(x), t0);
+    const size_t i1 = i0 + (along_row ? 1 : static_cast<size_t>(tables.width));
+    edges.push_back(EdgePoint{ (1 - f) * tables.rect_u[i0] + f * tables.rect_u[i1],
+                               (1 - f) * tables.rect_v[i0] + f * tables.rect_v[i1], kind });
   }
 };
 
@@ -596,9 +627,9 @@ void LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
   // A lamp at most 4 px across (thin lamps far away, small images) has no ring 2 px inside its
   // mask: its level comes from the mask itself (its high quantile, the lamp's own peak).
   if (anySpan(e2, win))
-    fitLevels(img, e2, e4, d3, d2, win, levels, 1);
+    fitLevels(img, e2, e4, d3, d2, win, levels, 1, ringStride(win));
   else
-    fitLevels(img, opened, e2, d3, d2, win, levels, 1);
+    fitLevels(img, opened, e2, d3, d2, win, levels, 1, ringStride(win));
 }
 
 //! tmp = each row of `opened` trimmed to its outermost pixels brighter than (L + B) / 2.
@@ -641,7 +672,7 @@ void LampDetectorImpl::fitLevelsNearOutline(const GrayView& img, const Window& w
   erodeSpans(e1, e3, 2, win.lo, win.hi);
   dilateSpans(refined, d1, 1, win.lo, win.hi, img.width);
   dilateSpans(d1, d2, 1, win.lo, win.hi, img.width);
-  fitLevels(img, e1, e3, d2, d1, win, levels, 3);
+  fitLevels(img, e1, e3, d2, d1, win, levels, 3, ringStride(win));
 }
 
 // --- level planes ---------------------------------------------------------------------------------
@@ -649,28 +680,33 @@ void LampDetectorImpl::fitLevelsNearOutline(const GrayView& img, const Window& w
 //! Lamp plane from the ring in \ in_core, background plane from the ring out \ out_core.
 void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
                                  const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win,
-                                 Levels& levels, int passes)
+                                 Levels& levels, int passes, int stride)
 {
-  collectRing(img, in, in_core, out, out_core, win);
+  collectRing(img, in, in_core, out, out_core, win, stride);
   startLevels(levels);
   refitLevels(levels, passes);
 }
 
-//! ring = the pixels of in \ in_core (lamp ring) and of out \ out_core (background ring), as
-//! many as it holds.
+//! ring = the pixels of in \ in_core (lamp ring) and of out \ out_core (background ring) whose
+//! (x + y) is a multiple of `stride`, as many as it holds.
 void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win)
+                                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win,
+                                   int stride)
 {
   ring_lamp.n = ring_background.n = 0;
   const int cx2 = win.wx0 + win.wx1, cy2 = win.lo + win.hi;  // the doubled window centre
-  // pixels a .. b of one row, as many as the buffer still holds
+  // pixels a .. b of one row with (x + y) % stride == 0 (staggered from row to row), as many as
+  // the buffer still holds; stride is 1, 2 or 4 (no division: this runs for every row)
+  const int odd = stride - 1, shift = stride == 4 ? 2 : stride == 2 ? 1 : 0;
   auto push = [&](Ring& ring, const uint8_t* row, int y, int a, int b) {
-    const std::size_t n = b >= a ? std::min(static_cast<std::size_t>(b - a + 1), ring.capacity() - ring.n) : 0;
+    a += (-(a + y)) & odd;  // a, y >= 0
+    const std::size_t want = b >= a ? static_cast<std::size_t>(((b - a) >> shift) + 1) : 0;
+    const std::size_t n = std::min(want, ring.capacity() - ring.n);
     double *X = ring.X.data() + ring.n, *Y = ring.Y.data() + ring.n, *V = ring.V.data() + ring.n;
     const double Yr = 2 * y - cy2;
     for (std::size_t k = 0; k < n; ++k)
     {
-      const int x = a + static_cast<int>(k);
+      const int x = a + (static_cast<int>(k) << shift);
       X[k] = 2 * x - cx2;
       Y[k] = Yr;
       V[k] = row[x];
@@ -1014,6 +1050,12 @@ void LampDetectorImpl::describeByMoments(const RunComponent& comp, const RegionM
   out.width = std::sqrt(12.0 * lam2);
 }
 
+//! Gauss-Newton iterations of a whole lamp's free rectangle fit (sigmas and reliability only;
+//! the lamp itself is the moments' rectangle): it starts from the moments' rectangle, already
+//! within a fraction of a pixel of the outline, so one step, without the points farther than
+//! 1.5 px from it, gives the covariance and the RMS the fit to convergence gave.
+constexpr int kWholeLampFitIterations = 1;
+
 //! Sigmas and reliability of a fully visible lamp.
 void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
 {
@@ -1025,7 +1067,7 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
   init.theta = out.theta;
   init.length = out.length;
   init.width = out.width;
-  const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, false, 1.5, 4);
+  const RectangleEstimate fit = fitRectangle(edges.data(), edges.size(), init, false, 1.5, kWholeLampFitIterations);
   double su = 0.05, sv = 0.05, st = 0.0005;
   double rel = 0.9;
   if (fit.ok)
