@@ -68,18 +68,23 @@ void firstRowCovering(const std::vector<Span>& spans, int from, int to, int step
 //! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi); rows
 //! outside lo..hi count as empty. An empty span among rows y - r .. y + r needs no test of its
 //! own: its a > b makes the largest a exceed the smallest b, so the result is empty as well.
-void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
+//! R > 0 a compile-time radius (the loop over the 2R + 1 rows unrolled), R = 0 the run-time r.
+template <int R>
+void erodeSpansR(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
 {
+  if (R > 0)
+    r = R;
   for (int y = lo; y <= hi; ++y)
   {
     Span out;
     if (y - r >= lo && y + r <= hi)
     {
-      int a = src[y - r].a, b = src[y - r].b;
-      for (int yy = y - r + 1; yy <= y + r; ++yy)
+      const Span* s = src.data() + (y - r);
+      int a = s[0].a, b = s[0].b;
+      for (int k = 1; k <= 2 * r; ++k)
       {
-        a = std::max(a, src[yy].a);
-        b = std::min(b, src[yy].b);
+        a = std::max(a, s[k].a);
+        b = std::min(b, s[k].b);
       }
       if (a <= b)
       {
@@ -89,6 +94,16 @@ void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int
     }
     dst[y] = out;
   }
+}
+
+void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
+{
+  if (r == 1)
+    erodeSpansR<1>(src, dst, r, lo, hi);
+  else if (r == 2)
+    erodeSpansR<2>(src, dst, r, lo, hi);
+  else
+    erodeSpansR<0>(src, dst, r, lo, hi);
 }
 
 //! Chessboard dilation (as the row-wise hull) of a span set, clipped to [0, width).
