@@ -1068,7 +1068,8 @@ void LampDetectorImpl::describeByMoments(const RunComponent& comp, const RegionM
 //! Gauss-Newton iterations of a whole lamp's free rectangle fit (sigmas and reliability only;
 //! the lamp itself is the moments' rectangle): it starts from the moments' rectangle, already
 //! within a fraction of a pixel of the outline, so one step, without the points farther than
-//! 1.5 px from it, gives the covariance and the RMS the fit to convergence gave.
+//! 1.5 px from it, is enough for the sigmas and the reliability (they differ slightly from those
+//! of the converged fit; the lamp itself does not change).
 constexpr int kWholeLampFitIterations = 1;
 
 //! Sigmas and reliability of a fully visible lamp.
