@@ -343,47 +343,61 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     }
   if (used.empty())
     return false;
+  // One stacked update of every lamp, without forming its n x n S = H P Hᵀ + R (n = 2-3 rows a
+  // lamp): inverting and solving with S cost O(n³), 10-100 ms at 50 lamps. R is block diagonal
+  // and H has 6 columns, so with G = Hᵀ R⁻¹ H and X = (I + P G)⁻¹ P (6 x 6) the push-through
+  // identity gives the same gain K = P Hᵀ S⁻¹ = X Hᵀ R⁻¹ and Woodbury S⁻¹ = R⁻¹ - R⁻¹ H X Hᵀ R⁻¹:
+  // K ν = X Hᵀ R⁻¹ ν, K H = X G, K R Kᵀ = X G Xᵀ, νᵀ S⁻¹ ν = νᵀ R⁻¹ ν - (Hᵀ R⁻¹ ν)ᵀ X (Hᵀ R⁻¹ ν),
+  // tr S⁻¹ H P Hᵀ = tr X G and tr S⁻¹ R = n - tr X G. I + P G is invertible for any P >= 0 (a
+  // zero bias block included): its eigenvalues are those of I + G^½ P G^½.
   const Pose2d xp = *x;
   const Eigen::Vector3d bp = *bias;
   const StateCov Pp = *P;
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd r(n);
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, 6);
-  Eigen::MatrixXd K;
+  std::vector<Eigen::Matrix3d> W(used.size(), Eigen::Matrix3d::Zero());  // R_i⁻¹, zero axis row without axis
+  for (std::size_t k = 0; k < used.size(); ++k)
+  {
+    const int m = chosen[used[k]].use_axis ? 3 : 2;
+    using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+    const Block Ri = obs[used[k]].z.covariance.topLeftCorner(m, m);
+    W[k].topLeftCorner(m, m) = Ri.ldlt().solve(Block::Identity(m, m));
+  }
+  StateCov G = StateCov::Zero(), X = StateCov::Zero();
   Pose2d xi = xp;
   Eigen::Vector3d bi = bp;
   for (int it = 0; it < params_.iterations; ++it)
   {
-    int row = 0;
-    for (std::size_t i : used)
-    {
-      Eigen::Vector3d nu;
-      Eigen::Matrix3d Hi;
-      lampInnovation(obs[i], map_.lamps[chosen[i].index], xi, chosen[i].use_axis, &nu, &Hi);
-      const int m = chosen[i].use_axis ? 3 : 2;
-      r.segment(row, m) = nu.head(m);
-      H.block(row, 0, m, 3) = Hi.topRows(m);
-      if (it == 0)
-        R.block(row, row, m, m) = obs[i].z.covariance.topLeftCorner(m, m);
-      row += m;
-    }
     // Iterated EKF: linearise at the current iterate, keep the prior as the anchor.
     Eigen::Matrix<double, 6, 1> dxp;
     dxp << xp.x - xi.x, xp.y - xi.y, wrapAngle(xp.yaw - xi.yaw), bp - bi;
-    const Eigen::VectorXd innov = r - H * dxp;
-    const Eigen::MatrixXd S = H * Pp * H.transpose() + R;
-    K = Pp * H.transpose() * S.inverse();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();  // Hᵀ R⁻¹ (r - H dxp)
+    double rWr = 0.0;                                                    // rᵀ R⁻¹ r
+    G.setZero();
+    for (std::size_t k = 0; k < used.size(); ++k)
+    {
+      const std::size_t i = used[k];
+      Eigen::Vector3d nu;
+      Eigen::Matrix3d Hi;  // over (x, y, yaw): the bias columns of H are zero
+      lampInnovation(obs[i], map_.lamps[chosen[i].index], xi, chosen[i].use_axis, &nu, &Hi);
+      const Eigen::Matrix3d HtW = Hi.transpose() * W[k];
+      G.topLeftCorner<3, 3>() += HtW * Hi;
+      b.head<3>() += HtW * (nu - Hi * dxp.head<3>());
+      if (it == 0)
+      {
+        rWr += nu.dot(W[k] * nu);
+        if (i < info->fresh.size() && info->fresh[i])
+          freshLampStatistics(nu, Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose(), obs[i].z.covariance,
+                              chosen[i].use_axis ? 3 : 2, info);
+      }
+    }
+    X = (StateCov::Identity() + Pp * G).partialPivLu().solve(Pp);
+    const Eigen::Matrix<double, 6, 1> dx = X * b;
     if (it == 0)
     {
-      const auto Sd = S.ldlt();
-      info->nis = r.dot(Sd.solve(r));
+      info->nis = rWr - b.dot(dx);
       info->dof = n;
-      info->measured = Sd.solve(R).trace();
-      const Eigen::MatrixXd HPH = H * Pp * H.transpose();
-      info->predicted = Sd.solve(HPH).trace();
-      freshLampStatistics(used, chosen, r, S, HPH, info);
+      info->predicted = (X * G).trace();
+      info->measured = n - info->predicted;
     }
-    const Eigen::Matrix<double, 6, 1> dx = K * innov;
     Pose2d next{ xp.x + dx(0), xp.y + dx(1), wrapAngle(xp.yaw + dx(2)) };
     const double change = std::hypot(next.x - xi.x, next.y - xi.y) + std::abs(wrapAngle(next.yaw - xi.yaw));
     xi = next;
@@ -392,8 +406,9 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
       break;
   }
   // Joseph form keeps P symmetric positive definite with any gain.
-  const StateCov IKH = StateCov::Identity() - K * H;
-  StateCov Pn = IKH * Pp * IKH.transpose() + K * R * K.transpose();
+  const StateCov KH = X * G;
+  const StateCov IKH = StateCov::Identity() - KH;
+  StateCov Pn = IKH * Pp * IKH.transpose() + KH * X.transpose();
   *P = 0.5 * (Pn + Pn.transpose());
   *x = xi;
   *bias = bi;
@@ -695,29 +710,23 @@ void LampLocalizer::associateWithRetry(const LampImage& image, const std::vector
     }
 }
 
-void LampLocalizer::freshLampStatistics(const std::vector<std::size_t>& used,
-                                        const std::vector<AssociationCandidate>& chosen, const Eigen::VectorXd& r,
-                                        const Eigen::MatrixXd& S, const Eigen::MatrixXd& HPH, UpdateInfo* info) const
+void LampLocalizer::freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH,
+                                        const Eigen::Matrix3d& R, int m, UpdateInfo* info) const
 {
   // A lamp associated afresh (not used in the previous update) tests the state's covariance: its
   // innovation carries the error the state has accumulated, including what the lamps seen before
   // left behind (their errors persist over many frames and are not averaged out as the filter
   // assumes), so these innovations are the ones that tell whether the covariance is honest.
-  int row = 0;
-  for (std::size_t i : used)
-  {
-    const int m = chosen[i].use_axis ? 3 : 2;
-    if (i < info->fresh.size() && info->fresh[i])
-    {
-      const Eigen::MatrixXd Si = S.block(row, row, m, m);
-      const auto Sd = Si.ldlt();
-      const Eigen::VectorXd ri = r.segment(row, m);
-      info->fresh_nis += ri.dot(Sd.solve(ri));
-      info->fresh_predicted += Sd.solve(HPH.block(row, row, m, m)).trace();
-      info->fresh_measured += Sd.solve(Si - HPH.block(row, row, m, m)).trace();
-    }
-    row += m;
-  }
+  // Its block of the stacked S is H_i P H_iᵀ + R_i (m rows, no heap: at most 3 x 3).
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+  const Block HPHi = HPH.topLeftCorner(m, m);
+  const Block Si = HPHi + R.topLeftCorner(m, m);
+  const auto Sd = Si.ldlt();
+  const Rows ri = r.head(m);
+  info->fresh_nis += ri.dot(Sd.solve(ri));
+  info->fresh_predicted += Sd.solve(HPHi).trace();
+  info->fresh_measured += Sd.solve(Si - HPHi).trace();
 }
 
 void LampLocalizer::adaptNoise(const UpdateInfo& u)

@@ -253,9 +253,10 @@ private:
   bool filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                     const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
                     UpdateInfo* info) const;
-  void freshLampStatistics(const std::vector<std::size_t>& used,
-                           const std::vector<AssociationCandidate>& chosen, const Eigen::VectorXd& r,
-                           const Eigen::MatrixXd& S, const Eigen::MatrixXd& HPH, UpdateInfo* info) const;
+  //! @brief Adds one lamp associated afresh to info's fresh_* sums: its innovation r, H_i P H_iᵀ
+  //! and R_i (the top-left m x m of each, m = 3 with an axis, 2 without).
+  void freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH, const Eigen::Matrix3d& R, int m,
+                           UpdateInfo* info) const;
   //! @brief Covariance matching: the process and measurement noise scales from one update.
   void adaptNoise(const UpdateInfo& info);
   //! @brief Association, retried with an inflated prediction when every usable lamp failed the gate.
