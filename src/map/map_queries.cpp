@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <utility>
 
 namespace ceiling_lamp_nav
 {
@@ -254,11 +255,14 @@ GraphLocation MapQueries::locate(double x, double y, double node_radius) const
 
 void MapQueries::sortByDistance(std::vector<int>& lamps, double x, double y) const
 {
-  std::sort(lamps.begin(), lamps.end(), [&](int a, int b) {
-    const double da = std::hypot(map_.lamps[a].x - x, map_.lamps[a].y - y);
-    const double db = std::hypot(map_.lamps[b].x - x, map_.lamps[b].y - y);
-    return da < db || (da == db && a < b);
-  });
+  // Each distance once, not twice per comparison (a third of an association's time with 50 lamps
+  // in view): (distance, index) pairs in lexicographic order, ties by index as always.
+  std::vector<std::pair<double, int>> keyed(lamps.size());
+  for (std::size_t k = 0; k < lamps.size(); ++k)
+    keyed[k] = { std::hypot(map_.lamps[lamps[k]].x - x, map_.lamps[lamps[k]].y - y), lamps[k] };
+  std::sort(keyed.begin(), keyed.end());
+  for (std::size_t k = 0; k < lamps.size(); ++k)
+    lamps[k] = keyed[k].second;
 }
 
 std::vector<int> MapQueries::lampsNear(double x, double y, double radius) const
