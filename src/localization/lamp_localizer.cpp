@@ -329,6 +329,20 @@ bool LampLocalizer::predict(double t, Pose2d* pose, Eigen::Matrix3d* cov) const
   return true;
 }
 
+namespace
+{
+
+//! R⁻¹ of a lamp's top-left m x m noise (m = 2: no axis measurement), zero-padded to 3 x 3.
+Eigen::Matrix3d noiseInverse(const Eigen::Matrix3d& R, int m)
+{
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+  Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
+  W.topLeftCorner(m, m) = Block(R.topLeftCorner(m, m)).ldlt().solve(Block::Identity(m, m));
+  return W;
+}
+
+}  // namespace
+
 bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                                  const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
                                  UpdateInfo* info) const
@@ -343,24 +357,14 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     }
   if (used.empty())
     return false;
-  // One stacked update of every lamp, without forming its n x n S = H P Hᵀ + R (n = 2-3 rows a
-  // lamp): inverting and solving with S cost O(n³), 10-100 ms at 50 lamps. R is block diagonal
-  // and H has 6 columns, so with G = Hᵀ R⁻¹ H and X = (I + P G)⁻¹ P (6 x 6) the push-through
-  // identity gives the same gain K = P Hᵀ S⁻¹ = X Hᵀ R⁻¹ and Woodbury S⁻¹ = R⁻¹ - R⁻¹ H X Hᵀ R⁻¹:
-  // K ν = X Hᵀ R⁻¹ ν, K H = X G, K R Kᵀ = X G Xᵀ, νᵀ S⁻¹ ν = νᵀ R⁻¹ ν - (Hᵀ R⁻¹ ν)ᵀ X (Hᵀ R⁻¹ ν),
-  // tr S⁻¹ H P Hᵀ = tr X G and tr S⁻¹ R = n - tr X G. I + P G is invertible for any P >= 0 (a
-  // zero bias block included): its eigenvalues are those of I + G^½ P G^½.
+  // The stacked S = H P Hᵀ + R (n x n) is never formed: all goes through the 6 x 6 G = Hᵀ R⁻¹ H
+  // and X = (I + P G)⁻¹ P (see the header), O(n) instead of O(n³) (100 ms at 50 lamps).
   const Pose2d xp = *x;
   const Eigen::Vector3d bp = *bias;
   const StateCov Pp = *P;
-  std::vector<Eigen::Matrix3d> W(used.size(), Eigen::Matrix3d::Zero());  // R_i⁻¹, zero axis row without axis
+  std::vector<Eigen::Matrix3d> W(used.size());  // R_i⁻¹
   for (std::size_t k = 0; k < used.size(); ++k)
-  {
-    const int m = chosen[used[k]].use_axis ? 3 : 2;
-    using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
-    const Block Ri = obs[used[k]].z.covariance.topLeftCorner(m, m);
-    W[k].topLeftCorner(m, m) = Ri.ldlt().solve(Block::Identity(m, m));
-  }
+    W[k] = noiseInverse(obs[used[k]].z.covariance, chosen[used[k]].use_axis ? 3 : 2);
   StateCov G = StateCov::Zero(), X = StateCov::Zero();
   Pose2d xi = xp;
   Eigen::Vector3d bi = bp;

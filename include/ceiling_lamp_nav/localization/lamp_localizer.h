@@ -250,6 +250,13 @@ private:
   bool correct(const LampImage& image, const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                const std::vector<AssociationCandidate>& chosen, double inflation, Prediction* pred,
                LocalizationResult* res);
+  //! @brief One iterated-EKF update stacking every used lamp (n = 2 or 3 rows a lamp). The n x n
+  //! S = H P Hᵀ + R is never formed (inverting it was O(n³)): R is block diagonal and H has 6
+  //! columns, so with G = Hᵀ R⁻¹ H and X = (I + P G)⁻¹ P (6 x 6) the push-through identity gives the
+  //! same gain K = P Hᵀ S⁻¹ = X Hᵀ R⁻¹, and Woodbury S⁻¹ = R⁻¹ - R⁻¹ H X Hᵀ R⁻¹: K ν = X Hᵀ R⁻¹ ν,
+  //! K H = X G, K R Kᵀ = X G Xᵀ, νᵀ S⁻¹ ν = νᵀ R⁻¹ ν - (Hᵀ R⁻¹ ν)ᵀ X (Hᵀ R⁻¹ ν), tr S⁻¹ H P Hᵀ = tr X G,
+  //! tr S⁻¹ R = n - tr X G. I + P G is invertible for any P >= 0, a zero bias block included (its
+  //! eigenvalues are those of I + G^½ P G^½).
   bool filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                     const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
                     UpdateInfo* info) const;
