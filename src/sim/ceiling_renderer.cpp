@@ -2,8 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#if defined(__SSE2__)
+#include <cstring>
+// SSE2 where the compiler targets it (every x86-64) unless CLN_FORCE_SCALAR is defined (as for
+// the vision code, src/vision/simd.h); the scalar code computes the same frames.
+#if defined(__SSE2__) && !defined(CLN_FORCE_SCALAR)
+#define CLN_SIM_SSE2 1
 #include <emmintrin.h>
+#else
+#define CLN_SIM_SSE2 0
 #endif
 #include <limits>
 #include <sstream>
@@ -243,7 +249,7 @@ void addShifted(const float* rad, float* dst, int width, int height, float sx, f
       }
     };
     clamped(in_begin);
-#if defined(__SSE2__)
+#if CLN_SIM_SSE2
     // the same operations in the same order, four columns at a time
     const __m128 a00 = _mm_set1_ps(w00), a10 = _mm_set1_ps(w10), a01 = _mm_set1_ps(w01), a11 = _mm_set1_ps(w11);
     for (; u + 4 <= in_end; u += 4)
@@ -302,6 +308,7 @@ CeilingRenderer::CeilingRenderer(const CameraModel& camera, int supersample) : c
   const size_t npix = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
   buffer_.assign(2 * npix, 0.0f);
   vignette_shape_.assign(npix, 0.0f);
+  noise_row_.assign(static_cast<size_t>(camera_.width), 0.0f);
   active_.reserve(64);
 
   // Gaussian quantiles at 2^16 + 1 equally spaced probabilities: a 32-bit uniform picks a segment
@@ -525,26 +532,35 @@ struct CeilingRenderer::Frame
     cell_tol = static_cast<float>(kCellMargin * inv_cell + std::max(cx, cy));
   }
 
+  //! Fast path: the albedo of the texture cells last looked up.
+  struct AlbedoCache
+  {
+    bool valid = false;
+    int32_t i = 0, j = 0, ci = 0, cj = 0;
+    float albedo = 0.0f;
+  };
+
   //! Sum over the `nsub` sub-samples from `ray` on (one pixel) of the radiance each sees.
   float pixelSum(const Ray* ray, int nsub) const
   {
     const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
-    return subSampleSum<false>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+    return subSampleSum<false>(ray, nsub, nullptr, [&](float qx, float qy, float& tube, float& halo) {
       lampsAlong(qx, qy, lamps_stop, tube, halo);
     });
   }
 
   //! pixelSum() with only the lamps `near`[0..`nn`) (in scene order): the fast path's exact
-  //! kernel, for pixels where the other lamps are known to contribute nothing.
-  float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
+  //! kernel, for pixels where the other lamps are known to contribute nothing. `cache` holds the
+  //! albedo of the texture cells last looked up.
+  float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn, AlbedoCache& cache) const
   {
     if (nn == 0)
-      return subSampleSum<true>(ray, nsub, [](float, float, float&, float&) {});
+      return subSampleSum<true>(ray, nsub, &cache, [](float, float, float&, float&) {});
     if (nn == 1)
-      return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+      return subSampleSum<true>(ray, nsub, &cache, [&](float qx, float qy, float& tube, float& halo) {
         lampAlong(*near[0], qx, qy, tube, halo);
       });
-    return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+    return subSampleSum<true>(ray, nsub, &cache, [&](float qx, float qy, float& tube, float& halo) {
       for (int k = 0; k < nn; ++k)
         lampAlong(*near[k], qx, qy, tube, halo);
     });
@@ -553,8 +569,9 @@ struct CeilingRenderer::Frame
   //! Sum over the `nsub` sub-samples from `ray` on of the radiance each sees, with
   //! `lamps_along`(qx, qy, tube, halo) doing what lampsAlong() does for the lamps to test.
   //! `kUpright`: the caller knows the camera is upright (planeDirection() without its test).
+  //! `cache`: the albedo of the texture cells last looked up (null: look every pixel's up).
   template <bool kUpright, class LampsAlong>
-  float subSampleSum(const Ray* ray, int nsub, const LampsAlong& lamps_along) const
+  float subSampleSum(const Ray* ray, int nsub, AlbedoCache* cache, const LampsAlong& lamps_along) const
   {
     float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
     float seam_sum = 0.0f;   // sum of seam gains of sub-samples on the ceiling
@@ -592,9 +609,22 @@ struct CeilingRenderer::Frame
     if (nceil > 0)
     {
       const float k = ceil.dz / static_cast<float>(nceil);
-      acc += seam_sum * ceilingAlbedo(ceil, ox + k * cqx, oy + k * cqy);
+      const float x = ox + k * cqx, y = oy + k * cqy;
+      acc += seam_sum * (cache != nullptr ? cachedAlbedo(x, y, *cache) : ceilingAlbedo(ceil, x, y));
     }
     return acc;
+  }
+
+  //! ceilingAlbedo() at (`x`, `y`) (m), through `cache` (the same value).
+  float cachedAlbedo(float x, float y, AlbedoCache& cache) const
+  {
+    if (!ceil.textured || ceil.tile_var <= 0.0f)
+      return ceil.albedo;
+    const int32_t i = floorToInt(x * ceil.inv_tile), j = floorToInt(y * ceil.inv_tile);
+    const int32_t ci = floorToInt(x * (1.0f / kFineCell)), cj = floorToInt(y * (1.0f / kFineCell));
+    if (i != cache.i || j != cache.j || ci != cache.ci || cj != cache.cj || !cache.valid)
+      cache = AlbedoCache{ true, i, j, ci, cj, albedoOfCells(ceil, i, j, ci, cj) };
+    return cache.albedo;
   }
 
   //! End of the lamps to test for the pixel whose first sub-sample is `first`. Upright: all
@@ -676,6 +706,7 @@ struct CeilingRenderer::Frame
   {
     Miss,     //!< no sub-sample on its rectangle or halo
     Inside,   //!< every sub-sample on its rectangle, all with the same radiance
+    Halo,     //!< no sub-sample on its rectangle, some may be on its halo
     Partial,  //!< anything else: the sub-samples decide
   };
 
@@ -709,7 +740,10 @@ struct CeilingRenderer::Frame
     {
       const double ea = std::max(aa - l.hl, 0.0), eb = std::max(ab - l.hw, 0.0);
       const double reach = l.halo_r + r;
-      return (ea > 0.0 || eb > 0.0) && ea * ea + eb * eb > reach * reach ? Cover::Miss : Cover::Partial;
+      if ((ea > 0.0 || eb > 0.0) && ea * ea + eb * eb > reach * reach)
+        return Cover::Miss;
+      // the disc lies beyond one side of the rectangle: lampAlong() takes its halo branch
+      return aa - r > l.hl || ab - r > l.hw ? Cover::Halo : Cover::Partial;
     }
     float tt = l.radiance;
     if (l.bars > 0)
@@ -756,14 +790,6 @@ struct CeilingRenderer::Frame
     return 0;
   }
 
-  //! Fast path: the albedo of the texture cells last looked up.
-  struct AlbedoCache
-  {
-    bool valid = false;
-    int32_t i = 0, j = 0, ci = 0, cj = 0;
-    float albedo = 0.0f;
-  };
-
   //! Sum over the sub-samples of a pixel that sees only the ceiling (footprint `fp`): exact when
   //! its sub-samples are on one tile off the seams and its centre is away from texture cell
   //! edges, else from the sub-samples. `cache` holds the albedo of the last cells looked up.
@@ -771,27 +797,63 @@ struct CeilingRenderer::Frame
   {
     if (!ceil.visible)
       return 0.0f;  // pixelSum(): no tube, no halo, no ceiling
-    // the seam gains of nsub sub-samples off the seams (1 each) sum exactly to nsub
-    const float nf = static_cast<float>(nsub);
+    float albedo = 0.0f;
+    if (ceilingDecided(fp, cache, albedo))
+      return 0.0f + static_cast<float>(nsub) * albedo;
+    return pixelSumNear(ray, nsub, nullptr, 0, cache);
+  }
+
+  //! Whether every sub-sample of the pixel of footprint `fp` sees the ceiling (if it sees no
+  //! lamp) off the seams, and the mean of those sub-samples lies on one texture cell: then the
+  //! seam gains sum to exactly nsub and `albedo` = ceilingAlbedo() of that mean (through `cache`).
+  bool ceilingDecided(const Footprint& fp, AlbedoCache& cache, float& albedo) const
+  {
+    if (!ceil.visible)
+      return false;
     if (!ceil.textured)
-      return 0.0f + nf * ceil.albedo;
+    {
+      albedo = ceil.albedo;
+      return true;
+    }
     const float rt = fp.r * tile_per_r + tile_tol;
     int32_t i = 0, j = 0;
     if (!offSeams(tile_x[0] + tile_x[1] * fp.x + tile_x[2] * fp.y, rt, i) ||
         !offSeams(tile_y[0] + tile_y[1] * fp.x + tile_y[2] * fp.y, rt, j))
-      return pixelSumNear(ray, nsub, nullptr, 0);
+      return false;
     if (ceil.tile_var <= 0.0f)
-      return 0.0f + nf * ceil.albedo;
+    {
+      albedo = ceil.albedo;
+      return true;
+    }
     int32_t ci = 0, cj = 0;
     if (!insideCell(cell_x[0] + cell_x[1] * fp.x + cell_x[2] * fp.y, ci) ||
         !insideCell(cell_y[0] + cell_y[1] * fp.x + cell_y[2] * fp.y, cj))
-      return pixelSumNear(ray, nsub, nullptr, 0);
+      return false;
     if (i != cache.i || j != cache.j || ci != cache.ci || cj != cache.cj || !cache.valid)
       cache = AlbedoCache{ true, i, j, ci, cj, albedoOfCells(ceil, i, j, ci, cj) };
-    return 0.0f + nf * cache.albedo;
+    albedo = cache.albedo;
+    return true;
   }
 
-#if defined(__SSE2__)
+  //! Sum over the `nsub` sub-samples from `ray` on of the glare of the lamps `near`[0..`nn`),
+  //! none of which has a sub-sample on its rectangle: subSampleSum()'s halo_sum, same operations.
+  float haloSum(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
+  {
+    float halo_sum = 0.0f;
+    for (int s = 0; s < nsub; ++s, ++ray)
+    {
+      const float qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
+      const float qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      float tube = -1.0f;  // stays: no sub-sample on a rectangle
+      float halo = 0.0f;
+      for (int k = 0; k < nn; ++k)
+        lampAlong(*near[k], qx, qy, tube, halo);
+      halo_sum += halo;
+    }
+    return halo_sum;
+  }
+
+#if CLN_SIM_SSE2
   //! backgroundSum() of the four pixels of footprints `fp`[0..4) at once for a textured ceiling
   //! with texture variation: true and `out` = their sums when all four are decided by their
   //! footprints, false (`out` untouched) when one needs its sub-samples.
@@ -867,6 +929,7 @@ struct CeilingRenderer::Frame
     footprintDirection(fp.x, fp.y, fp.r, qx, qy, rq);
     int nn = 0;
     bool inside = false;
+    bool halo_only = true;  // every lamp near: Cover::Halo
     float t = 0.0f;
     for (int k = 0; k < nl; ++k)
     {
@@ -874,6 +937,7 @@ struct CeilingRenderer::Frame
       if (c == Cover::Miss)
         continue;
       inside = nn == 0 && c == Cover::Inside;
+      halo_only = halo_only && c == Cover::Halo;
       near[nn++] = lamps[k];
     }
     if (nn == 0)
@@ -885,7 +949,15 @@ struct CeilingRenderer::Frame
         tube_sum += t;
       return tube_sum + 0.0f;
     }
-    return pixelSumNear(ray, nsub, near, nn);
+    float albedo = 0.0f;
+    if (halo_only && ceilingDecided(fp, cache, albedo))
+    {
+      // subSampleSum() with every sub-sample on the ceiling off the seams: seam gains sum to nsub
+      float acc = 0.0f + haloSum(ray, nsub, near, nn);
+      acc += static_cast<float>(nsub) * albedo;
+      return acc;
+    }
+    return pixelSumNear(ray, nsub, near, nn, cache);
   }
 
   //! Radiance of lamp `l` at `a` (m) along its long axis from its centre: the tube, or a louvre bar.
@@ -1009,7 +1081,7 @@ void CeilingRenderer::integrateFast(const Frame& frame)
         for (int u = bu * kBlock; u < u_end; ++u)
         {
           const size_t p = static_cast<size_t>(v) * width + u;
-#if defined(__SSE2__)
+#if CLN_SIM_SSE2
           if (nl == 0 && frame.textured_background && u + 4 <= u_end)
           {
             float sums[4];
@@ -1071,39 +1143,76 @@ void CeilingRenderer::expose(const float* src, const RenderOptions& options, std
 {
   // Vignetting, response curve, noise, quantisation.
   const int width = camera_.width, height = camera_.height;
-  const float gain = static_cast<float>(options.exposure * kGreyPerRadiance * options.contrast);
-  const float offset = static_cast<float>(128.0 + options.brightness - 128.0 * options.contrast);
-  const float vig = static_cast<float>(options.vignetting);
-  const float sigma = static_cast<float>(options.noise_sigma);
-  const float var0 = sigma * sigma;
-  const float shot = static_cast<float>(options.shot_noise);
+  Exposure e;
+  e.gain = static_cast<float>(options.exposure * kGreyPerRadiance * options.contrast);
+  e.offset = static_cast<float>(128.0 + options.brightness - 128.0 * options.contrast);
+  e.vig = static_cast<float>(options.vignetting);
+  e.sigma = static_cast<float>(options.noise_sigma);
+  e.var0 = e.sigma * e.sigma;
+  e.shot = static_cast<float>(options.shot_noise);
   // one 64-bit seed from the caller's engine per frame (consumed even without noise, so that a
   // sequence of frames draws the same numbers whatever the noise setting)
   const uint64_t seed_hi = static_cast<uint64_t>(rng() & 0xffffffffu);  // two statements: evaluation order
   const uint64_t seed_lo = static_cast<uint64_t>(rng() & 0xffffffffu);
   SplitMix64 noise((seed_hi << 32) | seed_lo);
+  const bool noisy = e.sigma > 0.0f || e.shot > 0.0f;
   const float* const gt = gauss_table_.data();
   constexpr float kFrac = 1.0f / 65536.0f;
+  float* const nrow = noise_row_.data();
   for (int v = 0; v < height; ++v)
   {
-    const float* srow = src + static_cast<size_t>(v) * width;
-    const float* vrow = vignette_shape_.data() + static_cast<size_t>(v) * width;
-    uint8_t* orow = out + static_cast<size_t>(v) * step;
-    for (int u = 0; u < width; ++u)
-    {
-      const float vg = std::max(0.0f, 1.0f - vig * vrow[u]);
-      float g = offset + gain * vg * srow[u];
-      if (sigma > 0.0f || shot > 0.0f)
+    // the row's standard normal draws first (one per pixel, in raster order): the table lookups
+    // stay out of the arithmetic below, which then goes four pixels at a time
+    if (noisy)
+      for (int u = 0; u < width; ++u)
       {
         const uint32_t r32 = static_cast<uint32_t>(noise.next() >> 32);
         const uint32_t seg = r32 >> 16;
         const float f = static_cast<float>(r32 & 0xffffu) * kFrac;
-        const float sd = shot > 0.0f ? std::sqrt(var0 + shot * std::max(g, 0.0f)) : sigma;
-        g += sd * (gt[seg] + f * (gt[seg + 1] - gt[seg]));
+        nrow[u] = gt[seg] + f * (gt[seg + 1] - gt[seg]);
       }
-      g = std::clamp(g, 0.0f, 255.0f);
-      orow[u] = static_cast<uint8_t>(g + 0.5f);
+    exposeRow(e, src + static_cast<size_t>(v) * width, vignette_shape_.data() + static_cast<size_t>(v) * width,
+              noisy ? nrow : nullptr, width, out + static_cast<size_t>(v) * step);
+  }
+}
+
+void CeilingRenderer::exposeRow(const Exposure& e, const float* srow, const float* vrow, const float* nrow, int width,
+                                uint8_t* orow)
+{
+  int u = 0;
+#if CLN_SIM_SSE2
+  // the scalar loop's operations in its order, four pixels at a time
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), vig = _mm_set1_ps(e.vig);
+  const __m128 gain = _mm_set1_ps(e.gain), offset = _mm_set1_ps(e.offset), sigma = _mm_set1_ps(e.sigma);
+  const __m128 var0 = _mm_set1_ps(e.var0), shot = _mm_set1_ps(e.shot), top = _mm_set1_ps(255.0f);
+  const __m128 half = _mm_set1_ps(0.5f);
+  for (; u + 4 <= width; u += 4)
+  {
+    const __m128 vg = _mm_max_ps(_mm_sub_ps(one, _mm_mul_ps(vig, _mm_loadu_ps(vrow + u))), zero);
+    __m128 g = _mm_add_ps(offset, _mm_mul_ps(_mm_mul_ps(gain, vg), _mm_loadu_ps(srow + u)));
+    if (nrow != nullptr)
+    {
+      const __m128 sd = e.shot > 0.0f ? _mm_sqrt_ps(_mm_add_ps(var0, _mm_mul_ps(shot, _mm_max_ps(g, zero)))) : sigma;
+      g = _mm_add_ps(g, _mm_mul_ps(sd, _mm_loadu_ps(nrow + u)));
     }
+    g = _mm_min_ps(_mm_max_ps(g, zero), top);
+    const __m128i q = _mm_cvttps_epi32(_mm_add_ps(g, half));  // 0..255
+    const __m128i q8 = _mm_packus_epi16(_mm_packs_epi32(q, q), q);
+    const int32_t four = _mm_cvtsi128_si32(q8);
+    std::memcpy(orow + u, &four, 4);
+  }
+#endif
+  for (; u < width; ++u)
+  {
+    const float vg = std::max(0.0f, 1.0f - e.vig * vrow[u]);
+    float g = e.offset + e.gain * vg * srow[u];
+    if (nrow != nullptr)
+    {
+      const float sd = e.shot > 0.0f ? std::sqrt(e.var0 + e.shot * std::max(g, 0.0f)) : e.sigma;
+      g += sd * nrow[u];
+    }
+    g = std::clamp(g, 0.0f, 255.0f);
+    orow[u] = static_cast<uint8_t>(g + 0.5f);
   }
 }
 

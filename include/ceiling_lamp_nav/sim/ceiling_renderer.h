@@ -200,6 +200,18 @@ private:
   //! @brief Vignetting, response curve, noise (seeded from two draws of `rng`) and quantisation of
   //! the radiance plane `src` into `out`.
   void expose(const float* src, const RenderOptions& options, std::mt19937& rng, uint8_t* out, size_t step);
+  //! @brief One frame's exposure constants (grey levels), from RenderOptions.
+  struct Exposure
+  {
+    float gain, offset;  //!< grey = offset + gain * vignetting gain * radiance
+    float vig;           //!< RenderOptions::vignetting
+    float sigma, var0;   //!< signal-independent noise (grey levels) and its square
+    float shot;          //!< RenderOptions::shot_noise
+  };
+  //! @brief expose() of one row: `width` radiances `srow`, vignetting shapes `vrow` and standard
+  //! normal draws `nrow` (null: no noise) into the bytes `orow` (SSE2 where available, same values).
+  static void exposeRow(const Exposure& e, const float* srow, const float* vrow, const float* nrow, int width,
+                        uint8_t* orow);
 
   CameraModel camera_;
   int supersample_ = 0;
@@ -214,6 +226,7 @@ private:
   std::vector<float> buffer_;          //!< radiance accumulation (2 planes: render, motion blur), allocated once
   std::vector<ActiveLamp> active_;     //!< lamps possibly in view this frame (capacity kept)
   std::vector<float> gauss_table_;     //!< normal quantiles for the sensor noise (inverse-CDF sampling)
+  std::vector<float> noise_row_;       //!< expose(): one row's standard normal draws, allocated once
   double max_half_angle_ = 0.0;        //!< widest ray angle from the optical axis (rad)
   float max_pixel_spread_ = 0.0f;      //!< largest distance of a sub-sample ray from its pixel's first one
 };
