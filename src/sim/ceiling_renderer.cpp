@@ -554,6 +554,7 @@ struct CeilingRenderer::Frame
   //! albedo of the texture cells last looked up.
   float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn, AlbedoCache& cache) const
   {
+    prefetchBelow(ray, nsub);
     if (nn == 0)
       return subSampleSum<true>(ray, nsub, &cache, [](float, float, float&, float&) {});
     if (nn == 1)
@@ -613,6 +614,22 @@ struct CeilingRenderer::Frame
       acc += seam_sum * (cache != nullptr ? cachedAlbedo(x, y, *cache) : ceilingAlbedo(ceil, x, y));
     }
     return acc;
+  }
+
+  //! Fast path: asks the cache for the rays of the pixel below the one whose rays start at `ray`
+  //! (lamp edges, halos and seams run down the image, so it is likely sampled too). Only the few
+  //! pixels sampled read their rays, scattered over the 7 MB of a frame's: without this each
+  //! waits for memory.
+  void prefetchBelow(const Ray* ray, int nsub) const
+  {
+    const Ray* below = ray + ray_row;
+    if (below + nsub > rays_end)
+      return;
+    const char* first = reinterpret_cast<const char*>(below);
+    const char* last = reinterpret_cast<const char*>(below + nsub) - 1;
+    for (const char* c = first; c < last; c += 64)
+      __builtin_prefetch(c);
+    __builtin_prefetch(last);
   }
 
   //! ceilingAlbedo() at (`x`, `y`) (m), through `cache` (the same value).
@@ -800,7 +817,7 @@ struct CeilingRenderer::Frame
     float albedo = 0.0f;
     if (ceilingDecided(fp, cache, albedo))
       return 0.0f + static_cast<float>(nsub) * albedo;
-    return pixelSumNear(ray, nsub, nullptr, 0, cache);
+    return ceil.textured ? seamPixelSum(ray, nsub, cache) : pixelSumNear(ray, nsub, nullptr, 0, cache);
   }
 
   //! Whether every sub-sample of the pixel of footprint `fp` sees the ceiling (if it sees no
@@ -836,11 +853,28 @@ struct CeilingRenderer::Frame
   }
 
   //! Sum over the `nsub` sub-samples from `ray` on of the glare of the lamps `near`[0..`nn`),
-  //! none of which has a sub-sample on its rectangle: subSampleSum()'s halo_sum, same operations.
+  //! none of which has a sub-sample on its rectangle: subSampleSum()'s halo_sum, same operations
+  //! (the glare of four sub-samples at a time with SSE2, summed in sub-sample order).
   float haloSum(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
   {
+    prefetchBelow(ray, nsub);
     float halo_sum = 0.0f;
-    for (int s = 0; s < nsub; ++s, ++ray)
+    int s = 0;
+#if CLN_SIM_SSE2
+    for (; s + 4 <= nsub; s += 4, ray += 4)
+    {
+      __m128 qx, qy;
+      planeDirection4(ray, qx, qy);
+      __m128 halo = _mm_setzero_ps();
+      for (int k = 0; k < nn; ++k)
+        halo = _mm_add_ps(halo, halo4(*near[k], qx, qy));
+      alignas(16) float h[4];
+      _mm_store_ps(h, halo);
+      for (int i = 0; i < 4; ++i)
+        halo_sum += h[i];
+    }
+#endif
+    for (; s < nsub; ++s, ++ray)
     {
       const float qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
       const float qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
@@ -852,6 +886,104 @@ struct CeilingRenderer::Frame
     }
     return halo_sum;
   }
+
+  //! pixelSumNear() of a pixel that sees no lamp and whose sub-samples may fall on a seam
+  //! (textured, visible ceiling): the seam gains of four sub-samples at a time with SSE2, summed
+  //! in sub-sample order with the other sums, as subSampleSum() does.
+  float seamPixelSum(const Ray* ray, int nsub, AlbedoCache& cache) const
+  {
+    prefetchBelow(ray, nsub);
+    float seam_sum = 0.0f, cqx = 0.0f, cqy = 0.0f;
+    int s = 0;
+#if CLN_SIM_SSE2
+    const __m128 dz = _mm_set1_ps(ceil.dz), ox4 = _mm_set1_ps(ox), oy4 = _mm_set1_ps(oy);
+    for (; s + 4 <= nsub; s += 4, ray += 4)
+    {
+      __m128 qx, qy;
+      planeDirection4(ray, qx, qy);
+      const __m128 gain = seamGain4(_mm_add_ps(ox4, _mm_mul_ps(dz, qx)), _mm_add_ps(oy4, _mm_mul_ps(dz, qy)));
+      alignas(16) float g[4], x[4], y[4];
+      _mm_store_ps(g, gain);
+      _mm_store_ps(x, qx);
+      _mm_store_ps(y, qy);
+      for (int i = 0; i < 4; ++i)
+      {
+        seam_sum += g[i];
+        cqx += x[i];
+        cqy += y[i];
+      }
+    }
+#endif
+    for (; s < nsub; ++s, ++ray)
+    {
+      const float qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
+      const float qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      seam_sum += seamGain(ceil, ox + ceil.dz * qx, oy + ceil.dz * qy);
+      cqx += qx;
+      cqy += qy;
+    }
+    const float k = ceil.dz / static_cast<float>(nsub);
+    float acc = 0.0f + 0.0f;  // subSampleSum(): no tube, no halo
+    acc += seam_sum * cachedAlbedo(ox + k * cqx, oy + k * cqy, cache);
+    return acc;
+  }
+
+#if CLN_SIM_SSE2
+  //! The plane directions (as planeDirection() of an upright camera) of the four rays from `ray` on.
+  void planeDirection4(const Ray* ray, __m128& qx, __m128& qy) const
+  {
+    const float* f = &ray->x;
+    const __m128 r0 = _mm_loadu_ps(f), r1 = _mm_loadu_ps(f + 4);  // x0 y0 x1 y1, x2 y2 x3 y3
+    const __m128 x = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m128 y = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m128 inv = _mm_set1_ps(upright_inv);
+    qx = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(r00), x), _mm_mul_ps(_mm_set1_ps(r01), y)),
+                               _mm_set1_ps(r02)),
+                    inv);
+    qy = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(r10), x), _mm_mul_ps(_mm_set1_ps(r11), y)),
+                               _mm_set1_ps(r12)),
+                    inv);
+  }
+
+  //! The glare lampAlong() adds for lamp `l` along four directions none of which is on its
+  //! rectangle (0 where it adds nothing).
+  __m128 halo4(const ActiveLamp& l, __m128 qx, __m128 qy) const
+  {
+    if (!(l.halo_r2 > 0.0f))
+      return _mm_setzero_ps();
+    const __m128 dz = _mm_set1_ps(l.dz);
+    const __m128 px = _mm_add_ps(_mm_set1_ps(ox), _mm_mul_ps(dz, qx));
+    const __m128 py = _mm_add_ps(_mm_set1_ps(oy), _mm_mul_ps(dz, qy));
+    __m128 in = _mm_and_ps(_mm_cmpge_ps(px, _mm_set1_ps(l.xmin)), _mm_cmple_ps(px, _mm_set1_ps(l.xmax)));
+    in = _mm_and_ps(in, _mm_and_ps(_mm_cmpge_ps(py, _mm_set1_ps(l.ymin)), _mm_cmple_ps(py, _mm_set1_ps(l.ymax))));
+    const __m128 dx = _mm_sub_ps(px, _mm_set1_ps(l.cx)), dy = _mm_sub_ps(py, _mm_set1_ps(l.cy));
+    const __m128 c = _mm_set1_ps(l.c), sn = _mm_set1_ps(l.s), msn = _mm_set1_ps(-l.s);
+    const __m128 a = _mm_add_ps(_mm_mul_ps(c, dx), _mm_mul_ps(sn, dy));
+    const __m128 b = _mm_add_ps(_mm_mul_ps(msn, dx), _mm_mul_ps(c, dy));
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 ea = _mm_max_ps(_mm_sub_ps(_mm_and_ps(a, abs_mask), _mm_set1_ps(l.hl)), zero);
+    const __m128 eb = _mm_max_ps(_mm_sub_ps(_mm_and_ps(b, abs_mask), _mm_set1_ps(l.hw)), zero);
+    const __m128 d2 = _mm_add_ps(_mm_mul_ps(ea, ea), _mm_mul_ps(eb, eb));
+    const __m128 r2 = _mm_set1_ps(l.halo_r2);
+    in = _mm_and_ps(in, _mm_cmplt_ps(d2, r2));
+    const __m128 f = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_div_ps(d2, r2));
+    return _mm_and_ps(in, _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(l.halo_gain), f), f));
+  }
+
+  //! seamGain() at four points (`x`, `y`) (m).
+  __m128 seamGain4(__m128 x, __m128 y) const
+  {
+    const __m128 inv = _mm_set1_ps(ceil.inv_tile), off = _mm_set1_ps(kTileOffset);
+    const __m128 tx = _mm_add_ps(_mm_mul_ps(x, inv), off), ty = _mm_add_ps(_mm_mul_ps(y, inv), off);
+    const __m128 fx = _mm_sub_ps(tx, _mm_cvtepi32_ps(_mm_cvttps_epi32(tx)));
+    const __m128 fy = _mm_sub_ps(ty, _mm_cvtepi32_ps(_mm_cvttps_epi32(ty)));
+    const __m128 lo = _mm_set1_ps(ceil.seam_half), hi = _mm_set1_ps(1.0f - ceil.seam_half);
+    const __m128 on = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(fx, lo), _mm_cmpgt_ps(fx, hi)),
+                                _mm_or_ps(_mm_cmplt_ps(fy, lo), _mm_cmpgt_ps(fy, hi)));
+    return _mm_or_ps(_mm_and_ps(on, _mm_set1_ps(ceil.seam_gain)), _mm_andnot_ps(on, _mm_set1_ps(1.0f)));
+  }
+#endif
 
 #if CLN_SIM_SSE2
   //! backgroundSum() of the four pixels of footprints `fp`[0..4) at once for a textured ceiling
@@ -1005,6 +1137,8 @@ struct CeilingRenderer::Frame
   bool textured_background = false;  //!< fast path: the ceiling seen has tiles and texture variation
   float tile_per_r = 0.0f;  //!< tile units per unit of footprint radius
   float tile_tol = 0.0f;    //!< slack of seam decisions (tile units)
+  size_t ray_row = 0;                 //!< fast path: rays per image row (prefetchBelow())
+  const Ray* rays_end = nullptr;      //!< fast path: end of the rays (prefetchBelow())
   float cell_tol = 0.0f;    //!< slack of texture cell decisions (cell units)
 };
 
@@ -1019,7 +1153,9 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
 
-  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_));
+  Frame frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_));
+  frame.ray_row = static_cast<size_t>(camera_.width) * static_cast<size_t>(supersample_ * supersample_);
+  frame.rays_end = rays_.data() + rays_.size();
   if (frame.upright)
     integrateFast(frame);
   else
