@@ -988,17 +988,27 @@ struct CeilingRenderer::Frame
 #if CLN_SIM_SSE2
   //! backgroundSum() of the four pixels of footprints `fp`[0..4) at once for a textured ceiling
   //! with texture variation: true and `out` = their sums when all four are decided by their
-  //! footprints, false (`out` untouched) when one needs its sub-samples.
-  bool backgroundSum4(const Footprint* fp, float nf, AlbedoCache& cache, float* out) const
+  //! footprints, false (`out` untouched) when one needs its sub-samples. `tile`: null, or the
+  //! tile (i, j) whose interior off the seams is known to hold every sub-sample of the four
+  //! (blockTile()), whose tests then need not be repeated per pixel.
+  bool backgroundSum4(const Footprint* fp, float nf, const int32_t* tile, AlbedoCache& cache, float* out) const
   {
     const __m128 fx = _mm_setr_ps(fp[0].x, fp[1].x, fp[2].x, fp[3].x);
     const __m128 fy = _mm_setr_ps(fp[0].y, fp[1].y, fp[2].y, fp[3].y);
-    const __m128 fr = _mm_setr_ps(fp[0].r, fp[1].r, fp[2].r, fp[3].r);
-    const __m128 rt = _mm_add_ps(_mm_mul_ps(fr, _mm_set1_ps(tile_per_r)), _mm_set1_ps(tile_tol));
     __m128i ti, tj, ci, cj;
-    __m128 ok = inside4(affine4(tile_x, fx, fy), rt, ceil.seam_half, ti);
-    ok = _mm_and_ps(ok, inside4(affine4(tile_y, fx, fy), rt, ceil.seam_half, tj));
-    ok = _mm_and_ps(ok, inside4(affine4(cell_x, fx, fy), _mm_set1_ps(cell_tol), 0.0f, ci));
+    __m128 ok = inside4(affine4(cell_x, fx, fy), _mm_set1_ps(cell_tol), 0.0f, ci);
+    if (tile != nullptr)
+    {
+      ti = _mm_set1_epi32(tile[0]);
+      tj = _mm_set1_epi32(tile[1]);
+    }
+    else
+    {
+      const __m128 fr = _mm_setr_ps(fp[0].r, fp[1].r, fp[2].r, fp[3].r);
+      const __m128 rt = _mm_add_ps(_mm_mul_ps(fr, _mm_set1_ps(tile_per_r)), _mm_set1_ps(tile_tol));
+      ok = _mm_and_ps(ok, inside4(affine4(tile_x, fx, fy), rt, ceil.seam_half, ti));
+      ok = _mm_and_ps(ok, inside4(affine4(tile_y, fx, fy), rt, ceil.seam_half, tj));
+    }
     ok = _mm_and_ps(ok, inside4(affine4(cell_y, fx, fy), _mm_set1_ps(cell_tol), 0.0f, cj));
     if (_mm_movemask_ps(ok) != 0xf)
       return false;
@@ -1033,6 +1043,17 @@ struct CeilingRenderer::Frame
                       _mm_cmplt_ps(_mm_add_ps(f, r), _mm_set1_ps(1.0f - edge)));
   }
 #endif
+
+  //! Whether every sub-sample of the block of footprint `bf` lies on one tile (`tile` = its i, j)
+  //! off the seams: backgroundSum()'s test, which then holds for each of its pixels.
+  bool blockTile(const Footprint& bf, int32_t* tile) const
+  {
+    if (!textured_background)
+      return false;
+    const float rt = bf.r * tile_per_r + tile_tol;
+    return offSeams(tile_x[0] + tile_x[1] * bf.x + tile_x[2] * bf.y, rt, tile[0]) &&
+           offSeams(tile_y[0] + tile_y[1] * bf.x + tile_y[2] * bf.y, rt, tile[1]);
+  }
 
   //! Whether the interval `t` +- `r` (tile units) lies off the seams of one tile; `tile` = its index.
   bool offSeams(float t, float r, int32_t& tile) const
@@ -1189,6 +1210,7 @@ void CeilingRenderer::integrateFast(const Frame& frame)
   // per block of a row, a list of lamps ended by a null pointer
   const size_t list = nact + 1;
   block_lamps_.resize(static_cast<size_t>(blocks_u) * list);
+  block_tiles_.resize(3 * static_cast<size_t>(blocks_u));
   near_lamps_.resize(nact);
   for (int bv = 0; bv * kBlock < height; ++bv)
   {
@@ -1203,6 +1225,8 @@ void CeilingRenderer::integrateFast(const Frame& frame)
         if (frame.mayTouch(l, qx, qy, rq))
           *lamps++ = &l;
       *lamps = nullptr;
+      int32_t* tile = block_tiles_.data() + 3 * bu;
+      tile[2] = frame.blockTile(bf, tile) ? 1 : 0;
     }
     // pixels in raster order, so that the rays and footprints stream through the cache
     const int v_end = std::min(height, (bv + 1) * kBlock);
@@ -1221,7 +1245,9 @@ void CeilingRenderer::integrateFast(const Frame& frame)
           if (nl == 0 && frame.textured_background && u + 4 <= u_end)
           {
             float sums[4];
-            if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), cache, sums))
+            const int32_t* tile = block_tiles_.data() + 3 * bu;
+            if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), tile[2] != 0 ? tile : nullptr, cache,
+                                     sums))
             {
               for (int k = 0; k < 4; ++k)
                 rad[p + k] = sums[k] * inv_nsub;

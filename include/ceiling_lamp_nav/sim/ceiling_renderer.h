@@ -222,6 +222,8 @@ private:
   std::vector<Footprint> footprint_;   //!< per pixel, built with rays_
   std::vector<Footprint> blocks_;      //!< per block of pixels (kBlock x kBlock), built with rays_
   std::vector<const ActiveLamp*> block_lamps_, near_lamps_;  //!< fast path scratch (capacity kept)
+  //! fast path scratch: per block of a row, its tile (i, j) and whether it holds the whole block
+  std::vector<int32_t> block_tiles_;
   std::vector<float> vignette_shape_;  //!< per pixel: 0 on axis, 1 at the widest field angle
   std::vector<float> buffer_;          //!< radiance accumulation (2 planes: render, motion blur), allocated once
   std::vector<ActiveLamp> active_;     //!< lamps possibly in view this frame (capacity kept)
