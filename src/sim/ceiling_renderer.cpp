@@ -2,8 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#if defined(__SSE2__)
+#include <cstring>
+// SSE2 where the compiler targets it (every x86-64) unless CLN_FORCE_SCALAR is defined (as for
+// the vision code, src/vision/simd.h); the scalar code computes the same frames.
+#if defined(__SSE2__) && !defined(CLN_FORCE_SCALAR)
+#define CLN_SIM_SSE2 1
 #include <emmintrin.h>
+#else
+#define CLN_SIM_SSE2 0
 #endif
 #include <limits>
 #include <sstream>
@@ -243,7 +249,7 @@ void addShifted(const float* rad, float* dst, int width, int height, float sx, f
       }
     };
     clamped(in_begin);
-#if defined(__SSE2__)
+#if CLN_SIM_SSE2
     // the same operations in the same order, four columns at a time
     const __m128 a00 = _mm_set1_ps(w00), a10 = _mm_set1_ps(w10), a01 = _mm_set1_ps(w01), a11 = _mm_set1_ps(w11);
     for (; u + 4 <= in_end; u += 4)
@@ -302,6 +308,7 @@ CeilingRenderer::CeilingRenderer(const CameraModel& camera, int supersample) : c
   const size_t npix = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
   buffer_.assign(2 * npix, 0.0f);
   vignette_shape_.assign(npix, 0.0f);
+  noise_row_.assign(static_cast<size_t>(camera_.width), 0.0f);
   active_.reserve(64);
 
   // Gaussian quantiles at 2^16 + 1 equally spaced probabilities: a 32-bit uniform picks a segment
@@ -525,26 +532,36 @@ struct CeilingRenderer::Frame
     cell_tol = static_cast<float>(kCellMargin * inv_cell + std::max(cx, cy));
   }
 
+  //! Fast path: the albedo of the texture cells last looked up.
+  struct AlbedoCache
+  {
+    bool valid = false;
+    int32_t i = 0, j = 0, ci = 0, cj = 0;
+    float albedo = 0.0f;
+  };
+
   //! Sum over the `nsub` sub-samples from `ray` on (one pixel) of the radiance each sees.
   float pixelSum(const Ray* ray, int nsub) const
   {
     const ActiveLamp* const lamps_stop = lampsNearPixel(*ray);
-    return subSampleSum<false>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+    return subSampleSum<false>(ray, nsub, nullptr, [&](float qx, float qy, float& tube, float& halo) {
       lampsAlong(qx, qy, lamps_stop, tube, halo);
     });
   }
 
   //! pixelSum() with only the lamps `near`[0..`nn`) (in scene order): the fast path's exact
-  //! kernel, for pixels where the other lamps are known to contribute nothing.
-  float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
+  //! kernel, for pixels where the other lamps are known to contribute nothing. `cache` holds the
+  //! albedo of the texture cells last looked up.
+  float pixelSumNear(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn, AlbedoCache& cache) const
   {
+    prefetchBelow(ray, nsub);
     if (nn == 0)
-      return subSampleSum<true>(ray, nsub, [](float, float, float&, float&) {});
+      return subSampleSum<true>(ray, nsub, &cache, [](float, float, float&, float&) {});
     if (nn == 1)
-      return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+      return subSampleSum<true>(ray, nsub, &cache, [&](float qx, float qy, float& tube, float& halo) {
         lampAlong(*near[0], qx, qy, tube, halo);
       });
-    return subSampleSum<true>(ray, nsub, [&](float qx, float qy, float& tube, float& halo) {
+    return subSampleSum<true>(ray, nsub, &cache, [&](float qx, float qy, float& tube, float& halo) {
       for (int k = 0; k < nn; ++k)
         lampAlong(*near[k], qx, qy, tube, halo);
     });
@@ -553,8 +570,9 @@ struct CeilingRenderer::Frame
   //! Sum over the `nsub` sub-samples from `ray` on of the radiance each sees, with
   //! `lamps_along`(qx, qy, tube, halo) doing what lampsAlong() does for the lamps to test.
   //! `kUpright`: the caller knows the camera is upright (planeDirection() without its test).
+  //! `cache`: the albedo of the texture cells last looked up (null: look every pixel's up).
   template <bool kUpright, class LampsAlong>
-  float subSampleSum(const Ray* ray, int nsub, const LampsAlong& lamps_along) const
+  float subSampleSum(const Ray* ray, int nsub, AlbedoCache* cache, const LampsAlong& lamps_along) const
   {
     float tube_sum = 0.0f;   // radiance of sub-samples on a lamp
     float seam_sum = 0.0f;   // sum of seam gains of sub-samples on the ceiling
@@ -592,9 +610,38 @@ struct CeilingRenderer::Frame
     if (nceil > 0)
     {
       const float k = ceil.dz / static_cast<float>(nceil);
-      acc += seam_sum * ceilingAlbedo(ceil, ox + k * cqx, oy + k * cqy);
+      const float x = ox + k * cqx, y = oy + k * cqy;
+      acc += seam_sum * (cache != nullptr ? cachedAlbedo(x, y, *cache) : ceilingAlbedo(ceil, x, y));
     }
     return acc;
+  }
+
+  //! Fast path: asks the cache for the rays of the pixel below the one whose rays start at `ray`
+  //! (lamp edges, halos and seams run down the image, so it is likely sampled too). Only the few
+  //! pixels sampled read their rays, scattered over the 7 MB of a frame's: without this each
+  //! waits for memory.
+  void prefetchBelow(const Ray* ray, int nsub) const
+  {
+    const Ray* below = ray + ray_row;
+    if (below + nsub > rays_end)
+      return;
+    const char* first = reinterpret_cast<const char*>(below);
+    const char* last = reinterpret_cast<const char*>(below + nsub) - 1;
+    for (const char* c = first; c < last; c += 64)
+      __builtin_prefetch(c);
+    __builtin_prefetch(last);
+  }
+
+  //! ceilingAlbedo() at (`x`, `y`) (m), through `cache` (the same value).
+  float cachedAlbedo(float x, float y, AlbedoCache& cache) const
+  {
+    if (!ceil.textured || ceil.tile_var <= 0.0f)
+      return ceil.albedo;
+    const int32_t i = floorToInt(x * ceil.inv_tile), j = floorToInt(y * ceil.inv_tile);
+    const int32_t ci = floorToInt(x * (1.0f / kFineCell)), cj = floorToInt(y * (1.0f / kFineCell));
+    if (i != cache.i || j != cache.j || ci != cache.ci || cj != cache.cj || !cache.valid)
+      cache = AlbedoCache{ true, i, j, ci, cj, albedoOfCells(ceil, i, j, ci, cj) };
+    return cache.albedo;
   }
 
   //! End of the lamps to test for the pixel whose first sub-sample is `first`. Upright: all
@@ -676,6 +723,7 @@ struct CeilingRenderer::Frame
   {
     Miss,     //!< no sub-sample on its rectangle or halo
     Inside,   //!< every sub-sample on its rectangle, all with the same radiance
+    Halo,     //!< no sub-sample on its rectangle, some may be on its halo
     Partial,  //!< anything else: the sub-samples decide
   };
 
@@ -709,7 +757,10 @@ struct CeilingRenderer::Frame
     {
       const double ea = std::max(aa - l.hl, 0.0), eb = std::max(ab - l.hw, 0.0);
       const double reach = l.halo_r + r;
-      return (ea > 0.0 || eb > 0.0) && ea * ea + eb * eb > reach * reach ? Cover::Miss : Cover::Partial;
+      if ((ea > 0.0 || eb > 0.0) && ea * ea + eb * eb > reach * reach)
+        return Cover::Miss;
+      // the disc lies beyond one side of the rectangle: lampAlong() takes its halo branch
+      return aa - r > l.hl || ab - r > l.hw ? Cover::Halo : Cover::Partial;
     }
     float tt = l.radiance;
     if (l.bars > 0)
@@ -756,14 +807,6 @@ struct CeilingRenderer::Frame
     return 0;
   }
 
-  //! Fast path: the albedo of the texture cells last looked up.
-  struct AlbedoCache
-  {
-    bool valid = false;
-    int32_t i = 0, j = 0, ci = 0, cj = 0;
-    float albedo = 0.0f;
-  };
-
   //! Sum over the sub-samples of a pixel that sees only the ceiling (footprint `fp`): exact when
   //! its sub-samples are on one tile off the seams and its centre is away from texture cell
   //! edges, else from the sub-samples. `cache` holds the albedo of the last cells looked up.
@@ -771,40 +814,201 @@ struct CeilingRenderer::Frame
   {
     if (!ceil.visible)
       return 0.0f;  // pixelSum(): no tube, no halo, no ceiling
-    // the seam gains of nsub sub-samples off the seams (1 each) sum exactly to nsub
-    const float nf = static_cast<float>(nsub);
+    float albedo = 0.0f;
+    if (ceilingDecided(fp, cache, albedo))
+      return 0.0f + static_cast<float>(nsub) * albedo;
+    return ceil.textured ? seamPixelSum(ray, nsub, cache) : pixelSumNear(ray, nsub, nullptr, 0, cache);
+  }
+
+  //! Whether every sub-sample of the pixel of footprint `fp` sees the ceiling (if it sees no
+  //! lamp) off the seams, and the mean of those sub-samples lies on one texture cell: then the
+  //! seam gains sum to exactly nsub and `albedo` = ceilingAlbedo() of that mean (through `cache`).
+  bool ceilingDecided(const Footprint& fp, AlbedoCache& cache, float& albedo) const
+  {
+    if (!ceil.visible)
+      return false;
     if (!ceil.textured)
-      return 0.0f + nf * ceil.albedo;
+    {
+      albedo = ceil.albedo;
+      return true;
+    }
     const float rt = fp.r * tile_per_r + tile_tol;
     int32_t i = 0, j = 0;
     if (!offSeams(tile_x[0] + tile_x[1] * fp.x + tile_x[2] * fp.y, rt, i) ||
         !offSeams(tile_y[0] + tile_y[1] * fp.x + tile_y[2] * fp.y, rt, j))
-      return pixelSumNear(ray, nsub, nullptr, 0);
+      return false;
     if (ceil.tile_var <= 0.0f)
-      return 0.0f + nf * ceil.albedo;
+    {
+      albedo = ceil.albedo;
+      return true;
+    }
     int32_t ci = 0, cj = 0;
     if (!insideCell(cell_x[0] + cell_x[1] * fp.x + cell_x[2] * fp.y, ci) ||
         !insideCell(cell_y[0] + cell_y[1] * fp.x + cell_y[2] * fp.y, cj))
-      return pixelSumNear(ray, nsub, nullptr, 0);
+      return false;
     if (i != cache.i || j != cache.j || ci != cache.ci || cj != cache.cj || !cache.valid)
       cache = AlbedoCache{ true, i, j, ci, cj, albedoOfCells(ceil, i, j, ci, cj) };
-    return 0.0f + nf * cache.albedo;
+    albedo = cache.albedo;
+    return true;
   }
 
-#if defined(__SSE2__)
+  //! Sum over the `nsub` sub-samples from `ray` on of the glare of the lamps `near`[0..`nn`),
+  //! none of which has a sub-sample on its rectangle: subSampleSum()'s halo_sum, same operations
+  //! (the glare of four sub-samples at a time with SSE2, summed in sub-sample order).
+  float haloSum(const Ray* ray, int nsub, const ActiveLamp* const* near, int nn) const
+  {
+    prefetchBelow(ray, nsub);
+    float halo_sum = 0.0f;
+    int s = 0;
+#if CLN_SIM_SSE2
+    for (; s + 4 <= nsub; s += 4, ray += 4)
+    {
+      __m128 qx, qy;
+      planeDirection4(ray, qx, qy);
+      __m128 halo = _mm_setzero_ps();
+      for (int k = 0; k < nn; ++k)
+        halo = _mm_add_ps(halo, halo4(*near[k], qx, qy));
+      alignas(16) float h[4];
+      _mm_store_ps(h, halo);
+      for (int i = 0; i < 4; ++i)
+        halo_sum += h[i];
+    }
+#endif
+    for (; s < nsub; ++s, ++ray)
+    {
+      const float qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
+      const float qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      float tube = -1.0f;  // stays: no sub-sample on a rectangle
+      float halo = 0.0f;
+      for (int k = 0; k < nn; ++k)
+        lampAlong(*near[k], qx, qy, tube, halo);
+      halo_sum += halo;
+    }
+    return halo_sum;
+  }
+
+  //! pixelSumNear() of a pixel that sees no lamp and whose sub-samples may fall on a seam
+  //! (textured, visible ceiling): the seam gains of four sub-samples at a time with SSE2, summed
+  //! in sub-sample order with the other sums, as subSampleSum() does.
+  float seamPixelSum(const Ray* ray, int nsub, AlbedoCache& cache) const
+  {
+    prefetchBelow(ray, nsub);
+    float seam_sum = 0.0f, cqx = 0.0f, cqy = 0.0f;
+    int s = 0;
+#if CLN_SIM_SSE2
+    const __m128 dz = _mm_set1_ps(ceil.dz), ox4 = _mm_set1_ps(ox), oy4 = _mm_set1_ps(oy);
+    for (; s + 4 <= nsub; s += 4, ray += 4)
+    {
+      __m128 qx, qy;
+      planeDirection4(ray, qx, qy);
+      const __m128 gain = seamGain4(_mm_add_ps(ox4, _mm_mul_ps(dz, qx)), _mm_add_ps(oy4, _mm_mul_ps(dz, qy)));
+      alignas(16) float g[4], x[4], y[4];
+      _mm_store_ps(g, gain);
+      _mm_store_ps(x, qx);
+      _mm_store_ps(y, qy);
+      for (int i = 0; i < 4; ++i)
+      {
+        seam_sum += g[i];
+        cqx += x[i];
+        cqy += y[i];
+      }
+    }
+#endif
+    for (; s < nsub; ++s, ++ray)
+    {
+      const float qx = (r00 * ray->x + r01 * ray->y + r02) * upright_inv;
+      const float qy = (r10 * ray->x + r11 * ray->y + r12) * upright_inv;
+      seam_sum += seamGain(ceil, ox + ceil.dz * qx, oy + ceil.dz * qy);
+      cqx += qx;
+      cqy += qy;
+    }
+    const float k = ceil.dz / static_cast<float>(nsub);
+    float acc = 0.0f + 0.0f;  // subSampleSum(): no tube, no halo
+    acc += seam_sum * cachedAlbedo(ox + k * cqx, oy + k * cqy, cache);
+    return acc;
+  }
+
+#if CLN_SIM_SSE2
+  //! The plane directions (as planeDirection() of an upright camera) of the four rays from `ray` on.
+  void planeDirection4(const Ray* ray, __m128& qx, __m128& qy) const
+  {
+    const float* f = &ray->x;
+    const __m128 r0 = _mm_loadu_ps(f), r1 = _mm_loadu_ps(f + 4);  // x0 y0 x1 y1, x2 y2 x3 y3
+    const __m128 x = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m128 y = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m128 inv = _mm_set1_ps(upright_inv);
+    qx = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(r00), x), _mm_mul_ps(_mm_set1_ps(r01), y)),
+                               _mm_set1_ps(r02)),
+                    inv);
+    qy = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(r10), x), _mm_mul_ps(_mm_set1_ps(r11), y)),
+                               _mm_set1_ps(r12)),
+                    inv);
+  }
+
+  //! The glare lampAlong() adds for lamp `l` along four directions none of which is on its
+  //! rectangle (0 where it adds nothing).
+  __m128 halo4(const ActiveLamp& l, __m128 qx, __m128 qy) const
+  {
+    if (!(l.halo_r2 > 0.0f))
+      return _mm_setzero_ps();
+    const __m128 dz = _mm_set1_ps(l.dz);
+    const __m128 px = _mm_add_ps(_mm_set1_ps(ox), _mm_mul_ps(dz, qx));
+    const __m128 py = _mm_add_ps(_mm_set1_ps(oy), _mm_mul_ps(dz, qy));
+    __m128 in = _mm_and_ps(_mm_cmpge_ps(px, _mm_set1_ps(l.xmin)), _mm_cmple_ps(px, _mm_set1_ps(l.xmax)));
+    in = _mm_and_ps(in, _mm_and_ps(_mm_cmpge_ps(py, _mm_set1_ps(l.ymin)), _mm_cmple_ps(py, _mm_set1_ps(l.ymax))));
+    const __m128 dx = _mm_sub_ps(px, _mm_set1_ps(l.cx)), dy = _mm_sub_ps(py, _mm_set1_ps(l.cy));
+    const __m128 c = _mm_set1_ps(l.c), sn = _mm_set1_ps(l.s), msn = _mm_set1_ps(-l.s);
+    const __m128 a = _mm_add_ps(_mm_mul_ps(c, dx), _mm_mul_ps(sn, dy));
+    const __m128 b = _mm_add_ps(_mm_mul_ps(msn, dx), _mm_mul_ps(c, dy));
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 ea = _mm_max_ps(_mm_sub_ps(_mm_and_ps(a, abs_mask), _mm_set1_ps(l.hl)), zero);
+    const __m128 eb = _mm_max_ps(_mm_sub_ps(_mm_and_ps(b, abs_mask), _mm_set1_ps(l.hw)), zero);
+    const __m128 d2 = _mm_add_ps(_mm_mul_ps(ea, ea), _mm_mul_ps(eb, eb));
+    const __m128 r2 = _mm_set1_ps(l.halo_r2);
+    in = _mm_and_ps(in, _mm_cmplt_ps(d2, r2));
+    const __m128 f = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_div_ps(d2, r2));
+    return _mm_and_ps(in, _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(l.halo_gain), f), f));
+  }
+
+  //! seamGain() at four points (`x`, `y`) (m).
+  __m128 seamGain4(__m128 x, __m128 y) const
+  {
+    const __m128 inv = _mm_set1_ps(ceil.inv_tile), off = _mm_set1_ps(kTileOffset);
+    const __m128 tx = _mm_add_ps(_mm_mul_ps(x, inv), off), ty = _mm_add_ps(_mm_mul_ps(y, inv), off);
+    const __m128 fx = _mm_sub_ps(tx, _mm_cvtepi32_ps(_mm_cvttps_epi32(tx)));
+    const __m128 fy = _mm_sub_ps(ty, _mm_cvtepi32_ps(_mm_cvttps_epi32(ty)));
+    const __m128 lo = _mm_set1_ps(ceil.seam_half), hi = _mm_set1_ps(1.0f - ceil.seam_half);
+    const __m128 on = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(fx, lo), _mm_cmpgt_ps(fx, hi)),
+                                _mm_or_ps(_mm_cmplt_ps(fy, lo), _mm_cmpgt_ps(fy, hi)));
+    return _mm_or_ps(_mm_and_ps(on, _mm_set1_ps(ceil.seam_gain)), _mm_andnot_ps(on, _mm_set1_ps(1.0f)));
+  }
+#endif
+
+#if CLN_SIM_SSE2
   //! backgroundSum() of the four pixels of footprints `fp`[0..4) at once for a textured ceiling
   //! with texture variation: true and `out` = their sums when all four are decided by their
-  //! footprints, false (`out` untouched) when one needs its sub-samples.
-  bool backgroundSum4(const Footprint* fp, float nf, AlbedoCache& cache, float* out) const
+  //! footprints, false (`out` untouched) when one needs its sub-samples. `tile`: null, or the
+  //! tile (i, j) whose interior off the seams is known to hold every sub-sample of the four
+  //! (blockTile()), whose tests then need not be repeated per pixel.
+  bool backgroundSum4(const Footprint* fp, float nf, const int32_t* tile, AlbedoCache& cache, float* out) const
   {
     const __m128 fx = _mm_setr_ps(fp[0].x, fp[1].x, fp[2].x, fp[3].x);
     const __m128 fy = _mm_setr_ps(fp[0].y, fp[1].y, fp[2].y, fp[3].y);
-    const __m128 fr = _mm_setr_ps(fp[0].r, fp[1].r, fp[2].r, fp[3].r);
-    const __m128 rt = _mm_add_ps(_mm_mul_ps(fr, _mm_set1_ps(tile_per_r)), _mm_set1_ps(tile_tol));
     __m128i ti, tj, ci, cj;
-    __m128 ok = inside4(affine4(tile_x, fx, fy), rt, ceil.seam_half, ti);
-    ok = _mm_and_ps(ok, inside4(affine4(tile_y, fx, fy), rt, ceil.seam_half, tj));
-    ok = _mm_and_ps(ok, inside4(affine4(cell_x, fx, fy), _mm_set1_ps(cell_tol), 0.0f, ci));
+    __m128 ok = inside4(affine4(cell_x, fx, fy), _mm_set1_ps(cell_tol), 0.0f, ci);
+    if (tile != nullptr)
+    {
+      ti = _mm_set1_epi32(tile[0]);
+      tj = _mm_set1_epi32(tile[1]);
+    }
+    else
+    {
+      const __m128 fr = _mm_setr_ps(fp[0].r, fp[1].r, fp[2].r, fp[3].r);
+      const __m128 rt = _mm_add_ps(_mm_mul_ps(fr, _mm_set1_ps(tile_per_r)), _mm_set1_ps(tile_tol));
+      ok = _mm_and_ps(ok, inside4(affine4(tile_x, fx, fy), rt, ceil.seam_half, ti));
+      ok = _mm_and_ps(ok, inside4(affine4(tile_y, fx, fy), rt, ceil.seam_half, tj));
+    }
     ok = _mm_and_ps(ok, inside4(affine4(cell_y, fx, fy), _mm_set1_ps(cell_tol), 0.0f, cj));
     if (_mm_movemask_ps(ok) != 0xf)
       return false;
@@ -840,6 +1044,17 @@ struct CeilingRenderer::Frame
   }
 #endif
 
+  //! Whether every sub-sample of the block of footprint `bf` lies on one tile (`tile` = its i, j)
+  //! off the seams: backgroundSum()'s test, which then holds for each of its pixels.
+  bool blockTile(const Footprint& bf, int32_t* tile) const
+  {
+    if (!textured_background)
+      return false;
+    const float rt = bf.r * tile_per_r + tile_tol;
+    return offSeams(tile_x[0] + tile_x[1] * bf.x + tile_x[2] * bf.y, rt, tile[0]) &&
+           offSeams(tile_y[0] + tile_y[1] * bf.x + tile_y[2] * bf.y, rt, tile[1]);
+  }
+
   //! Whether the interval `t` +- `r` (tile units) lies off the seams of one tile; `tile` = its index.
   bool offSeams(float t, float r, int32_t& tile) const
   {
@@ -867,6 +1082,7 @@ struct CeilingRenderer::Frame
     footprintDirection(fp.x, fp.y, fp.r, qx, qy, rq);
     int nn = 0;
     bool inside = false;
+    bool halo_only = true;  // every lamp near: Cover::Halo
     float t = 0.0f;
     for (int k = 0; k < nl; ++k)
     {
@@ -874,6 +1090,7 @@ struct CeilingRenderer::Frame
       if (c == Cover::Miss)
         continue;
       inside = nn == 0 && c == Cover::Inside;
+      halo_only = halo_only && c == Cover::Halo;
       near[nn++] = lamps[k];
     }
     if (nn == 0)
@@ -885,7 +1102,15 @@ struct CeilingRenderer::Frame
         tube_sum += t;
       return tube_sum + 0.0f;
     }
-    return pixelSumNear(ray, nsub, near, nn);
+    float albedo = 0.0f;
+    if (halo_only && ceilingDecided(fp, cache, albedo))
+    {
+      // subSampleSum() with every sub-sample on the ceiling off the seams: seam gains sum to nsub
+      float acc = 0.0f + haloSum(ray, nsub, near, nn);
+      acc += static_cast<float>(nsub) * albedo;
+      return acc;
+    }
+    return pixelSumNear(ray, nsub, near, nn, cache);
   }
 
   //! Radiance of lamp `l` at `a` (m) along its long axis from its centre: the tube, or a louvre bar.
@@ -933,6 +1158,8 @@ struct CeilingRenderer::Frame
   bool textured_background = false;  //!< fast path: the ceiling seen has tiles and texture variation
   float tile_per_r = 0.0f;  //!< tile units per unit of footprint radius
   float tile_tol = 0.0f;    //!< slack of seam decisions (tile units)
+  size_t ray_row = 0;                 //!< fast path: rays per image row (prefetchBelow())
+  const Ray* rays_end = nullptr;      //!< fast path: end of the rays (prefetchBelow())
   float cell_tol = 0.0f;    //!< slack of texture cell decisions (cell units)
 };
 
@@ -947,7 +1174,9 @@ void CeilingRenderer::render(const CeilingScene& scene, const Eigen::Isometry3d&
   prepareLamps(scene.lamps, world_T_camera, options);
   prepareLamps(scene.extras, world_T_camera, options);
 
-  const Frame frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_));
+  Frame frame(world_T_camera, scene, active_, max_pixel_spread_, std::tan(max_half_angle_));
+  frame.ray_row = static_cast<size_t>(camera_.width) * static_cast<size_t>(supersample_ * supersample_);
+  frame.rays_end = rays_.data() + rays_.size();
   if (frame.upright)
     integrateFast(frame);
   else
@@ -981,6 +1210,7 @@ void CeilingRenderer::integrateFast(const Frame& frame)
   // per block of a row, a list of lamps ended by a null pointer
   const size_t list = nact + 1;
   block_lamps_.resize(static_cast<size_t>(blocks_u) * list);
+  block_tiles_.resize(3 * static_cast<size_t>(blocks_u));
   near_lamps_.resize(nact);
   for (int bv = 0; bv * kBlock < height; ++bv)
   {
@@ -995,6 +1225,8 @@ void CeilingRenderer::integrateFast(const Frame& frame)
         if (frame.mayTouch(l, qx, qy, rq))
           *lamps++ = &l;
       *lamps = nullptr;
+      int32_t* tile = block_tiles_.data() + 3 * bu;
+      tile[2] = frame.blockTile(bf, tile) ? 1 : 0;
     }
     // pixels in raster order, so that the rays and footprints stream through the cache
     const int v_end = std::min(height, (bv + 1) * kBlock);
@@ -1009,11 +1241,13 @@ void CeilingRenderer::integrateFast(const Frame& frame)
         for (int u = bu * kBlock; u < u_end; ++u)
         {
           const size_t p = static_cast<size_t>(v) * width + u;
-#if defined(__SSE2__)
+#if CLN_SIM_SSE2
           if (nl == 0 && frame.textured_background && u + 4 <= u_end)
           {
             float sums[4];
-            if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), cache, sums))
+            const int32_t* tile = block_tiles_.data() + 3 * bu;
+            if (frame.backgroundSum4(&footprint_[p], static_cast<float>(nsub), tile[2] != 0 ? tile : nullptr, cache,
+                                     sums))
             {
               for (int k = 0; k < 4; ++k)
                 rad[p + k] = sums[k] * inv_nsub;
@@ -1071,39 +1305,76 @@ void CeilingRenderer::expose(const float* src, const RenderOptions& options, std
 {
   // Vignetting, response curve, noise, quantisation.
   const int width = camera_.width, height = camera_.height;
-  const float gain = static_cast<float>(options.exposure * kGreyPerRadiance * options.contrast);
-  const float offset = static_cast<float>(128.0 + options.brightness - 128.0 * options.contrast);
-  const float vig = static_cast<float>(options.vignetting);
-  const float sigma = static_cast<float>(options.noise_sigma);
-  const float var0 = sigma * sigma;
-  const float shot = static_cast<float>(options.shot_noise);
+  Exposure e;
+  e.gain = static_cast<float>(options.exposure * kGreyPerRadiance * options.contrast);
+  e.offset = static_cast<float>(128.0 + options.brightness - 128.0 * options.contrast);
+  e.vig = static_cast<float>(options.vignetting);
+  e.sigma = static_cast<float>(options.noise_sigma);
+  e.var0 = e.sigma * e.sigma;
+  e.shot = static_cast<float>(options.shot_noise);
   // one 64-bit seed from the caller's engine per frame (consumed even without noise, so that a
   // sequence of frames draws the same numbers whatever the noise setting)
   const uint64_t seed_hi = static_cast<uint64_t>(rng() & 0xffffffffu);  // two statements: evaluation order
   const uint64_t seed_lo = static_cast<uint64_t>(rng() & 0xffffffffu);
   SplitMix64 noise((seed_hi << 32) | seed_lo);
+  const bool noisy = e.sigma > 0.0f || e.shot > 0.0f;
   const float* const gt = gauss_table_.data();
   constexpr float kFrac = 1.0f / 65536.0f;
+  float* const nrow = noise_row_.data();
   for (int v = 0; v < height; ++v)
   {
-    const float* srow = src + static_cast<size_t>(v) * width;
-    const float* vrow = vignette_shape_.data() + static_cast<size_t>(v) * width;
-    uint8_t* orow = out + static_cast<size_t>(v) * step;
-    for (int u = 0; u < width; ++u)
-    {
-      const float vg = std::max(0.0f, 1.0f - vig * vrow[u]);
-      float g = offset + gain * vg * srow[u];
-      if (sigma > 0.0f || shot > 0.0f)
+    // the row's standard normal draws first (one per pixel, in raster order): the table lookups
+    // stay out of the arithmetic below, which then goes four pixels at a time
+    if (noisy)
+      for (int u = 0; u < width; ++u)
       {
         const uint32_t r32 = static_cast<uint32_t>(noise.next() >> 32);
         const uint32_t seg = r32 >> 16;
         const float f = static_cast<float>(r32 & 0xffffu) * kFrac;
-        const float sd = shot > 0.0f ? std::sqrt(var0 + shot * std::max(g, 0.0f)) : sigma;
-        g += sd * (gt[seg] + f * (gt[seg + 1] - gt[seg]));
+        nrow[u] = gt[seg] + f * (gt[seg + 1] - gt[seg]);
       }
-      g = std::clamp(g, 0.0f, 255.0f);
-      orow[u] = static_cast<uint8_t>(g + 0.5f);
+    exposeRow(e, src + static_cast<size_t>(v) * width, vignette_shape_.data() + static_cast<size_t>(v) * width,
+              noisy ? nrow : nullptr, width, out + static_cast<size_t>(v) * step);
+  }
+}
+
+void CeilingRenderer::exposeRow(const Exposure& e, const float* srow, const float* vrow, const float* nrow, int width,
+                                uint8_t* orow)
+{
+  int u = 0;
+#if CLN_SIM_SSE2
+  // the scalar loop's operations in its order, four pixels at a time
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), vig = _mm_set1_ps(e.vig);
+  const __m128 gain = _mm_set1_ps(e.gain), offset = _mm_set1_ps(e.offset), sigma = _mm_set1_ps(e.sigma);
+  const __m128 var0 = _mm_set1_ps(e.var0), shot = _mm_set1_ps(e.shot), top = _mm_set1_ps(255.0f);
+  const __m128 half = _mm_set1_ps(0.5f);
+  for (; u + 4 <= width; u += 4)
+  {
+    const __m128 vg = _mm_max_ps(_mm_sub_ps(one, _mm_mul_ps(vig, _mm_loadu_ps(vrow + u))), zero);
+    __m128 g = _mm_add_ps(offset, _mm_mul_ps(_mm_mul_ps(gain, vg), _mm_loadu_ps(srow + u)));
+    if (nrow != nullptr)
+    {
+      const __m128 sd = e.shot > 0.0f ? _mm_sqrt_ps(_mm_add_ps(var0, _mm_mul_ps(shot, _mm_max_ps(g, zero)))) : sigma;
+      g = _mm_add_ps(g, _mm_mul_ps(sd, _mm_loadu_ps(nrow + u)));
     }
+    g = _mm_min_ps(_mm_max_ps(g, zero), top);
+    const __m128i q = _mm_cvttps_epi32(_mm_add_ps(g, half));  // 0..255
+    const __m128i q8 = _mm_packus_epi16(_mm_packs_epi32(q, q), q);
+    const int32_t four = _mm_cvtsi128_si32(q8);
+    std::memcpy(orow + u, &four, 4);
+  }
+#endif
+  for (; u < width; ++u)
+  {
+    const float vg = std::max(0.0f, 1.0f - e.vig * vrow[u]);
+    float g = e.offset + e.gain * vg * srow[u];
+    if (nrow != nullptr)
+    {
+      const float sd = e.shot > 0.0f ? std::sqrt(e.var0 + e.shot * std::max(g, 0.0f)) : e.sigma;
+      g += sd * nrow[u];
+    }
+    g = std::clamp(g, 0.0f, 255.0f);
+    orow[u] = static_cast<uint8_t>(g + 0.5f);
   }
 }
 
