@@ -755,6 +755,7 @@ void VisionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat)
   stat.add("Rejected small (reflections)", stats_.detector.rejected_small);
   stat.add("Rejected large", stats_.detector.rejected_large);
   stat.add("Rejected shape (aspect, fill)", stats_.detector.rejected_shape);
+  stat.add("Rejected duplicate (one lamp measured twice)", stats_.detector.rejected_duplicate);
   stat.add("Lamps (last frame)", stats_.detector.lamps);
   stat.add("Partial (last frame)", stats_.detector.partial);
   stat.add("Recovered (last frame)", stats_.detector.recovered);

@@ -678,6 +678,9 @@ bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
 //! threshold, so that nothing is trimmed and the glare's outline is measured as the lamp's. When
 //! that ring's level is less than halfway from the background to the mask's own peak (the high
 //! quantile of the pixels in `mask`, the lamp's plateau), the peak is the lamp level.
+//! Grey level from which a mask's peak counts as clipped by the sensor (8-bit frames).
+constexpr double kClippedLevel = 250.0;
+
 bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
                                          Levels& levels)
 {
@@ -695,7 +698,9 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
   if (n == 0)
     return false;
   const double peak = histogramQuantile(h, n, 0.9), background = levels.background(0);
-  if (levels.lamp(0) >= background + 0.5 * (peak - background))
+  // Only a lamp clipped by the sensor spreads glare over its outline that way; an unclipped one
+  // keeps its ring's level (its plateau is what the ring sees).
+  if (peak < kClippedLevel || levels.lamp(0) >= background + 0.5 * (peak - background))
     return false;
   levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
   return true;
@@ -1560,8 +1565,36 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
   }
 }
 
+namespace
+{
+//! Whether a and b are one lamp measured twice: centres closer than half the narrower width, axes
+//! within 10 deg (distinct lamps, even of twin rows, are further apart than their widths).
+bool sameLamp(const LampDetection& a, const LampDetection& b)
+{
+  double dt = std::fabs(a.theta - b.theta);
+  dt = std::min(dt, M_PI - dt);
+  return std::hypot(a.u - b.u, a.v - b.v) < 0.5 * std::min(a.width, b.width) && dt < 10.0 * M_PI / 180.0;
+}
+}  // namespace
+
 void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetection>& lamps)
 {
+  // Two components of one lamp (its core and a ring of glare around it) can each be measured as
+  // that lamp: one lamp is reported once, by its better measurement.
+  for (LampDetection& l : lamps)
+    if (sameLamp(l, det))
+    {
+      ++stats.rejected_duplicate;
+      // the better measurement stays: a whole lamp before a partial one, then the more reliable
+      const bool better = (!det.partial && l.partial) || (det.partial == l.partial && det.reliability > l.reliability);
+      if (better)
+      {
+        stats.partial += (det.partial ? 1 : 0) - (l.partial ? 1 : 0);
+        stats.recovered += (det.recovered ? 1 : 0) - (l.recovered ? 1 : 0);
+        l = det;
+      }
+      return;
+    }
   lamps.push_back(det);
   ++stats.lamps;
   stats.partial += det.partial ? 1 : 0;
@@ -1584,6 +1617,71 @@ int boxGap(const RunComponent& a, const RunComponent& b)
   const int dx = std::max({ 0, b.x_min - a.x_max, a.x_min - b.x_max });
   const int dy = std::max({ 0, b.y_min - a.y_max, a.y_min - b.y_max });
   return std::max(dx, dy);
+}
+
+//! Axis of a component from the second moments of its pixels (raw image).
+struct ComponentAxis
+{
+  double cx = 0.0, cy = 0.0;  //!< centroid (px)
+  double angle = 0.0;         //!< direction of the long axis (rad, mod pi)
+  double length = 0.0;        //!< length of the equivalent rectangle along the axis (px)
+  double elongation = 1.0;    //!< sqrt of the ratio of the moments' eigenvalues (>= 1)
+};
+
+ComponentAxis axisOf(const RunLabeler& labeler, const RunComponent& c)
+{
+  double n = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0;
+  auto squares = [](double k) { return k * (k + 1.0) * (2.0 * k + 1.0) / 6.0; };  // 0^2 + ... + k^2
+  for (int32_t r = c.first_run; r >= 0; r = labeler.runs()[r].next)
+  {
+    const PixelRun& run = labeler.runs()[r];
+    const double cnt = run.x1 - run.x0, y = run.y;
+    const double x_sum = cnt * (run.x0 + run.x1 - 1) * 0.5;
+    n += cnt;
+    sx += x_sum;
+    sy += cnt * y;
+    sxx += squares(run.x1 - 1.0) - squares(run.x0 - 1.0);
+    syy += cnt * y * y;
+    sxy += y * x_sum;
+  }
+  ComponentAxis a;
+  if (n <= 0.0)
+    return a;
+  a.cx = sx / n;
+  a.cy = sy / n;
+  const double mxx = sxx / n - a.cx * a.cx + 1.0 / 12.0, myy = syy / n - a.cy * a.cy + 1.0 / 12.0;
+  const double mxy = sxy / n - a.cx * a.cy;
+  const double mean = 0.5 * (mxx + myy), diff = std::hypot(0.5 * (mxx - myy), mxy);
+  const double major = mean + diff, minor = std::max(mean - diff, 1e-9);
+  a.angle = 0.5 * std::atan2(2.0 * mxy, mxx - myy);
+  a.length = std::sqrt(12.0 * major);
+  a.elongation = std::sqrt(major / minor);
+  return a;
+}
+
+//! Elongation from which a component's axis counts (a tube is a strip; a square blob has none).
+constexpr double kTubeElongation = 2.0;
+//! Largest angle between the axes of two tubes of one lamp (lens distortion bends them apart a
+//! little at the image border).
+constexpr double kTubeAngleTolerance = 10.0 * M_PI / 180.0;
+
+//! Two strips can be the tubes of one lamp only side by side: parallel, of similar length, their
+//! centres offset across their axes (two bright signs at an angle, or one behind the other, are
+//! not). Components without a clear axis are not judged here (the union's shape tests are).
+bool tubesSideBySide(const RunLabeler& labeler, const RunComponent& a, const RunComponent& b)
+{
+  const ComponentAxis ta = axisOf(labeler, a), tb = axisOf(labeler, b);
+  if (ta.elongation < kTubeElongation || tb.elongation < kTubeElongation)
+    return true;
+  double d = std::fabs(ta.angle - tb.angle);
+  d = std::min(d, M_PI - d);
+  if (d > kTubeAngleTolerance)
+    return false;
+  const double shorter = std::min(ta.length, tb.length), longer = std::max(ta.length, tb.length);
+  if (shorter < 0.7 * longer)
+    return false;
+  const double along = std::fabs((tb.cx - ta.cx) * std::cos(ta.angle) + (tb.cy - ta.cy) * std::sin(ta.angle));
+  return along <= 0.25 * longer;
 }
 
 //! a with the area and bounding box of a and b together (its own run list: b's is the partner).
@@ -1627,7 +1725,7 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       if (used[j])
         continue;
       const int vb = areaVerdict(b);
-      if (boxGap(a, b) > gap)
+      if (boxGap(a, b) > gap || !tubesSideBySide(labeler, a, b))
         continue;
       const RunComponent u = unionOf(a, b);
       if (areaVerdict(u) != 0)

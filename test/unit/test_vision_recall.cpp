@@ -65,25 +65,36 @@ struct Counts
   double err_sum = 0.0, err_max = 0.0;
 };
 
+//! Renders `frames` views of `sc` from random poses (drawn with `seed`; frame k's sensor noise
+//! seeded `noise_base + k`), runs each through `pipeline` and calls visit(pose, detections).
+template <class Visit>
+void forRandomViews(const CameraModel& cam, const CeilingScene& sc, const RenderOptions& opt, LampPipeline& pipeline,
+                    int frames, unsigned seed, unsigned noise_base, Visit visit)
+{
+  CeilingRenderer renderer(cam);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(-4.0, 4.0), uy(-1.0, 1.0), uyaw(-M_PI, M_PI);
+  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
+  for (int k = 0; k < frames; ++k)
+  {
+    const Eigen::Isometry3d pose = upwardCameraPose(ux(rng), uy(rng), uyaw(rng), kCameraZ);
+    std::mt19937 noise(noise_base + static_cast<unsigned>(k));
+    renderer.render(sc, pose, opt, noise, px.data(), static_cast<size_t>(cam.width));
+    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
+    visit(pose, pipeline.process(view, cam, k, kCameraZ));
+  }
+}
+
 Counts count(const Style& st, const LampDetectorParams& params)
 {
   const CameraModel cam = referenceWideLens(176, 144);
-  CeilingRenderer renderer(cam);
   const CeilingScene sc = scene(st);
   LampPipeline pipeline;
   pipeline.setDetectorParams(params);
   pipeline.setMapLampSizes({ { st.length, st.width } }, st.ceiling);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> ux(-4.0, 4.0), uy(-1.0, 1.0), uyaw(-M_PI, M_PI);
-  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
   Counts n;
-  for (int k = 0; k < 40; ++k)
-  {
-    const Eigen::Isometry3d pose = upwardCameraPose(ux(rng), uy(rng), uyaw(rng), kCameraZ);
-    std::mt19937 noise(200 + k);
-    renderer.render(sc, pose, RenderOptions(), noise, px.data(), static_cast<size_t>(cam.width));
-    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
-    const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
+  forRandomViews(cam, sc, RenderOptions(), pipeline, 40, 5, 200,
+                 [&](const Eigen::Isometry3d& pose, const std::vector<LampDetection>& d) {
     for (const CeilingLamp& l : sc.lamps)
     {
       const LampTruth t = projectLamp(cam, pose, l);
@@ -106,7 +117,7 @@ Counts count(const Style& st, const LampDetectorParams& params)
       ++n.signs;
       n.signs_detected += nearestDetection(d, t.u, t.v, 0.5 * t.length_px + 5.0) != nullptr;
     }
-  }
+  });
   return n;
 }
 
@@ -153,20 +164,11 @@ SizedCounts countSized(const CeilingScene& sc, const std::vector<std::pair<doubl
                        const RenderOptions& opt)
 {
   const CameraModel cam = referenceWideLens(352, 288);
-  CeilingRenderer renderer(cam);
   LampPipeline pipeline;
   pipeline.setMapLampSizes(sizes, sc.ceiling_z);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> ux(-4.0, 4.0), uy(-1.0, 1.0), uyaw(-M_PI, M_PI);
-  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
   SizedCounts n;
-  for (int k = 0; k < 60; ++k)
-  {
-    const Eigen::Isometry3d pose = upwardCameraPose(ux(rng), uy(rng), uyaw(rng), kCameraZ);
-    std::mt19937 noise(300 + k);
-    renderer.render(sc, pose, opt, noise, px.data(), static_cast<size_t>(cam.width));
-    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
-    const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
+  forRandomViews(cam, sc, opt, pipeline, 60, 7, 300,
+                 [&](const Eigen::Isometry3d& pose, const std::vector<LampDetection>& d) {
     for (const CeilingLamp& l : sc.lamps)
     {
       const LampTruth t = projectLamp(cam, pose, l);
@@ -180,7 +182,7 @@ SizedCounts countSized(const CeilingScene& sc, const std::vector<std::pair<doubl
       n.err_max = std::max(n.err_max, std::hypot(m->u - t.u, m->v - t.v));
       n.sized += std::abs(m->length / t.length_px - 1.0) < 0.15 && std::abs(m->width / t.width_px - 1.0) < 0.15;
     }
-  }
+  });
   return n;
 }
 

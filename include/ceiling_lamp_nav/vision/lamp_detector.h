@@ -95,6 +95,7 @@ struct DetectorStats
   int rejected_small = 0;     //!< below min_area (reflections)
   int rejected_large = 0;     //!< above max_area
   int rejected_shape = 0;     //!< failed the shape tests (aspect ratio, fill, visible part too wide)
+  int rejected_duplicate = 0; //!< a second measurement of a lamp already reported
   int lamps = 0;              //!< lamps reported
   int partial = 0;            //!< of which partial
   int recovered = 0;          //!< of which recovered
