@@ -85,6 +85,26 @@ void forRandomViews(const CameraModel& cam, const CeilingScene& sc, const Render
   }
 }
 
+//! Calls found(truth, detection) for every lamp of `sc` fully in view from `pose` whose nearest
+//! detection within `radius` px is a whole lamp; returns how many lamps were fully in view.
+template <class Found>
+int forWholeMatches(const CameraModel& cam, const Eigen::Isometry3d& pose, const CeilingScene& sc,
+                    const std::vector<LampDetection>& d, double radius, Found found)
+{
+  int full = 0;
+  for (const CeilingLamp& l : sc.lamps)
+  {
+    const LampTruth t = projectLamp(cam, pose, l);
+    if (!t.fully_visible)
+      continue;
+    ++full;
+    const LampDetection* m = nearestDetection(d, t.u, t.v, radius);
+    if (m && !m->partial)
+      found(t, *m);
+  }
+  return full;
+}
+
 Counts count(const Style& st, const LampDetectorParams& params)
 {
   const CameraModel cam = referenceWideLens(176, 144);
@@ -95,20 +115,12 @@ Counts count(const Style& st, const LampDetectorParams& params)
   Counts n;
   forRandomViews(cam, sc, RenderOptions(), pipeline, 40, 5, 200,
                  [&](const Eigen::Isometry3d& pose, const std::vector<LampDetection>& d) {
-    for (const CeilingLamp& l : sc.lamps)
-    {
-      const LampTruth t = projectLamp(cam, pose, l);
-      if (!t.fully_visible)
-        continue;
-      ++n.full;
-      const LampDetection* m = nearestDetection(d, t.u, t.v, 3.0);
-      if (!m || m->partial)
-        continue;
+    n.full += forWholeMatches(cam, pose, sc, d, 3.0, [&](const LampTruth& t, const LampDetection& m) {
       ++n.found;
-      const double e = std::hypot(m->u - t.u, m->v - t.v);
+      const double e = std::hypot(m.u - t.u, m.v - t.v);
       n.err_sum += e;
       n.err_max = std::max(n.err_max, e);
-    }
+    });
     for (const CeilingLamp& e : sc.extras)
     {
       const LampTruth t = projectLamp(cam, pose, e);
@@ -169,19 +181,11 @@ SizedCounts countSized(const CeilingScene& sc, const std::vector<std::pair<doubl
   SizedCounts n;
   forRandomViews(cam, sc, opt, pipeline, 60, 7, 300,
                  [&](const Eigen::Isometry3d& pose, const std::vector<LampDetection>& d) {
-    for (const CeilingLamp& l : sc.lamps)
-    {
-      const LampTruth t = projectLamp(cam, pose, l);
-      if (!t.fully_visible)
-        continue;
-      ++n.full;
-      const LampDetection* m = nearestDetection(d, t.u, t.v, 1.5);
-      if (!m || m->partial)
-        continue;
+    n.full += forWholeMatches(cam, pose, sc, d, 1.5, [&](const LampTruth& t, const LampDetection& m) {
       ++n.found;
-      n.err_max = std::max(n.err_max, std::hypot(m->u - t.u, m->v - t.v));
-      n.sized += std::abs(m->length / t.length_px - 1.0) < 0.15 && std::abs(m->width / t.width_px - 1.0) < 0.15;
-    }
+      n.err_max = std::max(n.err_max, std::hypot(m.u - t.u, m.v - t.v));
+      n.sized += std::abs(m.length / t.length_px - 1.0) < 0.15 && std::abs(m.width / t.width_px - 1.0) < 0.15;
+    });
   });
   return n;
 }
