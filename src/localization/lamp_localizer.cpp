@@ -534,7 +534,7 @@ void LampLocalizer::remeasureAtLampHeight(const LampImage& image, const std::vec
 }
 
 LampLocalizer::LabelCounts LampLocalizer::countOutcomes(const std::vector<LampLabel>& labels,
-                                                        const std::vector<LampObservation>& obs)
+                                                        const std::vector<LampObservation>& obs, const Pose2d& x)
 {
   LabelCounts n;
   for (std::size_t i = 0; i < labels.size(); ++i)
@@ -550,11 +550,22 @@ LampLocalizer::LabelCounts LampLocalizer::countOutcomes(const std::vector<LampLa
       // small to use is often ambiguous (its sigma spans two lamps) however good the pose is.
       case LabelOutcome::Ambiguous:
         ++stats_.ambiguous;
-        n.gate_failures += obs[i].usable ? 1 : 0;
+        n.ambiguous += obs[i].usable ? 1 : 0;
         break;
       case LabelOutcome::GateFailed:
         ++stats_.gate_failed;
-        n.gate_failures += obs[i].usable ? 1 : 0;
+        if (obs[i].usable)
+        {
+          // How far the lamp is from the map where the pose puts it: the health tells a pose that
+          // is wrong from a covariance that is too small by this (HealthParams::gate_min_offset).
+          ++n.gate_failures;
+          const double c = std::cos(x.yaw), s = std::sin(x.yaw);
+          const Eigen::Vector2d& p = obs[i].z.position;
+          const double wx = x.x + c * p.x() - s * p.y(), wy = x.y + s * p.x() + c * p.y();
+          const int j = queries_.nearestLamp(wx, wy);
+          if (j >= 0)
+            n.gate_offset = std::min(n.gate_offset, std::hypot(map_.lamps[j].x - wx, map_.lamps[j].y - wy));
+        }
         break;
       case LabelOutcome::NoCandidate:
         ++stats_.no_candidate;
@@ -638,7 +649,7 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   double inflation = 1.0;
   associateWithRetry(image, obs, &pred, &labels, &chosen, &inflation);
   remeasureAtLampHeight(image, chosen, plane_z_default, &obs);
-  LabelCounts counts = countOutcomes(labels, obs);
+  LabelCounts counts = countOutcomes(labels, obs, pred.x);
   ++stats_.images;
   res.labels = labels;
   res.expected_in_view = expectedInView(image.camera, pred.x);
@@ -774,6 +785,8 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, const 
   e.used_full = counts.used_full;
   e.used_partial = counts.used_partial;
   e.gate_failures = counts.gate_failures;
+  e.ambiguous = counts.ambiguous;
+  e.gate_offset = counts.gate_offset;
   e.position_sigma = maxPositionSigma(P_.topLeftCorner<3, 3>());
   if (!health_.update(e))
     return;

@@ -1,5 +1,7 @@
 #include "ceiling_lamp_nav/localization/localization_health.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace ceiling_lamp_nav
@@ -39,14 +41,23 @@ void LocalizationHealth::reset(double t)
   since_ = t;
   dist_unmatched_expected_ = 0.0;
   gate_failure_streak_ = 0;
+  unconfirmed_streak_ = 0;
+  streak_offset_ = 0.0;
   match_streak_ = 0;
+}
+
+std::string LocalizationHealth::contradiction(int images) const
+{
+  std::string by;
+  if (std::isfinite(streak_offset_))
+    by = " by at least " + fmt(streak_offset_) + " m";
+  return "lamps in view failed the gate" + by + " in " + std::to_string(images) + " consecutive images";
 }
 
 std::string LocalizationHealth::lostReason(double sigma) const
 {
   if (gate_failure_streak_ >= params_.lost_gate_failures)
-    return "innovations too large: lamps in view failed the gate or were ambiguous in " +
-           std::to_string(gate_failure_streak_) + " consecutive images";
+    return "innovations too large: " + contradiction(gate_failure_streak_);
   if (dist_unmatched_expected_ >= params_.lost_distance)
     return "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
   if (sigma >= params_.lost_sigma)
@@ -57,8 +68,10 @@ std::string LocalizationHealth::lostReason(double sigma) const
 std::string LocalizationHealth::degradedReason(double sigma) const
 {
   if (gate_failure_streak_ >= params_.degraded_gate_failures)
-    return "lamps in view failed the gate or were ambiguous in " + std::to_string(gate_failure_streak_) +
-           " consecutive images";
+    return contradiction(gate_failure_streak_);
+  if (unconfirmed_streak_ >= params_.lost_gate_failures)
+    return "lamps in view failed the gate by less than " + fmt(params_.gate_min_offset) + " m or were ambiguous in " +
+           std::to_string(unconfirmed_streak_) + " consecutive images: the pose is not confirmed";
   if (dist_unmatched_expected_ >= params_.degraded_distance)
     return "no lamp matched for " + fmt(dist_unmatched_expected_) + " m while lamps were expected in view";
   if (sigma >= params_.degraded_sigma)
@@ -73,14 +86,26 @@ void LocalizationHealth::accumulate(const HealthEvidence& e)
     last_match_t_ = e.t;
     dist_unmatched_expected_ = 0.0;
     gate_failure_streak_ = 0;
+    unconfirmed_streak_ = 0;
     ++match_streak_;
     return;
   }
   match_streak_ = 0;
   if (e.expected > 0)
     dist_unmatched_expected_ += e.distance;
-  if (e.gate_failures > 0)
+  if (e.gate_failures + e.ambiguous == 0)
+    return;  // no lamp that could correct the pose: no evidence either way
+  // A lamp that agrees with the pose within gate_min_offset, or that two map lamps explain, says
+  // the pose is right and its covariance too small: it ends a contradiction, it is none.
+  const bool contradicts = e.gate_failures > 0 && e.ambiguous == 0 && !(e.gate_offset < params_.gate_min_offset);
+  if (contradicts)
+  {
+    streak_offset_ = gate_failure_streak_ == 0 ? e.gate_offset : std::min(streak_offset_, e.gate_offset);
     ++gate_failure_streak_;
+  }
+  else
+    gate_failure_streak_ = 0;
+  ++unconfirmed_streak_;
 }
 
 void LocalizationHealth::change(double t, LocalizationState to, const std::string& reason)
@@ -155,6 +180,7 @@ void LocalizationHealth::relocalized(double t, const std::string& reason)
   last_match_t_ = t;
   dist_unmatched_expected_ = 0.0;
   gate_failure_streak_ = 0;
+  unconfirmed_streak_ = 0;
   match_streak_ = 1;
 }
 

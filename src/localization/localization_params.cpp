@@ -213,6 +213,8 @@ void addHealth(ParamTable<C>& t)
            [](C& c) -> int& { return c.filter.health.degraded_gate_failures; })
       .add(paramSpec("lost_gate_failures", "count", "same -> LOST (innovations too large); at least degraded_gate_failures", ParamRange::atLeast(1)),
            [](C& c) -> int& { return c.filter.health.lost_gate_failures; })
+      .add(paramSpec("gate_min_offset", "m", "a lamp that failed the gate contradicts the pose only this far from the nearest map lamp (less: the covariance is too small, the pose is not wrong)", kNonNegative),
+           [](C& c) -> double& { return c.filter.health.gate_min_offset; })
       .add(paramSpec("degraded_sigma", "m", "position 1-sigma (largest axis) above this -> DEGRADED", kPositive),
            [](C& c) -> double& { return c.filter.health.degraded_sigma; })
       .add(paramSpec("recover_sigma", "m", "DEGRADED -> OK needs the position 1-sigma below this (hysteresis; at most degraded_sigma)", kPositive),

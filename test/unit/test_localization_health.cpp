@@ -58,17 +58,106 @@ TEST(LocalizationHealth, GateFailuresDegradeThenLoseWithTheirReasons)
   EXPECT_EQ(h.state(), LocalizationState::Ok);
   EXPECT_FALSE(h.update(image(t, 0, 1)));
   EXPECT_EQ(h.state(), LocalizationState::Degraded);
-  EXPECT_EQ(h.reason(), "lamps in view failed the gate or were ambiguous in 3 consecutive images");
+  EXPECT_EQ(h.reason(), "lamps in view failed the gate in 3 consecutive images");
   EXPECT_EQ(h.lastChange().from, LocalizationState::Ok);
   EXPECT_EQ(h.lastChange().to, LocalizationState::Degraded);
   t = feed(h, t + 0.1, 6, 0, 1);
   EXPECT_EQ(h.state(), LocalizationState::Degraded);
   EXPECT_TRUE(h.update(image(t, 0, 1))) << "the tenth in a row enters LOST, once";
   EXPECT_EQ(h.state(), LocalizationState::Lost);
-  EXPECT_EQ(h.reason(), "innovations too large: lamps in view failed the gate or were ambiguous in 10 consecutive images");
+  EXPECT_EQ(h.reason(), "innovations too large: lamps in view failed the gate in 10 consecutive images");
   EXPECT_EQ(h.lastChange().reason, h.reason());
   EXPECT_FALSE(h.update(image(t + 0.1, 0, 1))) << "LOST is not entered again";
   EXPECT_EQ(h.changes(), 2u);
+}
+
+//! One image whose usable lamps failed the gate `offset` m from the nearest map lamp.
+HealthEvidence failed(double t, double offset, int ambiguous = 0)
+{
+  HealthEvidence e = image(t, 0, 1);
+  e.gate_offset = offset;
+  e.ambiguous = ambiguous;
+  return e;
+}
+
+TEST(LocalizationHealth, LampsThatFailTheGateByLittleAreNoContradiction)
+{
+  HealthParams p;  // gate_min_offset 0.03 m, degraded after 3, lost after 10
+  LocalizationHealth h(p);
+  h.reset(0.0);
+  double t = feed(h, 0.1, 3, 1);
+  // 2 cm off with a covariance of 1 mm: the covariance is too small, the pose is not wrong.
+  for (int k = 0; k < p.lost_gate_failures - 1; ++k, t += 0.1)
+    h.update(failed(t, 0.02));
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  EXPECT_EQ(h.changes(), 0u);
+  // Not confirmed for lost_gate_failures images: DEGRADED, never LOST on that alone.
+  EXPECT_FALSE(h.update(failed(t, 0.02)));
+  EXPECT_EQ(h.state(), LocalizationState::Degraded);
+  EXPECT_EQ(h.reason(),
+            "lamps in view failed the gate by less than 0.03 m or were ambiguous in 10 consecutive images: the pose is "
+            "not confirmed");
+  for (int k = 0; k < 30; ++k)
+    EXPECT_FALSE(h.update(failed(t += 0.1, 0.02)));
+  EXPECT_EQ(h.state(), LocalizationState::Degraded);
+  EXPECT_EQ(h.changes(), 1u);
+}
+
+TEST(LocalizationHealth, LampsFarFromTheMapContradictThePose)
+{
+  LocalizationHealth h;
+  h.reset(0.0);
+  double t = feed(h, 0.1, 3, 1);
+  h.update(failed(t, 0.45));
+  h.update(failed(t + 0.1, 0.40));
+  EXPECT_EQ(h.state(), LocalizationState::Ok) << "two in a row are still no evidence";
+  h.update(failed(t + 0.2, 0.50));
+  EXPECT_EQ(h.state(), LocalizationState::Degraded);
+  EXPECT_EQ(h.reason(), "lamps in view failed the gate by at least 0.40 m in 3 consecutive images");
+  t += 0.3;
+  for (int k = 0; k < 6; ++k, t += 0.1)
+    EXPECT_FALSE(h.update(failed(t, 0.45)));
+  EXPECT_TRUE(h.update(failed(t, 0.45)));
+  EXPECT_EQ(h.reason(), "innovations too large: lamps in view failed the gate by at least 0.40 m in 10 consecutive images");
+  // Just above the bound counts too: a pose 4 cm off with a 1 mm sigma is lost, however close.
+  LocalizationHealth g;
+  g.reset(0.0);
+  for (int k = 0; k < 10; ++k)
+    g.update(failed(0.1 * (k + 1), 0.031));
+  EXPECT_EQ(g.state(), LocalizationState::Lost);
+}
+
+TEST(LocalizationHealth, ALampThatAgreesEndsAContradiction)
+{
+  LocalizationHealth h;
+  h.reset(0.0);
+  double t = feed(h, 0.1, 3, 1);
+  for (int k = 0; k < 3; ++k)
+  {
+    // Two images far off, then one whose failed lamp lies close to a map lamp (or is ambiguous:
+    // two map lamps explain it): never three contradictions in a row (nine images unconfirmed,
+    // below lost_gate_failures).
+    h.update(failed(t, 0.5));
+    h.update(failed(t + 0.1, 0.5));
+    h.update(k % 2 ? failed(t + 0.2, 0.01) : failed(t + 0.2, 0.5, 1));
+    t += 0.3;
+    EXPECT_EQ(h.state(), LocalizationState::Ok) << k;
+  }
+  t = feed(h, t, 1, 1);  // a match resets both counts
+  h.update(failed(t, 0.5));
+  h.update(failed(t + 0.1, 0.5));
+  EXPECT_EQ(h.state(), LocalizationState::Ok);
+  EXPECT_EQ(h.changes(), 0u);
+  // Ambiguous lamps alone, image after image: not confirmed, so DEGRADED after lost_gate_failures.
+  HealthEvidence amb = image(t, 0);
+  amb.ambiguous = 1;
+  LocalizationHealth g;
+  g.reset(0.0);
+  for (int k = 0; k < 9; ++k)
+    g.update(amb);
+  EXPECT_EQ(g.state(), LocalizationState::Ok);
+  g.update(amb);
+  EXPECT_EQ(g.state(), LocalizationState::Degraded);
 }
 
 TEST(LocalizationHealth, LostLeavesOnlyThroughDegradedWithEvidenceAndDwell)

@@ -41,6 +41,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -226,7 +227,10 @@ private:
   //! Outcome counts of one image's labels.
   struct LabelCounts
   {
-    int used_full = 0, used_partial = 0, gate_failures = 0;
+    int used_full = 0, used_partial = 0, gate_failures = 0, ambiguous = 0;
+    //! (m) of the usable lamps that failed the gate, the smallest distance between where the
+    //! predicted pose puts one and the nearest map lamp (HealthEvidence::gate_offset)
+    double gate_offset = std::numeric_limits<double>::infinity();
   };
   //! What one stacked update says about the noise: NIS and its parts expected from the
   //! prediction (tr S^-1 H P Hᵀ) and from the measurements (tr S^-1 R).
@@ -246,7 +250,8 @@ private:
   std::vector<LampObservation> observe(const LampImage& image, bool old, double plane_z) const;
   void remeasureAtLampHeight(const LampImage& image, const std::vector<AssociationCandidate>& chosen, double plane_z,
                              std::vector<LampObservation>* obs) const;
-  LabelCounts countOutcomes(const std::vector<LampLabel>& labels, const std::vector<LampObservation>& obs);
+  LabelCounts countOutcomes(const std::vector<LampLabel>& labels, const std::vector<LampObservation>& obs,
+                            const Pose2d& x);
   bool correct(const LampImage& image, const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                const std::vector<AssociationCandidate>& chosen, double inflation, Prediction* pred,
                LocalizationResult* res);
