@@ -676,8 +676,10 @@ bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
 //! clipped at 255 with a halo of 200 at its edge): the ring inside the mask is then on the
 //! glare, not on the lamp, and the midpoint of its level and the background's lies below the
 //! threshold, so that nothing is trimmed and the glare's outline is measured as the lamp's. When
-//! that ring's level is less than halfway from the background to the mask's own peak (the high
-//! quantile of the pixels in `mask`, the lamp's plateau), the peak is the lamp level.
+//! the mask's own peak (the high quantile of the pixels in `mask`, the lamp's plateau) is clipped
+//! and that ring is not, the ring lies on the glare (or on the lamp's soft edge) and the peak is
+//! the lamp level. The ring may be brighter than halfway to the peak: in a small image the ring
+//! 2 px inside the mask of a lamp 17 px wide is on glare of 190 grey.
 //! Grey level from which a mask's peak counts as clipped by the sensor (8-bit frames).
 constexpr double kClippedLevel = 250.0;
 
@@ -697,10 +699,11 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
   }
   if (n == 0)
     return false;
-  const double peak = histogramQuantile(h, n, 0.9), background = levels.background(0);
+  const double peak = histogramQuantile(h, n, 0.9);
   // Only a lamp clipped by the sensor spreads glare over its outline that way; an unclipped one
-  // keeps its ring's level (its plateau is what the ring sees).
-  if (peak < kClippedLevel || levels.lamp(0) >= background + 0.5 * (peak - background))
+  // keeps its ring's level (its plateau is what the ring sees), and so does a clipped one whose
+  // ring is clipped too (the ring is on its plateau).
+  if (peak < kClippedLevel || levels.lamp(0) >= kClippedLevel)
     return false;
   levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
   return true;
@@ -1567,13 +1570,28 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
 
 namespace
 {
-//! Whether a and b are one lamp measured twice: centres closer than half the narrower width, axes
-//! within 10 deg (distinct lamps, even of twin rows, are further apart than their widths).
+//! Whether a and b are one lamp measured twice: axes within 10 deg, centres less than half the
+//! narrower width apart across the axis and less than half the shorter length along it (their
+//! rectangles overlap; distinct lamps, even of twin rows or end to end in a row, do not). A ring
+//! of glare that ends short of the image border is shorter than the lamp it surrounds, its centre
+//! off along the axis.
 bool sameLamp(const LampDetection& a, const LampDetection& b)
 {
   double dt = std::fabs(a.theta - b.theta);
   dt = std::min(dt, M_PI - dt);
-  return std::hypot(a.u - b.u, a.v - b.v) < 0.5 * std::min(a.width, b.width) && dt < 10.0 * M_PI / 180.0;
+  const double du = b.u - a.u, dv = b.v - a.v, c = std::cos(a.theta), s = std::sin(a.theta);
+  const double along = std::fabs(du * c + dv * s), across = std::fabs(dv * c - du * s);
+  return across < 0.5 * std::min(a.width, b.width) && along < 0.5 * std::min(a.length, b.length) &&
+         dt < 10.0 * M_PI / 180.0;
+}
+
+//! Whether a is the core of the lamp b's ring surrounds: the two are one lamp (sameLamp) and a's
+//! raw box is the smaller. The ring lies around the core, its box beyond the core's by the glare
+//! on every side but where the image border cuts both (the ring then may end a few px short of
+//! the border, the core does not).
+bool coreOf(const LampDetection& a, const LampDetection& b)
+{
+  return static_cast<long>(a.bbox_w) * a.bbox_h < static_cast<long>(b.bbox_w) * b.bbox_h;
 }
 }  // namespace
 
@@ -1585,8 +1603,10 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
     if (sameLamp(l, det))
     {
       ++stats.rejected_duplicate;
-      // the better measurement stays: a whole lamp before a partial one, then the more reliable
-      const bool better = (!det.partial && l.partial) || (det.partial == l.partial && det.reliability > l.reliability);
+      // The core stays, whole or cut by the border: the ring's outline is the glare's, trimmed
+      // to the lamp's edge, and where the border cuts the lamp the ring may end short of it and
+      // take the lamp for whole (its centre then lies up to half a lamp off).
+      const bool better = coreOf(det, l);
       if (better)
       {
         stats.partial += (det.partial ? 1 : 0) - (l.partial ? 1 : 0);

@@ -4,7 +4,8 @@
 // known. Every fully visible lamp is found, accurately, and exit signs beside them are not.
 // At 352x288: two tubes that are each as large as a lamp of the map (it also has a narrow
 // single-tube lamp) are one lamp, and lamps with glare above the threshold around them are
-// measured at their own edge.
+// measured at their own edge, at 176x144 too. At 480x360: a long glaring lamp cut by the border
+// is not reported whole by the ring of its glare.
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
@@ -173,9 +174,8 @@ struct SizedCounts
 };
 
 SizedCounts countSized(const CeilingScene& sc, const std::vector<std::pair<double, double>>& sizes,
-                       const RenderOptions& opt)
+                       const RenderOptions& opt, const CameraModel& cam = referenceWideLens(352, 288))
 {
-  const CameraModel cam = referenceWideLens(352, 288);
   LampPipeline pipeline;
   pipeline.setMapLampSizes(sizes, sc.ceiling_z);
   SizedCounts n;
@@ -239,6 +239,104 @@ TEST(DetectorRecall, GlaringLampsAreMeasuredAtTheirEdge)
   const SizedCounts n = countSized(sc, { { 1.33, 0.35 } }, opt);
   std::printf("[score] glaring lamps: full lamps %d found %d sized %d, error max %.3f px\n", n.full, n.found, n.sized,
               n.err_max);
+  ASSERT_GE(n.full, 15);
+  EXPECT_GE(n.found, 0.9 * n.full);
+  EXPECT_GE(n.sized, 0.9 * n.full);
+}
+
+namespace
+{
+//! Lamps of `sc` in view over 240 random poses of a 480x360 camera: how many whole detections
+//! (not partial) lie near a lamp (within half its length), and how many of those are more than
+//! `tolerance` px off its centre; and how many lamps cut by the border have such a whole detection.
+struct WholeClaims
+{
+  int whole = 0, off = 0, cut_lamps = 0, cut_called_whole = 0;
+  double err_max = 0.0;
+};
+
+WholeClaims countWholeClaims(const CeilingScene& sc, const std::vector<std::pair<double, double>>& sizes,
+                             const RenderOptions& opt, double tolerance)
+{
+  const CameraModel cam = referenceWideLens(480, 360);
+  LampPipeline pipeline;
+  pipeline.setMapLampSizes(sizes, sc.ceiling_z);
+  WholeClaims n;
+  forRandomViews(cam, sc, opt, pipeline, 240, 11, 400,
+                 [&](const Eigen::Isometry3d& pose, const std::vector<LampDetection>& d) {
+    for (const CeilingLamp& l : sc.lamps)
+    {
+      const LampTruth t = projectLamp(cam, pose, l);
+      if (!t.in_view)
+        continue;
+      n.cut_lamps += t.fully_visible ? 0 : 1;
+      bool called_whole = false;
+      for (const LampDetection& m : d)
+      {
+        const double e = std::hypot(m.u - t.u, m.v - t.v);
+        if (m.partial || e > 0.5 * t.length_px)
+          continue;
+        ++n.whole;
+        n.off += e > tolerance;
+        n.err_max = std::max(n.err_max, e);
+        called_whole = true;
+      }
+      n.cut_called_whole += !t.fully_visible && called_whole;
+    }
+  });
+  return n;
+}
+}  // namespace
+
+// A long glaring lamp close to the camera (random_world seed 45: 1.45x0.22 m, 2 m above it, a
+// dark diffuser edge between the lamp and its glare): its core and the ring of glare around it
+// are two components, both measured as the lamp. Where the border cuts the lamp the core is cut,
+// but the ring may end short of the border and pass for a whole lamp half a lamp off; the core's
+// measurement is the one reported.
+TEST(DetectorRecall, GlareRingAroundACutLampIsNotAWholeLamp)
+{
+  CeilingScene sc = row(1.45, 0.22, 1, 0, 1.6);
+  sc.ceiling_z = 2.1;
+  for (CeilingLamp& l : sc.lamps)
+  {
+    l.z = sc.ceiling_z;
+    l.x *= 1.5;
+    l.soft_edge = 0.032;
+  }
+  RenderOptions opt;
+  opt.halo_strength = 0.29;
+  opt.halo_radius = 0.2;
+  const WholeClaims n = countWholeClaims(sc, { { 1.45, 0.22 } }, opt, 5.0);
+  std::printf("[score] glare ring around a cut lamp: %d whole detections, %d more than 5 px off (max %.1f px); %d cut lamps, %d of them reported whole\n",
+              n.whole, n.off, n.err_max, n.cut_lamps, n.cut_called_whole);
+  ASSERT_GE(n.whole, 10);
+  ASSERT_GE(n.cut_lamps, 30);
+  EXPECT_EQ(n.off, 0);
+}
+
+// At 176x144 the glare of a lamp clipped by the sensor covers the ring 2 px inside its detection
+// mask, at a level above halfway from the background to the lamp's peak (random_world seed 33:
+// 1.48x0.25 m lamps 2.8 m above a 51 deg lens, halo 0.25 over 0.17 m): the lamp is still measured
+// at its own edge, not at the glare's (too wide for the map's lamp, it was rejected and missed).
+TEST(DetectorRecall, GlaringLampsInSmallImagesAreMeasuredAtTheirEdge)
+{
+  CeilingScene sc = row(1.48, 0.25, 1, 0, 1.5);
+  sc.ceiling_z = 3.2;
+  sc.ceiling_albedo = 0.18;
+  for (CeilingLamp& l : sc.lamps)
+    l.z = sc.ceiling_z;
+  RenderOptions opt;
+  opt.exposure = 1.38;
+  opt.halo_strength = 0.25;
+  opt.halo_radius = 0.17;
+  CameraModel cam = referenceWideLens(176, 144);
+  cam.fx = cam.fy = 195.0;
+  cam.pfx = cam.pfy = 168.5;
+  cam.k1 = -0.244;
+  cam.k2 = 0.08;
+  const SizedCounts n = countSized(sc, { { 1.48, 0.25 } }, opt, cam);
+  std::printf("[score] glaring lamps at 176x144: full lamps %d found %d sized %d, error max %.3f px\n", n.full, n.found,
+              n.sized, n.err_max);
   ASSERT_GE(n.full, 15);
   EXPECT_GE(n.found, 0.9 * n.full);
   EXPECT_GE(n.sized, 0.9 * n.full);
