@@ -677,9 +677,10 @@ bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
 //! glare, not on the lamp, and the midpoint of its level and the background's lies below the
 //! threshold, so that nothing is trimmed and the glare's outline is measured as the lamp's. When
 //! the mask's own peak (the high quantile of the pixels in `mask`, the lamp's plateau) is clipped
-//! and that ring is not, the ring lies on the glare (or on the lamp's soft edge) and the peak is
-//! the lamp level. The ring may be brighter than halfway to the peak: in a small image the ring
-//! 2 px inside the mask of a lamp 17 px wide is on glare of 190 grey.
+//! and that ring's level is less than halfway from the background to the peak, or the mask's
+//! median is clipped too and the ring is not, the ring lies on the glare and the peak is the lamp
+//! level. The ring may be brighter than halfway: in a small image the ring 2 px inside the mask
+//! of a lamp 17 px wide is on glare of 190 grey (background 82).
 //! Grey level from which a mask's peak counts as clipped by the sensor (8-bit frames).
 constexpr double kClippedLevel = 250.0;
 
@@ -701,9 +702,15 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
     return false;
   const double peak = histogramQuantile(h, n, 0.9);
   // Only a lamp clipped by the sensor spreads glare over its outline that way; an unclipped one
-  // keeps its ring's level (its plateau is what the ring sees), and so does a clipped one whose
-  // ring is clipped too (the ring is on its plateau).
-  if (peak < kClippedLevel || levels.lamp(0) >= kClippedLevel)
+  // keeps its ring's level (its plateau is what the ring sees). A ring above halfway is on glare
+  // when most of the mask (its median) is clipped but the ring is not: the lamp's plateau then
+  // fills the mask, and only glare is darker. A lamp clipped only in part (thin tubes with a gap,
+  // a vignetted end) keeps its ring's level: its own plateau is below the peak there, and the
+  // peak's midpoint would cut its dim end off.
+  const double background = levels.background(0), ring = levels.lamp(0);
+  const bool plateau_clipped = histogramQuantile(h, n, 0.5) >= kClippedLevel;
+  const bool above_halfway = ring >= background + 0.5 * (peak - background);
+  if (peak < kClippedLevel || (above_halfway && (!plateau_clipped || ring >= kClippedLevel)))
     return false;
   levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
   return true;
