@@ -506,6 +506,9 @@ private:
   // The steps of measure(), in order. They pass their results through the scratch spans above
   // (hull, opened, refined, their rings), `coverage`, `edges` and `cut_points`.
   void rowHull(const RunComponent& comp, const Window& win);
+  //! @brief comp with the area of its row hull (with the partner's runs, the gap between two
+  //! tubes included: the lamp's outline that measure() measures).
+  RunComponent hullOf(const GrayView& img, const RunComponent& comp);
   //! True when the lamp level came from the mask's peak (lampLevelFromPeak: glare).
   bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
   bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
@@ -1629,8 +1632,9 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
 }
 
 //! Two tubes of one lamp with a dim gap between them are two components. Two components whose
-//! boxes lie within half the widest expected lamp of each other and whose union has a lamp's
-//! area are measured as one (the hull of both, gap included); the union must then pass the same
+//! boxes lie within half the widest expected lamp of each other and whose hull (gap included:
+//! the tubes alone of a lamp with a wide gap and louvre bars cover half its area) has a lamp's
+//! area are measured as one (that hull); the union must then pass the same
 //! shape tests as any lamp (aspect, fill: two blobs side by side that are no rectangle fail), and
 //! a cut union must be completed from the known shape. Two too-small components are paired so.
 //! A component big enough to be a lamp on its own (a map with a narrow single-tube lamp makes
@@ -1755,10 +1759,13 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       if (boxGap(a, b) > gap || !tubesSideBySide(labeler, a, b))
         continue;
       const RunComponent u = unionOf(a, b);
-      if (areaVerdict(u) != 0)
-        continue;
-      LampDetection det;
       partner_first_run = b.first_run;
+      if (areaVerdict(hullOf(img, u)) != 0)
+      {
+        partner_first_run = -1;
+        continue;
+      }
+      LampDetection det;
       const bool ok = measure(img, u, det);
       partner_first_run = -1;
       // A cut pair is kept only when completed from the known shape: the moments of its
@@ -1771,6 +1778,17 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       addLamp(det, lamps);
     }
   }
+}
+
+RunComponent LampDetectorImpl::hullOf(const GrayView& img, const RunComponent& comp)
+{
+  const Window win = componentWindow(comp, img.width, img.height);
+  rowHull(comp, win);
+  RunComponent h = comp;
+  h.area = 0;
+  for (int y = win.lo; y <= win.hi; ++y)
+    h.area += hull[y].empty() ? 0 : static_cast<uint32_t>(hull[y].b - hull[y].a + 1);
+  return h;
 }
 
 //! Largest relative size difference (root of knownSizeDistance2) of a union of two components

@@ -4,8 +4,8 @@
 // known. Every fully visible lamp is found, accurately, and exit signs beside them are not.
 // At 352x288: two tubes that are each as large as a lamp of the map (it also has a narrow
 // single-tube lamp) are one lamp, and lamps with glare above the threshold around them are
-// measured at their own edge, at 176x144 too. At 480x360: a long glaring lamp cut by the border
-// is not reported whole by the ring of its glare.
+// measured at their own edge, at 176x144 too; two louvred tubes with a wide gap are one lamp. At
+// 480x360: a long glaring lamp cut by the border is not reported whole by the ring of its glare.
 
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
 #include "ceiling_lamp_nav/vision/lamp_pipeline.h"
@@ -340,4 +340,24 @@ TEST(DetectorRecall, GlaringLampsInSmallImagesAreMeasuredAtTheirEdge)
   ASSERT_GE(n.full, 15);
   EXPECT_GE(n.found, 0.9 * n.full);
   EXPECT_GE(n.sized, 0.9 * n.full);
+}
+
+// Two louvred tubes with diffuser edges and a wide dark gap between them (random_world seed 50's
+// branch: 1.31x0.19 m, 4 bars, 30 mm edges; it lost its pose along the branch): the tubes' own
+// pixels cover about half the lamp, less than the smallest lamp's area bound, but the lamp is
+// their hull, gap included, and is found (without the hull: 1 of 31). The diffuser edges move
+// each side in by half their ramp, so the sizes are not checked here.
+TEST(DetectorRecall, TwoTubesWithAWideGapAreOneLamp)
+{
+  CeilingScene sc = row(1.31, 0.19, 2, 4, 1.0);
+  for (CeilingLamp& l : sc.lamps)
+  {
+    l.tube_gap = 0.346;
+    l.soft_edge = 0.03;
+  }
+  const SizedCounts n = countSized(sc, { { 1.31, 0.19 } }, RenderOptions());
+  std::printf("[score] two tubes with a wide gap: full lamps %d found %d sized %d, error max %.3f px\n", n.full,
+              n.found, n.sized, n.err_max);
+  ASSERT_GE(n.full, 15);
+  EXPECT_GE(n.found, 0.6 * n.full);
 }
