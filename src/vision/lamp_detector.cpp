@@ -506,6 +506,9 @@ private:
   // The steps of measure(), in order. They pass their results through the scratch spans above
   // (hull, opened, refined, their rings), `coverage`, `edges` and `cut_points`.
   void rowHull(const RunComponent& comp, const Window& win);
+  //! @brief comp with the area of its row hull (with the partner's runs, the gap between two
+  //! tubes included: the lamp's outline that measure() measures).
+  RunComponent hullOf(const GrayView& img, const RunComponent& comp);
   //! True when the lamp level came from the mask's peak (lampLevelFromPeak: glare).
   bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
   bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
@@ -676,8 +679,11 @@ bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
 //! clipped at 255 with a halo of 200 at its edge): the ring inside the mask is then on the
 //! glare, not on the lamp, and the midpoint of its level and the background's lies below the
 //! threshold, so that nothing is trimmed and the glare's outline is measured as the lamp's. When
-//! that ring's level is less than halfway from the background to the mask's own peak (the high
-//! quantile of the pixels in `mask`, the lamp's plateau), the peak is the lamp level.
+//! the mask's own peak (the high quantile of the pixels in `mask`, the lamp's plateau) is clipped
+//! and that ring's level is less than halfway from the background to the peak, or the mask's
+//! median is clipped too and the ring is not, the ring lies on the glare and the peak is the lamp
+//! level. The ring may be brighter than halfway: in a small image the ring 2 px inside the mask
+//! of a lamp 17 px wide is on glare of 190 grey (background 82).
 //! Grey level from which a mask's peak counts as clipped by the sensor (8-bit frames).
 constexpr double kClippedLevel = 250.0;
 
@@ -697,10 +703,17 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
   }
   if (n == 0)
     return false;
-  const double peak = histogramQuantile(h, n, 0.9), background = levels.background(0);
+  const double peak = histogramQuantile(h, n, 0.9);
   // Only a lamp clipped by the sensor spreads glare over its outline that way; an unclipped one
-  // keeps its ring's level (its plateau is what the ring sees).
-  if (peak < kClippedLevel || levels.lamp(0) >= background + 0.5 * (peak - background))
+  // keeps its ring's level (its plateau is what the ring sees). A ring above halfway is on glare
+  // when most of the mask (its median) is clipped but the ring is not: the lamp's plateau then
+  // fills the mask, and only glare is darker. A lamp clipped only in part (thin tubes with a gap,
+  // a vignetted end) keeps its ring's level: its own plateau is below the peak there, and the
+  // peak's midpoint would cut its dim end off.
+  const double background = levels.background(0), ring = levels.lamp(0);
+  const bool plateau_clipped = histogramQuantile(h, n, 0.5) >= kClippedLevel;
+  const bool above_halfway = ring >= background + 0.5 * (peak - background);
+  if (peak < kClippedLevel || (above_halfway && (!plateau_clipped || ring >= kClippedLevel)))
     return false;
   levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
   return true;
@@ -1567,13 +1580,28 @@ void LampDetector::detect(const GrayView& image, std::vector<LampDetection>& lam
 
 namespace
 {
-//! Whether a and b are one lamp measured twice: centres closer than half the narrower width, axes
-//! within 10 deg (distinct lamps, even of twin rows, are further apart than their widths).
+//! Whether a and b are one lamp measured twice: axes within 10 deg, centres less than half the
+//! narrower width apart across the axis and less than half the shorter length along it (their
+//! rectangles overlap; distinct lamps, even of twin rows or end to end in a row, do not). A ring
+//! of glare that ends short of the image border is shorter than the lamp it surrounds, its centre
+//! off along the axis.
 bool sameLamp(const LampDetection& a, const LampDetection& b)
 {
   double dt = std::fabs(a.theta - b.theta);
   dt = std::min(dt, M_PI - dt);
-  return std::hypot(a.u - b.u, a.v - b.v) < 0.5 * std::min(a.width, b.width) && dt < 10.0 * M_PI / 180.0;
+  const double du = b.u - a.u, dv = b.v - a.v, c = std::cos(a.theta), s = std::sin(a.theta);
+  const double along = std::fabs(du * c + dv * s), across = std::fabs(dv * c - du * s);
+  return across < 0.5 * std::min(a.width, b.width) && along < 0.5 * std::min(a.length, b.length) &&
+         dt < 10.0 * M_PI / 180.0;
+}
+
+//! Whether a is the core of the lamp b's ring surrounds: the two are one lamp (sameLamp) and a's
+//! raw box is the smaller. The ring lies around the core, its box beyond the core's by the glare
+//! on every side but where the image border cuts both (the ring then may end a few px short of
+//! the border, the core does not).
+bool coreOf(const LampDetection& a, const LampDetection& b)
+{
+  return static_cast<long>(a.bbox_w) * a.bbox_h < static_cast<long>(b.bbox_w) * b.bbox_h;
 }
 }  // namespace
 
@@ -1585,8 +1613,10 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
     if (sameLamp(l, det))
     {
       ++stats.rejected_duplicate;
-      // the better measurement stays: a whole lamp before a partial one, then the more reliable
-      const bool better = (!det.partial && l.partial) || (det.partial == l.partial && det.reliability > l.reliability);
+      // The core stays, whole or cut by the border: the ring's outline is the glare's, trimmed
+      // to the lamp's edge, and where the border cuts the lamp the ring may end short of it and
+      // take the lamp for whole (its centre then lies up to half a lamp off).
+      const bool better = coreOf(det, l);
       if (better)
       {
         stats.partial += (det.partial ? 1 : 0) - (l.partial ? 1 : 0);
@@ -1602,8 +1632,9 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
 }
 
 //! Two tubes of one lamp with a dim gap between them are two components. Two components whose
-//! boxes lie within half the widest expected lamp of each other and whose union has a lamp's
-//! area are measured as one (the hull of both, gap included); the union must then pass the same
+//! boxes lie within half the widest expected lamp of each other and whose hull (gap included:
+//! the tubes alone of a lamp with a wide gap and louvre bars cover half its area) has a lamp's
+//! area are measured as one (that hull); the union must then pass the same
 //! shape tests as any lamp (aspect, fill: two blobs side by side that are no rectangle fail), and
 //! a cut union must be completed from the known shape. Two too-small components are paired so.
 //! A component big enough to be a lamp on its own (a map with a narrow single-tube lamp makes
@@ -1728,10 +1759,13 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       if (boxGap(a, b) > gap || !tubesSideBySide(labeler, a, b))
         continue;
       const RunComponent u = unionOf(a, b);
-      if (areaVerdict(u) != 0)
-        continue;
-      LampDetection det;
       partner_first_run = b.first_run;
+      if (areaVerdict(hullOf(img, u)) != 0)
+      {
+        partner_first_run = -1;
+        continue;
+      }
+      LampDetection det;
       const bool ok = measure(img, u, det);
       partner_first_run = -1;
       // A cut pair is kept only when completed from the known shape: the moments of its
@@ -1744,6 +1778,17 @@ void LampDetectorImpl::measureTubePairs(const GrayView& img, std::vector<LampDet
       addLamp(det, lamps);
     }
   }
+}
+
+RunComponent LampDetectorImpl::hullOf(const GrayView& img, const RunComponent& comp)
+{
+  const Window win = componentWindow(comp, img.width, img.height);
+  rowHull(comp, win);
+  RunComponent h = comp;
+  h.area = 0;
+  for (int y = win.lo; y <= win.hi; ++y)
+    h.area += hull[y].empty() ? 0 : static_cast<uint32_t>(hull[y].b - hull[y].a + 1);
+  return h;
 }
 
 //! Largest relative size difference (root of knownSizeDistance2) of a union of two components
