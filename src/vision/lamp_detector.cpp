@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -21,11 +22,18 @@ namespace ceiling_lamp_nav
 
 namespace
 {
-//! Pixels a .. b (inclusive) of one row; empty when a > b.
+//! Far outside any image (px): the ends of the empty span.
+constexpr int kNoSpan = 1 << 28;
+
+//! Pixels a .. b (inclusive) of one row; empty when a > b. An empty span has its a far right
+//! and its b far left of any image (Span(), or one moved by a few px by dilateSpans), so that
+//! the smallest a and the largest b of some rows are those of their non-empty spans with no
+//! test of their own (dilateSpans), and an empty row among them makes an erosion empty
+//! (erodeSpans).
 struct Span
 {
-  int a = 1;
-  int b = 0;
+  int a = kNoSpan;
+  int b = -kNoSpan;
   bool empty() const { return a > b; }
   bool contains(int x) const { return x >= a && x <= b; }
 };
@@ -67,33 +75,32 @@ void firstRowCovering(const std::vector<Span>& spans, int from, int to, int step
 
 //! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi); rows
 //! outside lo..hi count as empty. An empty span among rows y - r .. y + r needs no test of its
-//! own: its a > b makes the largest a exceed the smallest b, so the result is empty as well.
-//! R > 0 a compile-time radius (the loop over the 2R + 1 rows unrolled), R = 0 the run-time r.
+//! own: its a (far right) makes the largest a exceed the smallest b, so the result is empty as
+//! well. R > 0 a compile-time radius (the loop over the 2R + 1 rows unrolled), R = 0 the
+//! run-time r.
 template <int R>
 void erodeSpansR(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
 {
   if (R > 0)
     r = R;
-  for (int y = lo; y <= hi; ++y)
+  const int y0 = lo + r, y1 = hi - r;  // the rows whose 2r + 1 rows all lie within lo..hi
+  for (int y = lo; y <= hi && y < y0; ++y)
+    dst[y] = Span();
+  for (int y = y0; y <= y1; ++y)
   {
-    Span out;
-    if (y - r >= lo && y + r <= hi)
+    const Span* s = src.data() + (y - r);
+    int a = s[0].a, b = s[0].b;
+    for (int k = 1; k <= 2 * r; ++k)
     {
-      const Span* s = src.data() + (y - r);
-      int a = s[0].a, b = s[0].b;
-      for (int k = 1; k <= 2 * r; ++k)
-      {
-        a = std::max(a, s[k].a);
-        b = std::min(b, s[k].b);
-      }
-      if (a <= b)
-      {
-        out.a = a + r;
-        out.b = b - r;
-      }
+      a = std::max(a, s[k].a);
+      b = std::min(b, s[k].b);
     }
-    dst[y] = out;
+    a += r;
+    b -= r;
+    dst[y] = a <= b ? Span{ a, b } : Span();
   }
+  for (int y = std::max(y0, y1 + 1); y <= hi; ++y)
+    dst[y] = Span();
 }
 
 void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
@@ -106,28 +113,52 @@ void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int
     erodeSpansR<0>(src, dst, r, lo, hi);
 }
 
-//! Chessboard dilation (as the row-wise hull) of a span set, clipped to [0, width).
+//! Chessboard dilation (as the row-wise hull) of a span set, clipped to [0, width); rows
+//! outside lo..hi count as empty. An empty row needs no test: its ends are far outside any
+//! image, and stay so when moved by r (an empty result is no Span(), but as far out: every
+//! consumer tests empty(), and a chain of a few dilations and erosions moves them by a few px).
+//! R > 0 a compile-time radius (the 2R + 1 rows unrolled away from lo and hi), R = 0 the
+//! run-time r.
+template <int R>
+void dilateSpansR(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi, int width)
+{
+  if (R > 0)
+    r = R;
+  auto hull = [&](int y, int y0, int y1) {
+    int a = src[y0].a, b = src[y0].b;
+    for (int k = y0 + 1; k <= y1; ++k)
+    {
+      a = std::min(a, src[k].a);
+      b = std::max(b, src[k].b);
+    }
+    dst[y] = Span{ std::max(0, a - r), std::min(width - 1, b + r) };
+  };
+  const int y0 = lo + r, y1 = hi - r;  // the rows whose 2r + 1 rows all lie within lo..hi
+  for (int y = lo; y <= hi && y < y0; ++y)
+    hull(y, lo, std::min(hi, y + r));
+  for (int y = y0; y <= y1; ++y)
+  {
+    const Span* s = src.data() + (y - r);
+    int a = s[0].a, b = s[0].b;
+    for (int k = 1; k <= 2 * r; ++k)
+    {
+      a = std::min(a, s[k].a);
+      b = std::max(b, s[k].b);
+    }
+    dst[y] = Span{ std::max(0, a - r), std::min(width - 1, b + r) };
+  }
+  for (int y = std::max(y0, y1 + 1); y <= hi; ++y)
+    hull(y, std::max(lo, y - r), hi);
+}
+
 void dilateSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi, int width)
 {
-  for (int y = lo; y <= hi; ++y)
-  {
-    int a = std::numeric_limits<int>::max(), b = std::numeric_limits<int>::min();
-    for (int dy = -r; dy <= r; ++dy)
-    {
-      const int yy = y + dy;
-      if (yy < lo || yy > hi || src[yy].empty())
-        continue;
-      a = std::min(a, src[yy].a);
-      b = std::max(b, src[yy].b);
-    }
-    Span out;
-    if (a <= b)
-    {
-      out.a = std::max(0, a - r);
-      out.b = std::min(width - 1, b + r);
-    }
-    dst[y] = out;
-  }
+  if (r == 1)
+    dilateSpansR<1>(src, dst, r, lo, hi, width);
+  else if (r == 2)
+    dilateSpansR<2>(src, dst, r, lo, hi, width);
+  else
+    dilateSpansR<0>(src, dst, r, lo, hi, width);
 }
 
 //! dst = src opened (chessboard erosion, then dilation, radius r; src itself when r = 0), clipped
@@ -141,12 +172,8 @@ void openSpans(const std::vector<Span>& src, std::vector<Span>& scratch, std::ve
     dilateSpans(scratch, dst, r, lo, hi, width);
     for (int y = lo; y <= hi; ++y)
     {
-      Span& s = dst[y];
-      if (!s.empty())
-      {
-        s.a = std::max(s.a, src[y].a);
-        s.b = std::min(s.b, src[y].b);
-      }
+      const Span s{ std::max(dst[y].a, src[y].a), std::min(dst[y].b, src[y].b) };
+      dst[y] = s.empty() ? Span() : s;  // an empty row stays Span()
     }
   }
   else
@@ -186,14 +213,15 @@ struct PlaneFit
 
 //! The samples of one ring (lamp or background): for each pixel its position doubled and
 //! relative to the window centre (X = 2 (x - xc), an integer since the centre lies on a whole or
-//! half pixel) and its grey level V, as doubles in separate arrays (the plane fit reads them two
-//! at a time). Buffers sized once (build()): samples are written, never pushed; a ring larger
-//! than the buffers keeps its first samples.
+//! half pixel; |X| < the image size, which fits in 16 bits) and its grey level V, as int16 in
+//! separate arrays (the plane fit reads them four at a time). Buffers sized once (build()) for
+//! a whole frame: samples are written, never pushed.
 struct Ring
 {
-  std::vector<double> X, Y, V;
+  std::vector<int16_t> X, Y, V;
   std::size_t n = 0;
-  std::size_t capacity() const { return X.size(); }
+  int bound = 256;  //!< above every |X|, |Y| and V of the samples (px, grey levels)
+  std::array<uint32_t, 256> hist{};  //!< grey levels of the n samples
 };
 
 //! Windows whose width + height reach these many px sample their rings at every second
@@ -447,7 +475,7 @@ public:
     for (Ring* r : { &ring_lamp, &ring_background })
     {
       for (auto* a : { &r->X, &r->Y, &r->V })
-        a->assign(16 * (w + h) + 64, 0.0);
+        a->assign(w * h, 0);  // a ring lies within the frame
       r->n = 0;
     }
     used.assign(labeler.components().capacity(), 0);  // the most components a frame can have
@@ -533,8 +561,9 @@ private:
   void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
                  const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win, Levels& levels,
                  int passes, int stride);
+  template <int Stride>
   void collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win, int stride);
+                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win);
   void startLevels(Levels& levels);
   void refitLevels(Levels& levels, int passes) const;
 
@@ -561,7 +590,8 @@ private:
     const bool along_row = kind == 0;
     const double t = along_row ? x : y;  // the fractional coordinate
     const int n = along_row ? tables.width : tables.height;
-    const int t0 = std::clamp(static_cast<int>(std::floor(t)), 0, n - 2);
+    int t0 = static_cast<int>(t);  // floor(t) without a libm call
+    t0 = std::clamp(t0 > t ? t0 - 1 : t0, 0, n - 2);
     const double f = t - t0;
     const size_t i0 = along_row ? tables.index(t0, static_cast<int>(y)) : tables.index(static_cast<int>(x), t0);
     const size_t i1 = i0 + (along_row ? 1 : static_cast<size_t>(tables.width));
@@ -684,6 +714,11 @@ constexpr double kClippedLevel = 250.0;
 bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
                                          Levels& levels)
 {
+  // The ring's level passes the test below for any peak (at most 255): no histogram needed,
+  // which is every lamp that does not glare.
+  const double background = levels.background(0);
+  if (levels.lamp(0) >= background + 0.5 * (255.0 - background))
+    return false;
   std::array<uint32_t, 256>& h = histogram;
   h.fill(0);
   uint32_t n = 0;
@@ -697,7 +732,7 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
   }
   if (n == 0)
     return false;
-  const double peak = histogramQuantile(h, n, 0.9), background = levels.background(0);
+  const double peak = histogramQuantile(h, n, 0.9);
   // Only a lamp clipped by the sensor spreads glare over its outline that way; an unclipped one
   // keeps its ring's level (its plateau is what the ring sees).
   if (peak < kClippedLevel || levels.lamp(0) >= background + 0.5 * (peak - background))
@@ -786,53 +821,59 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
                                  const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win,
                                  Levels& levels, int passes, int stride)
 {
-  collectRing(img, in, in_core, out, out_core, win, stride);
+  if (stride == 4)
+    collectRing<4>(img, in, in_core, out, out_core, win);
+  else if (stride == 2)
+    collectRing<2>(img, in, in_core, out, out_core, win);
+  else
+    collectRing<1>(img, in, in_core, out, out_core, win);
   startLevels(levels);
   refitLevels(levels, passes);
 }
 
 //! ring = the pixels of in \ in_core (lamp ring) and of out \ out_core (background ring) whose
-//! (x + y) is a multiple of `stride`, as many as it holds.
+//! (x + y) is a multiple of `stride`, and the histogram of each ring.
+template <int Stride>
 void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win,
-                                   int stride)
+                                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win)
 {
-  ring_lamp.n = ring_background.n = 0;
   const int cx2 = win.wx0 + win.wx1, cy2 = win.lo + win.hi;  // the doubled window centre
-  // pixels a .. b of one row with (x + y) % stride == 0 (staggered from row to row), as many as
-  // the buffer still holds; stride is 1, 2 or 4 (no division: this runs for every row)
-  const int odd = stride - 1, shift = stride == 4 ? 2 : stride == 2 ? 1 : 0;
-  auto push = [&](Ring& ring, const uint8_t* row, int y, int a, int b) {
-    a += (-(a + y)) & odd;  // a, y >= 0
-    const std::size_t want = b >= a ? static_cast<std::size_t>(((b - a) >> shift) + 1) : 0;
-    const std::size_t n = std::min(want, ring.capacity() - ring.n);
-    double *X = ring.X.data() + ring.n, *Y = ring.Y.data() + ring.n, *V = ring.V.data() + ring.n;
-    const double Yr = 2 * y - cy2;
-    for (std::size_t k = 0; k < n; ++k)
+  constexpr int odd = Stride - 1;  // Stride is 1, 2 or 4: a mask, no division (this runs for every row)
+  auto fill = [&](Ring& ring, const std::vector<Span>& span, const std::vector<Span>& core) {
+    ring.bound = std::max({ 256, win.ww, win.hi - win.lo + 1 });
+    ring.hist.fill(0);
+    int16_t *X = ring.X.data(), *Y = ring.Y.data(), *V = ring.V.data();
+    uint32_t* hist = ring.hist.data();
+    std::size_t n = 0;  // the buffers hold a whole frame: no ring overflows them
+    // pixels a .. b of row y with (x + y) % Stride == 0 (staggered from row to row)
+    auto segment = [&](const uint8_t* row, int y, int a, int b) {
+      const int16_t Yr = static_cast<int16_t>(2 * y - cy2);
+      for (int x = a + ((-(a + y)) & odd); x <= b; x += Stride, ++n)  // a, y >= 0
+      {
+        X[n] = static_cast<int16_t>(2 * x - cx2);
+        Y[n] = Yr;
+        V[n] = row[x];
+        ++hist[row[x]];
+      }
+    };
+    for (int y = win.lo; y <= win.hi; ++y)
     {
-      const int x = a + (static_cast<int>(k) << shift);
-      X[k] = 2 * x - cx2;
-      Y[k] = Yr;
-      V[k] = row[x];
+      const Span s = span[y], c = core[y];
+      if (s.empty())
+        continue;
+      const uint8_t* row = img.row(y);
+      if (c.empty())
+        segment(row, y, s.a, s.b);
+      else
+      {
+        segment(row, y, s.a, std::min(s.b, c.a - 1));
+        segment(row, y, std::max(s.a, c.b + 1), s.b);
+      }
     }
-    ring.n += n;
+    ring.n = n;
   };
-  // The pixels of span s outside span core, left to right: only the ring is visited.
-  auto ringOf = [&](Ring& ring, const uint8_t* row, int y, const Span& s, const Span& core) {
-    if (core.empty())
-    {
-      push(ring, row, y, s.a, s.b);
-      return;
-    }
-    push(ring, row, y, s.a, std::min(s.b, core.a - 1));
-    push(ring, row, y, std::max(s.a, core.b + 1), s.b);
-  };
-  for (int y = win.lo; y <= win.hi; ++y)
-  {
-    const uint8_t* row = img.row(y);
-    ringOf(ring_lamp, row, y, in[y], in_core[y]);
-    ringOf(ring_background, row, y, out[y], out_core[y]);
-  }
+  fill(ring_lamp, in, in_core);
+  fill(ring_background, out, out_core);
 }
 
 //! Each plane's start: a constant, from the histogram of its ring.
@@ -840,77 +881,117 @@ void LampDetectorImpl::startLevels(Levels& levels)
 {
   // Robust start: the lamp level is a high quantile of the inner ring (louvre bars and a halo
   // rim inside the detection mask are darker), the background the median of the outer ring.
-  std::array<uint32_t, 256>& hin = histogram;
-  std::array<uint32_t, 256> hout{};
-  hin.fill(0);
   const uint32_t nin = static_cast<uint32_t>(ring_lamp.n), nout = static_cast<uint32_t>(ring_background.n);
-  for (std::size_t i = 0; i < ring_lamp.n; ++i)
-    ++hin[static_cast<int>(ring_lamp.V[i])];
-  for (std::size_t i = 0; i < ring_background.n; ++i)
-    ++hout[static_cast<int>(ring_background.V[i])];
   if (nin > 0)
-    levels.lamp = Eigen::Vector3d(histogramQuantile(hin, nin, 0.9), 0.0, 0.0);
+    levels.lamp = Eigen::Vector3d(histogramQuantile(ring_lamp.hist, nin, 0.9), 0.0, 0.0);
   if (nout > 0)
-    levels.background = Eigen::Vector3d(histogramQuantile(hout, nout, 0.5), 0.0, 0.0);
+    levels.background = Eigen::Vector3d(histogramQuantile(ring_background.hist, nout, 0.5), 0.0, 0.0);
 }
 
 //! The plane fitted to the samples of `ring` that lie within `tol` of plane p. Each sample
-//! weighs 0 or 1 (no branch: mispredicted inlier tests would stall the loop); the sums of n, X, Y,
-//! X^2 ... are sums of integers far below 2^53, exact in doubles in any order, so the SSE2 path
-//! (two samples at a time) and the scalar one give the same planes.
+//! weighs 0 or 1 (no branch: mispredicted inlier tests would stall the loop), from its residual
+//! in float (the same float operations in the SSE2 lanes and in the scalar code, so both keep
+//! the same samples); the sums of n, X, Y, X^2 ... are sums of integers, exact in 32-bit lanes
+//! (emptied into 64-bit totals before they can overflow) and in doubles, so both paths give the
+//! same planes.
 namespace
 {
+//! The float residual test of one sample (the scalar twin of the SSE2 lanes).
+inline bool keepSample(float x, float y, float v, float p0, float p1, float p2, float tol)
+{
+  const float px = p1 * x;
+  const float py = p2 * y;
+  const float r = v - ((p0 + px) + py);
+  return std::fabs(r) <= tol;
+}
+
+//! s[0..8] += the sums (n, X, Y, XX, XY, YY, V, XV, YV) over samples i0 .. i1-1 of `ring`.
+void planeSumsScalar(const Ring& ring, std::size_t i0, std::size_t i1, const float q[4], int64_t s[9])
+{
+  for (std::size_t i = i0; i < i1; ++i)
+  {
+    const int64_t x = ring.X[i], y = ring.Y[i], v = ring.V[i];
+    if (!keepSample(static_cast<float>(x), static_cast<float>(y), static_cast<float>(v), q[0], q[1], q[2], q[3]))
+      continue;
+    s[0] += 1;
+    s[1] += x;
+    s[2] += y;
+    s[3] += x * x;
+    s[4] += x * y;
+    s[5] += y * y;
+    s[6] += v;
+    s[7] += x * v;
+    s[8] += y * v;
+  }
+}
+
+#if CLN_VISION_SSE2
+//! planeSumsScalar over i0 .. i0 + 4k, four samples at a time; returns where it stopped.
+//! _mm_madd_epi16 of (a, 0) pairs gives each lane's product a * b exactly.
+std::size_t planeSumsSse2(const Ring& ring, std::size_t i0, std::size_t n, const float q[4], int64_t s[9])
+{
+  const __m128 P0 = _mm_set1_ps(q[0]), P1 = _mm_set1_ps(q[1]), P2 = _mm_set1_ps(q[2]), T = _mm_set1_ps(q[3]);
+  const __m128 sign = _mm_set1_ps(-0.0f);
+  const __m128i zero = _mm_setzero_si128();
+  // each lane gains at most bound^2 per step: empty the 32-bit lanes before they can overflow
+  const int64_t b = ring.bound;
+  const std::size_t chunk = static_cast<std::size_t>(std::max<int64_t>(1, 2147483647 / (b * b))) * 4;
+  std::size_t i = i0;
+  while (i + 4 <= n)
+  {
+    // named accumulators (registers, not a stack array)
+    __m128i an = zero, ax = zero, ay = zero, axx = zero, axy = zero, ayy = zero, av = zero, axv = zero, ayv = zero;
+    const std::size_t end = std::min(n, i + chunk);
+    for (; i + 4 <= end; i += 4)
+    {
+      const __m128i x16 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(ring.X.data() + i));
+      const __m128i y16 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(ring.Y.data() + i));
+      const __m128i v16 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(ring.V.data() + i));
+      const __m128i xs = _mm_srai_epi32(_mm_unpacklo_epi16(x16, x16), 16);  // sign-extended
+      const __m128i ys = _mm_srai_epi32(_mm_unpacklo_epi16(y16, y16), 16);
+      const __m128i vz = _mm_unpacklo_epi16(v16, zero);  // V >= 0
+      const __m128 fx = _mm_cvtepi32_ps(xs), fy = _mm_cvtepi32_ps(ys), fv = _mm_cvtepi32_ps(vz);
+      const __m128 r = _mm_sub_ps(fv, _mm_add_ps(_mm_add_ps(P0, _mm_mul_ps(P1, fx)), _mm_mul_ps(P2, fy)));
+      const __m128i keep = _mm_castps_si128(_mm_cmple_ps(_mm_andnot_ps(sign, r), T));
+      const __m128i xz = _mm_unpacklo_epi16(x16, zero), yz = _mm_unpacklo_epi16(y16, zero);
+      const __m128i kx = _mm_and_si128(keep, xz), ky = _mm_and_si128(keep, yz);
+      an = _mm_sub_epi32(an, keep);
+      ax = _mm_add_epi32(ax, _mm_and_si128(keep, xs));
+      ay = _mm_add_epi32(ay, _mm_and_si128(keep, ys));
+      axx = _mm_add_epi32(axx, _mm_madd_epi16(kx, xz));
+      axy = _mm_add_epi32(axy, _mm_madd_epi16(kx, yz));
+      ayy = _mm_add_epi32(ayy, _mm_madd_epi16(ky, yz));
+      av = _mm_add_epi32(av, _mm_and_si128(keep, vz));
+      axv = _mm_add_epi32(axv, _mm_madd_epi16(kx, vz));
+      ayv = _mm_add_epi32(ayv, _mm_madd_epi16(ky, vz));
+    }
+    const __m128i acc[9] = { an, ax, ay, axx, axy, ayy, av, axv, ayv };
+    for (int k = 0; k < 9; ++k)
+    {
+      int32_t lanes[4];
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes), acc[k]);
+      s[k] += int64_t{ lanes[0] } + lanes[1] + lanes[2] + lanes[3];
+    }
+  }
+  return i;
+}
+#endif
+
 PlaneFit fitPlane(const Ring& ring, const Eigen::Vector3d& p, double tol)
 {
-  const double p0 = p(0), p1 = 0.5 * p(1), p2 = 0.5 * p(2);  // p1 * X == p(1) * (0.5 X) exactly
-  const double *X = ring.X.data(), *Y = ring.Y.data(), *V = ring.V.data();
-  double s[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };  // n, X, Y, XX, XY, YY, V, XV, YV
+  // p1 * X == p(1) * (0.5 X): the plane over doubled coordinates
+  const float q[4] = { static_cast<float>(p(0)), static_cast<float>(0.5 * p(1)), static_cast<float>(0.5 * p(2)),
+                       static_cast<float>(tol) };
+  int64_t s[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };  // n, X, Y, XX, XY, YY, V, XV, YV
   std::size_t i = 0;
 #if CLN_VISION_SSE2
-  __m128d a[9];
-  for (__m128d& v : a)
-    v = _mm_setzero_pd();
-  const __m128d P0 = _mm_set1_pd(p0), P1 = _mm_set1_pd(p1), P2 = _mm_set1_pd(p2), T = _mm_set1_pd(tol);
-  const __m128d one = _mm_set1_pd(1.0), sign = _mm_set1_pd(-0.0);
-  for (; i + 2 <= ring.n; i += 2)
-  {
-    const __m128d x = _mm_loadu_pd(X + i), y = _mm_loadu_pd(Y + i), v = _mm_loadu_pd(V + i);
-    const __m128d r = _mm_sub_pd(v, _mm_add_pd(_mm_add_pd(P0, _mm_mul_pd(P1, x)), _mm_mul_pd(P2, y)));
-    const __m128d keep = _mm_cmple_pd(_mm_andnot_pd(sign, r), T);
-    const __m128d kx = _mm_and_pd(keep, x), ky = _mm_and_pd(keep, y);
-    a[0] = _mm_add_pd(a[0], _mm_and_pd(keep, one));
-    a[1] = _mm_add_pd(a[1], kx);
-    a[2] = _mm_add_pd(a[2], ky);
-    a[3] = _mm_add_pd(a[3], _mm_mul_pd(kx, x));
-    a[4] = _mm_add_pd(a[4], _mm_mul_pd(kx, y));
-    a[5] = _mm_add_pd(a[5], _mm_mul_pd(ky, y));
-    a[6] = _mm_add_pd(a[6], _mm_and_pd(keep, v));
-    a[7] = _mm_add_pd(a[7], _mm_mul_pd(kx, v));
-    a[8] = _mm_add_pd(a[8], _mm_mul_pd(ky, v));
-  }
-  for (int k = 0; k < 9; ++k)
-  {
-    double lanes[2];
-    _mm_storeu_pd(lanes, a[k]);
-    s[k] = lanes[0] + lanes[1];
-  }
+  i = planeSumsSse2(ring, 0, ring.n, q, s);
 #endif
-  for (; i < ring.n; ++i)
-  {
-    const double x = X[i], y = Y[i], v = V[i];
-    const double keep = std::abs(v - (p0 + p1 * x + p2 * y)) <= tol ? 1.0 : 0.0;
-    const double kx = keep * x, ky = keep * y;
-    s[0] += keep;
-    s[1] += kx;
-    s[2] += ky;
-    s[3] += kx * x;
-    s[4] += kx * y;
-    s[5] += ky * y;
-    s[6] += keep * v;
-    s[7] += kx * v;
-    s[8] += ky * v;
-  }
-  return PlaneFit(s);
+  planeSumsScalar(ring, i, ring.n, q, s);
+  double d[9];
+  for (int k = 0; k < 9; ++k)
+    d[k] = static_cast<double>(s[k]);
+  return PlaneFit(d);
 }
 }  // namespace
 

@@ -47,9 +47,20 @@ inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::v
 #if CLN_VISION_SSE2
   // v > t  <=>  max(v, t+1) == v ; threshold < 255 here
   const __m128i t1 = _mm_set1_epi8(static_cast<char>(threshold + 1));
+  auto load = [p](int at) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + at)); };
   for (; x + 16 <= width; x += 16)
   {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + x));
+    if (!in_run && x + 64 <= width)
+    {
+      // four dark blocks at once (the brightest of 64 bytes not above the threshold)
+      const __m128i hi = _mm_max_epu8(_mm_max_epu8(load(x), load(x + 16)), _mm_max_epu8(load(x + 32), load(x + 48)));
+      if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(hi, t1), hi)) == 0)
+      {
+        x += 48;
+        continue;
+      }
+    }
+    const __m128i v = load(x);
     uint32_t m = static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t1), v)));
     if (!in_run && m == 0)
       continue;  // a dark block: the common case
@@ -135,16 +146,20 @@ void RunLabeler::label(const GrayView& image, int threshold)
       // 8-connected: a previous-row run touches [x0-1, x1] (x1 exclusive => pixel x1 is the diagonal)
       while (j < prev_end && runs_[j].x1 < r.x0)
         ++j;
+      int32_t a = static_cast<int32_t>(i);  // the root of run i's set (only this loop joins it)
       for (size_t k = j; k < prev_end && runs_[k].x0 <= r.x1; ++k)
       {
-        const int32_t a = find(static_cast<int32_t>(i)), b = find(static_cast<int32_t>(k));
+        const int32_t b = find(static_cast<int32_t>(k));
         if (a != b)
         {
           // the earlier run stays root so that roots are the first run of their component
           if (a < b)
             parent_[b] = a;
           else
+          {
             parent_[a] = b;
+            a = b;
+          }
         }
       }
     }
@@ -155,7 +170,11 @@ void RunLabeler::label(const GrayView& image, int threshold)
   for (size_t i = 0; i < runs_.size(); ++i)
   {
     PixelRun& r = runs_[i];
-    const int32_t root = find(static_cast<int32_t>(i));
+    // A run's parent is an earlier run (joins keep the earlier root), already pointing at its
+    // root: one look-up per run, and every run points at its root afterwards.
+    const int32_t up = parent_[i];
+    const int32_t root = up == static_cast<int32_t>(i) ? up : parent_[up];
+    parent_[i] = root;
     int32_t c;
     if (root == static_cast<int32_t>(i))
     {
