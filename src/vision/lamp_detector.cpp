@@ -214,7 +214,7 @@ struct PlaneFit
 //! The samples of one ring (lamp or background): for each pixel its position doubled and
 //! relative to the window centre (X = 2 (x - xc), an integer since the centre lies on a whole or
 //! half pixel; |X| < the image size, which fits in 16 bits) and its grey level V, as int16 in
-//! separate arrays (the plane fit reads them four at a time). Buffers sized once (build()) for
+//! separate arrays (the plane fit reads them eight at a time). Buffers sized once (build()) for
 //! a whole frame: samples are written, never pushed.
 struct Ring
 {
@@ -926,44 +926,49 @@ void planeSumsScalar(const Ring& ring, std::size_t i0, std::size_t i1, const flo
 }
 
 #if CLN_VISION_SSE2
-//! planeSumsScalar over i0 .. i0 + 4k, four samples at a time; returns where it stopped.
-//! _mm_madd_epi16 of (a, 0) pairs gives each lane's product a * b exactly.
+//! The 0 / -1 inlier masks (32-bit lanes) of four samples, as keepSample() decides them.
+inline __m128i keepLanes(__m128i xs, __m128i ys, __m128i vs, const float q[4])
+{
+  const __m128 fx = _mm_cvtepi32_ps(xs), fy = _mm_cvtepi32_ps(ys), fv = _mm_cvtepi32_ps(vs);
+  const __m128 px = _mm_mul_ps(_mm_set1_ps(q[1]), fx), py = _mm_mul_ps(_mm_set1_ps(q[2]), fy);
+  const __m128 r = _mm_sub_ps(fv, _mm_add_ps(_mm_add_ps(_mm_set1_ps(q[0]), px), py));
+  return _mm_castps_si128(_mm_cmple_ps(_mm_andnot_ps(_mm_set1_ps(-0.0f), r), _mm_set1_ps(q[3])));
+}
+
+//! planeSumsScalar over i0 .. i0 + 8k, eight samples at a time; returns where it stopped.
+//! _mm_madd_epi16 gives each 32-bit lane the sum of two products of 16-bit samples, exactly.
 std::size_t planeSumsSse2(const Ring& ring, std::size_t i0, std::size_t n, const float q[4], int64_t s[9])
 {
-  const __m128 P0 = _mm_set1_ps(q[0]), P1 = _mm_set1_ps(q[1]), P2 = _mm_set1_ps(q[2]), T = _mm_set1_ps(q[3]);
-  const __m128 sign = _mm_set1_ps(-0.0f);
-  const __m128i zero = _mm_setzero_si128();
-  // each lane gains at most bound^2 per step: empty the 32-bit lanes before they can overflow
+  const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi16(1);
+  // each lane gains at most 2 bound^2 per step: empty the 32-bit lanes before they can overflow
   const int64_t b = ring.bound;
-  const std::size_t chunk = static_cast<std::size_t>(std::max<int64_t>(1, 2147483647 / (b * b))) * 4;
+  const std::size_t chunk = static_cast<std::size_t>(std::max<int64_t>(1, 2147483647 / (2 * b * b))) * 8;
+  auto load = [](const int16_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
   std::size_t i = i0;
-  while (i + 4 <= n)
+  while (i + 8 <= n)
   {
     // named accumulators (registers, not a stack array)
     __m128i an = zero, ax = zero, ay = zero, axx = zero, axy = zero, ayy = zero, av = zero, axv = zero, ayv = zero;
     const std::size_t end = std::min(n, i + chunk);
-    for (; i + 4 <= end; i += 4)
+    for (; i + 8 <= end; i += 8)
     {
-      const __m128i x16 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(ring.X.data() + i));
-      const __m128i y16 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(ring.Y.data() + i));
-      const __m128i v16 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(ring.V.data() + i));
-      const __m128i xs = _mm_srai_epi32(_mm_unpacklo_epi16(x16, x16), 16);  // sign-extended
-      const __m128i ys = _mm_srai_epi32(_mm_unpacklo_epi16(y16, y16), 16);
-      const __m128i vz = _mm_unpacklo_epi16(v16, zero);  // V >= 0
-      const __m128 fx = _mm_cvtepi32_ps(xs), fy = _mm_cvtepi32_ps(ys), fv = _mm_cvtepi32_ps(vz);
-      const __m128 r = _mm_sub_ps(fv, _mm_add_ps(_mm_add_ps(P0, _mm_mul_ps(P1, fx)), _mm_mul_ps(P2, fy)));
-      const __m128i keep = _mm_castps_si128(_mm_cmple_ps(_mm_andnot_ps(sign, r), T));
-      const __m128i xz = _mm_unpacklo_epi16(x16, zero), yz = _mm_unpacklo_epi16(y16, zero);
-      const __m128i kx = _mm_and_si128(keep, xz), ky = _mm_and_si128(keep, yz);
-      an = _mm_sub_epi32(an, keep);
-      ax = _mm_add_epi32(ax, _mm_and_si128(keep, xs));
-      ay = _mm_add_epi32(ay, _mm_and_si128(keep, ys));
-      axx = _mm_add_epi32(axx, _mm_madd_epi16(kx, xz));
-      axy = _mm_add_epi32(axy, _mm_madd_epi16(kx, yz));
-      ayy = _mm_add_epi32(ayy, _mm_madd_epi16(ky, yz));
-      av = _mm_add_epi32(av, _mm_and_si128(keep, vz));
-      axv = _mm_add_epi32(axv, _mm_madd_epi16(kx, vz));
-      ayv = _mm_add_epi32(ayv, _mm_madd_epi16(ky, vz));
+      const __m128i x = load(ring.X.data() + i), y = load(ring.Y.data() + i), v = load(ring.V.data() + i);
+      // sign-extended halves for the float residuals (V >= 0)
+      const __m128i lo = keepLanes(_mm_srai_epi32(_mm_unpacklo_epi16(x, x), 16),
+                                   _mm_srai_epi32(_mm_unpacklo_epi16(y, y), 16), _mm_unpacklo_epi16(v, zero), q);
+      const __m128i hi = keepLanes(_mm_srai_epi32(_mm_unpackhi_epi16(x, x), 16),
+                                   _mm_srai_epi32(_mm_unpackhi_epi16(y, y), 16), _mm_unpackhi_epi16(v, zero), q);
+      const __m128i keep = _mm_packs_epi32(lo, hi);  // eight 16-bit 0 / -1
+      const __m128i kx = _mm_and_si128(keep, x), ky = _mm_and_si128(keep, y), kv = _mm_and_si128(keep, v);
+      an = _mm_sub_epi32(an, _mm_madd_epi16(keep, one));
+      ax = _mm_add_epi32(ax, _mm_madd_epi16(kx, one));
+      ay = _mm_add_epi32(ay, _mm_madd_epi16(ky, one));
+      axx = _mm_add_epi32(axx, _mm_madd_epi16(kx, x));
+      axy = _mm_add_epi32(axy, _mm_madd_epi16(kx, y));
+      ayy = _mm_add_epi32(ayy, _mm_madd_epi16(ky, y));
+      av = _mm_add_epi32(av, _mm_madd_epi16(kv, one));
+      axv = _mm_add_epi32(axv, _mm_madd_epi16(kx, v));
+      ayv = _mm_add_epi32(ayv, _mm_madd_epi16(ky, v));
     }
     const __m128i acc[9] = { an, ax, ay, axx, axy, ayy, av, axv, ayv };
     for (int k = 0; k < 9; ++k)

@@ -13,10 +13,19 @@ namespace
 using Vector5d = Eigen::Matrix<double, 5, 1>;
 using Matrix5d = Eigen::Matrix<double, 5, 5>;
 
-//! The rectangle of one iteration: centre (px), cos and sin of its axis, half sides (px).
+//! The rectangle of one iteration: centre (px), cos and sin of its axis, half sides (px), and
+//! which sides each kind of point measures well (see sideResidual), decided once per iteration.
 struct SideFrame
 {
   double u, v, c, s, hl, hw;
+  bool usable[2][2];  //!< [kind][on_long]: a row (0) or column (1) crossing on an end (0) or a long side (1)
+  SideFrame(double u_, double v_, double theta, double hl_, double hw_, double cond)
+    : u(u_), v(v_), c(std::cos(theta)), s(std::sin(theta)), hl(hl_), hw(hw_)
+  {
+    // the |sin| of a side's angle to +u is |s| for the long sides, |c| for the ends
+    usable[0][1] = usable[1][0] = !(std::abs(s) < cond);
+    usable[0][0] = usable[1][1] = !(std::abs(c) < cond);
+  }
 };
 
 //! Distance r (px) of p outside the nearest side of the rectangle, and the non-zero entries of
@@ -24,7 +33,7 @@ struct SideFrame
 //! size it depends on (length for an end, width for a long side); on_long tells which side.
 //! False when p is not used: a row crossing (kind 0) measures a side well only when the side's
 //! |sin| to +u is at least `cond`, a column crossing (kind 1) when its |cos| is.
-bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r, double j[4], bool& on_long)
+bool sideResidual(const EdgePoint& p, const SideFrame& f, double& r, double j[4], bool& on_long)
 {
   const double c = f.c, s = f.s;
   const double du = p.u - f.u, dv = p.v - f.v;
@@ -33,12 +42,7 @@ bool sideResidual(const EdgePoint& p, const SideFrame& f, double cond, double& r
   const double d_long = std::abs(std::abs(b) - f.hw);
   const double d_end = std::abs(std::abs(a) - f.hl);
   on_long = d_long <= d_end;
-  // direction of the side in the image: long sides along theta, ends across
-  const double side_sin = on_long ? std::abs(s) : std::abs(c);  // |sin| of the side's angle to +u
-  const double side_cos = on_long ? std::abs(c) : std::abs(s);
-  if (p.kind == 0 && side_sin < cond)
-    return false;
-  if (p.kind == 1 && side_cos < cond)
+  if (p.kind <= 1 && !f.usable[p.kind][on_long ? 1 : 0])
     return false;
   if (on_long)
   {
@@ -148,7 +152,7 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
   const double kCond = std::sin(40.0 * M_PI / 180.0);
   for (int it = 0; it < iterations; ++it)
   {
-    const SideFrame frame{ est.u, est.v, std::cos(est.theta), std::sin(est.theta), 0.5 * est.length, 0.5 * est.width };
+    const SideFrame frame(est.u, est.v, est.theta, 0.5 * est.length, 0.5 * est.width, kCond);
     NormalEquations ne;
     double sum_r2 = 0.0;
     int n = 0, n_long = 0, n_end = 0;
@@ -158,7 +162,7 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
       double j[4];
       double r;
       bool on_long;
-      if (!sideResidual(points[i], frame, kCond, r, j, on_long))
+      if (!sideResidual(points[i], frame, r, j, on_long))
         continue;
       if (reject && std::abs(r) > outlier_px)
         continue;
