@@ -110,7 +110,7 @@ degraded_distance: 3.0       # (m) driven with lamps expected in view and none m
 lost_distance: 8.0           # (m) same -> LOST
 degraded_gate_failures: 3    # (count, >= 2) consecutive images whose usable lamps all fail the gate -> DEGRADED
 lost_gate_failures: 10       # (count) same -> LOST (innovations too large); lamps failing by less than gate_min_offset (or ambiguous) this long -> DEGRADED
-gate_min_offset: 0.03        # (m) a usable lamp that failed the gate contradicts the pose only when the pose puts it this far from the nearest map lamp: less is within the error the estimate is held to (issue 9: max 50 mm at 352x288) and says the covariance is too small, not that the pose is wrong
+gate_min_offset: 0.03        # (m) a usable lamp that failed the gate contradicts the pose only when the pose puts it this far from the nearest map lamp: less is within the error the estimate is held to (the randomized-world bound: max 50 mm at 352x288) and says the covariance is too small, not that the pose is wrong
 degraded_sigma: 0.10         # (m) position 1-sigma (largest axis) above this -> DEGRADED
 recover_sigma: 0.07          # (m) DEGRADED -> OK needs the position 1-sigma below this (hysteresis)
 lost_sigma: 0.60             # (m) above this -> LOST
