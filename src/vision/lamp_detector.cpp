@@ -720,10 +720,10 @@ constexpr double kClippedLevel = 250.0;
 bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
                                          Levels& levels)
 {
-  // The ring's level passes the test below for any peak (at most 255): no histogram needed,
-  // which is every lamp that does not glare.
-  const double background = levels.background(0);
-  if (levels.lamp(0) >= background + 0.5 * (255.0 - background))
+  // A clipped ring above halfway for any peak (at most 255) passes the test below whatever the
+  // histogram says: none needed.
+  const double background = levels.background(0), ring = levels.lamp(0);
+  if (ring >= kClippedLevel && ring >= background + 0.5 * (255.0 - background))
     return false;
   std::array<uint32_t, 256>& h = histogram;
   h.fill(0);
@@ -745,7 +745,6 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
   // fills the mask, and only glare is darker. A lamp clipped only in part (thin tubes with a gap,
   // a vignetted end) keeps its ring's level: its own plateau is below the peak there, and the
   // peak's midpoint would cut its dim end off.
-  const double background = levels.background(0), ring = levels.lamp(0);
   const bool plateau_clipped = histogramQuantile(h, n, 0.5) >= kClippedLevel;
   const bool above_halfway = ring >= background + 0.5 * (peak - background);
   if (peak < kClippedLevel || (above_halfway && (!plateau_clipped || ring >= kClippedLevel)))
