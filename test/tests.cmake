@@ -104,10 +104,10 @@ add_test(NAME function_length COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}
 
 # Randomized worlds, seeds 1-5, each against the robustness bounds that apply to it (position and
 # yaw when slip <= 1 mm/sqrt(m) and the lamp-free stretch <= 2.5 m; 0 wrong labels and <= 4 state
-# changes per minute always; NEES reported): scripts/monte_carlo.py --check. With
-# CLN_ROBUSTNESS_PENDING (ON until the estimator meets them) a miss prints "PENDING: ..." and the
-# test passes; a world that cannot be generated or run fails either way.
-option(CLN_ROBUSTNESS_PENDING "robustness_worlds reports bound misses without failing" ON)
+# changes per minute always; NEES reported): scripts/monte_carlo.py --check. Seeds 1-5 meet them
+# (doc/robustness.md), so a miss fails the test; with CLN_ROBUSTNESS_PENDING=ON a miss prints
+# "PENDING: ..." and the test passes (a world that cannot be generated or run fails either way).
+option(CLN_ROBUSTNESS_PENDING "robustness_worlds reports bound misses without failing" OFF)
 set(cln_robustness_mode --check)
 if(CLN_ROBUSTNESS_PENDING)
   list(APPEND cln_robustness_mode --pending)
