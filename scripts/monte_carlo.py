@@ -203,6 +203,9 @@ def main():
     ap.add_argument("--reuse", action="store_true", help="take the figures of worlds already run in --work")
     ap.add_argument("--check", action="store_true", help="check every world against its bounds")
     ap.add_argument("--pending", action="store_true", help="with --check: report misses, exit 0")
+    ap.add_argument("--nees-pending", action="store_true",
+                    help="with --check: the NEES bound (consistent on %.0f %% of the worlds) is reported as PENDING "
+                         "instead of failing" % (100 * NEES_CONSISTENT_FRACTION))
     args = ap.parse_args()
     seeds = list(range(args.first, args.first + args.count))
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
@@ -227,9 +230,14 @@ def main():
           (cons, len(worlds), 100 * NEES_CONSISTENT_FRACTION))
     for seed, v in misses:
         print("%s: seed %d: bound not met: %s" % ("PENDING" if args.pending else "FAIL", seed, v))
+    nees_miss = worlds and cons < NEES_CONSISTENT_FRACTION * len(worlds)
+    if nees_miss:
+        print("%s: NEES consistent on %d of %d worlds < %.0f %%" %
+              ("PENDING" if args.pending or args.nees_pending else "FAIL", cons, len(worlds),
+               100 * NEES_CONSISTENT_FRACTION))
     if failed:
         return 1  # a world that cannot be generated or run is a bug, pending or not
-    if misses and not args.pending:
+    if (misses and not args.pending) or (nees_miss and not (args.pending or args.nees_pending)):
         return 1
     print("[check] %d worlds, %d bound misses%s" % (len(worlds), len(misses), " (report-only: pending)" if
                                                     args.pending and misses else ""))
