@@ -543,6 +543,10 @@ private:
   void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const std::vector<Span>& from);
   //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
   bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
+  //! True when the outline trimmed with the `first` levels lies on the lamp's glow, not at its
+  //! edge: the lamp is clipped and the background ring of its outline (`levels`) is brighter than
+  //! the first background by more than kGlowOnOutline of the contrast.
+  bool glowOnOutline(const Levels& first, const Levels& levels) const;
   void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
@@ -622,20 +626,22 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   //    varies across a lamp), first from rings around the detection mask.
   Levels levels;
   const bool glare = fitLevelsNearMask(img, win, levels);
+  const Levels first = levels;
 
   // 3. Refined outline: the global threshold only detects; with a bright halo its mask reaches
   //    several px beyond the tube (the halo at the edge is ~1/3 of the way from ceiling to tube).
   //    The edge is where the luminance crosses the local midpoint (L + B) / 2; each row's span
   //    is trimmed to the outermost pixels above it, then opened again against fringes. The
   //    levels are fitted again on rings of this outline.
-  //    A glaring lamp (its level from the mask's peak) is trimmed again from each new outline
-  //    and its levels, until the outline stops at the lamp's edge.
+  //    A glaring lamp (its level from the mask's peak), or a clipped one whose outline still
+  //    lies on its glow (glowOnOutline), is trimmed again from each new outline and its levels,
+  //    until the outline stops at the lamp's edge.
   trimToMidpoint(img, win, levels, opened);
   openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
   if (!anySpan(refined, win))
     return false;
   fitLevelsNearOutline(img, win, levels);
-  if (glare && !trimGlare(img, win, levels))
+  if ((glare || glowOnOutline(first, levels)) && !trimGlare(img, win, levels))
     return false;
 
   // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
@@ -751,6 +757,21 @@ bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<
     return false;
   levels.lamp = Eigen::Vector3d(peak, 0.0, 0.0);
   return true;
+}
+
+//! A clipped lamp's glow (the halo around it) scales with its true radiance, which the sensor
+//! cuts at 255: next to the edge it can lie above the midpoint of the clipped level and the
+//! ceiling (random_world seed 29: glow of 200 grey beside a lamp at 255 on a ceiling of 74), and
+//! the first trim keeps 2 px of it on every side (lamps 30 % too wide, their centres pulled toward
+//! the brighter glow, i.e. toward the image centre under vignetting). The background ring 2 px
+//! outside that outline then lies on the glow, far above the first background; at a lamp's own
+//! edge it lies on the ceiling (a sharp or blurred edge), or low on a soft edge's ramp.
+constexpr double kGlowOnOutline = 0.15;
+
+bool LampDetectorImpl::glowOnOutline(const Levels& first, const Levels& levels) const
+{
+  const double b0 = first.background(0), l = levels.lamp(0);
+  return l >= kClippedLevel && levels.background(0) - b0 > kGlowOnOutline * (l - b0);
 }
 
 //! Most trims of a glaring lamp's outline (each moves it inward by the glare above the midpoint).

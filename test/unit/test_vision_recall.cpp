@@ -361,3 +361,66 @@ TEST(DetectorRecall, TwoTubesWithAWideGapAreOneLamp)
   ASSERT_GE(n.full, 15);
   EXPECT_GE(n.found, 0.6 * n.full);
 }
+
+namespace
+{
+//! Whole lamps of `sc` found over 60 random poses of `cam` (centre within 1.5 px): the mean
+//! centre error, the largest relative length and width errors, and the mean signed width error.
+struct HaloCounts
+{
+  int full = 0, found = 0;
+  double err_sum = 0.0, err_max = 0.0, width_sum = 0.0, width_max = 0.0, length_max = 0.0;
+};
+
+HaloCounts countHalo(const CeilingScene& sc, const RenderOptions& opt, const CameraModel& cam)
+{
+  LampPipeline pipeline;
+  pipeline.setMapLampSizes({ { sc.lamps.front().length, sc.lamps.front().width } }, sc.ceiling_z);
+  HaloCounts n;
+  forRandomViews(cam, sc, opt, pipeline, 60, 13, 500, [&](const Eigen::Isometry3d& pose, const std::vector<LampDetection>& d) {
+    n.full += forWholeMatches(cam, pose, sc, d, 1.5, [&](const LampTruth& t, const LampDetection& m) {
+      ++n.found;
+      const double e = std::hypot(m.u - t.u, m.v - t.v);
+      n.err_sum += e;
+      n.err_max = std::max(n.err_max, e);
+      const double dw = m.width / t.width_px - 1.0;
+      n.width_sum += dw;
+      n.width_max = std::max(n.width_max, std::abs(dw));
+      n.length_max = std::max(n.length_max, std::abs(m.length / t.length_px - 1.0));
+    });
+  });
+  return n;
+}
+}  // namespace
+
+// Lamps far brighter than the sensor's range with a wide halo (random_world seed 29: 1.05x0.21 m
+// louvred lamps 3.2 m up, halo 0.28 over 0.19 m, vignetting 0.16): the glow next to the clipped
+// lamp lies above the midpoint of the lamp (255) and the ceiling, and the outline must not keep
+// it (it kept 2 px a side: lamps 30 % too wide, centres 0.5 px toward the image centre, where
+// the vignetting leaves the glow brighter). Measured at their own edge at 176x144 and 352x288.
+TEST(DetectorRecall, ClippedLampsWithAWideHaloAreMeasuredAtTheirEdge)
+{
+  CeilingScene sc = row(1.05, 0.21, 1, 8, 1.0);
+  sc.ceiling_z = 3.19;
+  sc.ceiling_albedo = 0.18;
+  for (CeilingLamp& l : sc.lamps)
+    l.z = sc.ceiling_z;
+  RenderOptions opt;
+  opt.exposure = 1.6;  // glow of ~200 grey next to the lamps' edge, ceiling ~75
+  opt.halo_strength = 0.28;
+  opt.halo_radius = 0.19;
+  opt.vignetting = 0.16;
+  for (const int width : { 176, 352 })
+  {
+    const HaloCounts n = countHalo(sc, opt, referenceWideLens(width, width * 9 / 11));
+    std::printf("[score] clipped lamps with a wide halo at %d px: full lamps %d found %d, centre error mean %.3f max %.3f px, width error mean %+.3f max %.3f, length error max %.3f\n",
+                width, n.full, n.found, n.err_sum / std::max(1, n.found), n.err_max, n.width_sum / std::max(1, n.found),
+                n.width_max, n.length_max);
+    ASSERT_GE(n.full, 30) << width;
+    EXPECT_GE(n.found, 0.95 * n.full) << width;
+    EXPECT_LT(n.err_sum / std::max(1, n.found), 0.15) << width;
+    EXPECT_LT(n.err_max, 0.5) << width;
+    EXPECT_LT(n.width_max, 0.15) << width;
+    EXPECT_LT(n.length_max, 0.05) << width;
+  }
+}
