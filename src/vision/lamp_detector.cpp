@@ -559,6 +559,7 @@ private:
   bool fitOneShape(const LampShape& sh, const VisiblePart& vp, const LampDetection& out,
                    RectangleEstimate& fit) const;
   bool unseenPartOutOfView(const RectangleEstimate& f, const VisiblePart& vp, const LampDetection& out) const;
+  RectangleEstimate fitShapeAt(const RectangleEstimate& init, const VisiblePart& vp, const LampDetection& out) const;
 
   // Level planes from the rings in \ in_core (lamp) and out \ out_core (background).
   void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
@@ -1511,15 +1512,43 @@ bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, c
       init.v = out.v + vp.s * a0 + vp.c * b0;
       init.length = L;
       init.width = Wd;
-      const RectangleEstimate f = fitRectangle(edges.data(), edges.size(), init, true);
-      // The visible sides must fix the centre (a lamp cut at both ends slides along its axis).
-      if (!f.ok || !(std::max(f.cov[0][0], f.cov[1][1]) < kMaxRecoveredVariance) || !unseenPartOutOfView(f, vp, out))
+      const RectangleEstimate f = fitShapeAt(init, vp, out);
+      if (!f.ok)
         continue;
       if (!found || f.rms < fit.rms)
         fit = f;
       found = true;
     }
   return found;
+}
+
+//! (fraction of the known width) largest inset of a lamp's outline from its known sides: a
+//! diffuser's soft edge and blur move every side in by up to half their ramp.
+constexpr double kMaxInsetFraction = 0.25;
+
+//! The known rectangle `init` fitted from this start: first with its sides free to lie inside
+//! (or outside) the known ones by one common inset (soft edges), which needs three sides in
+//! view; when they leave the inset free (a corner cut showing one end and one long side), at
+//! the known size. Accepted only when the visible sides fix the centre (a lamp cut at both ends
+//! slides along its axis) and the unseen part lies out of view; ok = false otherwise.
+RectangleEstimate LampDetectorImpl::fitShapeAt(const RectangleEstimate& init, const VisiblePart& vp,
+                                               const LampDetection& out) const
+{
+  const auto accepted = [&](const RectangleEstimate& f) {
+    return f.ok && std::max(f.cov[0][0], f.cov[1][1]) < kMaxRecoveredVariance && unseenPartOutOfView(f, vp, out);
+  };
+  double inset = 0.0;
+  RectangleEstimate f =
+      fitInsetRectangle(edges.data(), edges.size(), init, kMaxInsetFraction * init.width, inset);
+  if (accepted(f))
+  {
+    f.length = init.length;  // the lamp is the known rectangle at the fitted centre
+    f.width = init.width;
+    return f;
+  }
+  f = fitRectangle(edges.data(), edges.size(), init, true);
+  f.ok = accepted(f);
+  return f;
 }
 
 //! True when every corner of `f` that lies beyond the visible part of `out` (by more than 2 px)

@@ -73,6 +73,17 @@ struct NormalEquations
   double g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0;
   double h00 = 0, h01 = 0, h02 = 0, h03 = 0, h04 = 0, h11 = 0, h12 = 0, h13 = 0, h14 = 0, h22 = 0, h23 = 0,
          h24 = 0, h33 = 0, h44 = 0;
+  //! Adds one point of an inset fit: j[0..2] for (u, v, theta); the inset (slot 3) moves every
+  //! side inward by the same distance, so its derivative is +1 for every point.
+  void addInset(const double j[4], double r)
+  {
+    add(j, false, r, true);
+    h03 += j[0];
+    h13 += j[1];
+    h23 += j[2];
+    g3 += r;
+    h33 += 1.0;
+  }
   //! Adds one point: j[0..2] for (u, v, theta), j[3] for length (an end) or width (a long side).
   void add(const double j[4], bool on_long, double r, bool fix_size)
   {
@@ -203,6 +214,89 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
   {
     std::swap(est.width, est.length);
     est.theta += M_PI / 2;
+  }
+  est.theta = wrapAxisAngle(est.theta);
+  return est;
+}
+
+namespace
+{
+//! Weight of the inset's prior (toward 0), in points: it only keeps the normal equations
+//! invertible when the visible sides leave the inset free, and then the centre's variance is
+//! sigma^2 / kInsetPriorWeight, far above any acceptance bound.
+constexpr double kInsetPriorWeight = 1e-3;
+
+//! One Gauss-Newton step of the inset fit from `est` (inset `inset` of `init`'s size); false
+//! when too few points are usable. Updates est's centre, axis, size, rms, inliers and cov.
+bool insetStep(const EdgePoint* points, size_t count, double outlier_px, bool reject, RectangleEstimate& est,
+               double& inset, Eigen::Vector4d& step)
+{
+  const double kCond = std::sin(40.0 * M_PI / 180.0);
+  const SideFrame frame(est.u, est.v, est.theta, 0.5 * est.length, 0.5 * est.width, kCond);
+  NormalEquations ne;
+  double sum_r2 = 0.0;
+  int n = 0, n_long = 0;
+  for (size_t i = 0; i < count; ++i)
+  {
+    double j[4];
+    double r;
+    bool on_long;
+    if (!sideResidual(points[i], frame, r, j, on_long) || (reject && std::abs(r) > outlier_px))
+      continue;
+    ne.addInset(j, r);
+    sum_r2 += r * r;
+    ++n;
+    n_long += on_long ? 1 : 0;
+  }
+  if (n < 8 || n_long < 3)
+    return false;
+  Matrix5d H;
+  Vector5d g;
+  ne.toEigen(H, g);
+  for (int p = 0; p < 4; ++p)
+    for (int q = 0; q < p; ++q)
+      H(p, q) = H(q, p);
+  Eigen::Matrix4d Hs = H.topLeftCorner<4, 4>();
+  Hs.diagonal().array() += 1e-9;
+  Hs(3, 3) += kInsetPriorWeight;
+  Eigen::Vector4d gs = g.head<4>();
+  gs(3) += kInsetPriorWeight * inset;
+  const Eigen::Matrix4d Hi = Hs.inverse();
+  step = -Hi * gs;
+  if (!step.allFinite())
+    return false;
+  est.u += step(0);
+  est.v += step(1);
+  est.theta += step(2);
+  inset += step(3);
+  est.length -= 2.0 * step(3);
+  est.width -= 2.0 * step(3);
+  est.inliers = n;
+  est.rms = std::sqrt(sum_r2 / n);
+  const double sigma2 = std::max(sum_r2 / std::max(1, n - 4), 0.01);
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q)
+      est.cov[r][q] = Hi(r, q) * sigma2;
+  return true;
+}
+}  // namespace
+
+RectangleEstimate fitInsetRectangle(const EdgePoint* points, size_t count, const RectangleEstimate& init,
+                                    double max_inset, double& inset, double outlier_px, int iterations)
+{
+  RectangleEstimate est = init;
+  est.ok = false;
+  inset = 0.0;
+  for (int it = 0; it < iterations; ++it)
+  {
+    Eigen::Vector4d step;
+    if (!insetStep(points, count, outlier_px, it >= std::min(3, iterations - 1), est, inset, step))
+      return est;
+    if (!(std::abs(inset) <= max_inset) || !(est.width > 1.0))
+      return est;  // the sides are not this shape's, moved in or out alike
+    est.ok = true;
+    if (it >= std::min(3, iterations - 1) && step.norm() < 1e-4)
+      break;
   }
   est.theta = wrapAxisAngle(est.theta);
   return est;
