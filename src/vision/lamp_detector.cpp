@@ -296,6 +296,8 @@ struct VisiblePart
   double c = 1.0, s = 0.0;  //!< cos, sin of the axis angle
   double amin = 1e9, amax = -1e9, bmin = 1e9, bmax = -1e9;
   double ca = 0.0, cb = 0.0;
+  //! extent of the cut points along and across the axis (none: empty ranges)
+  double ca_min = 1e9, ca_max = -1e9, cb_min = 1e9, cb_max = -1e9;
 };
 
 //! sum[0..2] = the sums over n pixels of I J, I J u, I J v (grey level x rectified area, J and
@@ -1416,8 +1418,13 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
   }
   for (const EdgePoint& p : cut_points)
   {
-    vp.ca += c * (p.u - out.u) + s * (p.v - out.v);
-    vp.cb += -s * (p.u - out.u) + c * (p.v - out.v);
+    const double a = c * (p.u - out.u) + s * (p.v - out.v), b = -s * (p.u - out.u) + c * (p.v - out.v);
+    vp.ca += a;
+    vp.cb += b;
+    vp.ca_min = std::min(vp.ca_min, a);
+    vp.ca_max = std::max(vp.ca_max, a);
+    vp.cb_min = std::min(vp.cb_min, b);
+    vp.cb_max = std::max(vp.cb_max, b);
   }
   if (!cut_points.empty())
   {
@@ -1426,6 +1433,23 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
   }
   return vp;
 }
+
+//! True when the cut points (mean `mean`, extent lo..hi along one axis) show the visible part
+//! cut at one of its ends lo_end..hi_end on that axis: their mean off the middle (an end cut),
+//! or some of them at an end (an oblique cut across a corner and a side).
+static bool cutAtAnEnd(double mean, double lo, double hi, double lo_end, double hi_end)
+{
+  if (!(lo <= hi))
+    return false;  // no cut points
+  const double tol = 3.0;
+  return std::abs(mean - 0.5 * (lo_end + hi_end)) >= 0.25 * (hi_end - lo_end) || lo <= lo_end + tol ||
+         hi >= hi_end - tol;
+}
+
+//! (fraction of the known width) largest inset of a lamp's outline from its known sides: a
+//! diffuser's soft edge and blur move every side in by up to half their ramp. No more than the
+//! difference between lamp sizes (a narrow lamp must not pass for a wide one moved in).
+constexpr double kMaxInsetFraction = 0.125;
 
 //! Fits each known lamp size to the visible sides, starting from the visible axis with the
 //! rectangle slid away from the cut along each axis that is too short. With several sizes, a
@@ -1444,15 +1468,17 @@ bool LampDetectorImpl::fitKnownShape(const VisiblePart& vp, const LampDetection&
   for (const LampShape& sh : shapes)
   {
     const double L = sh.length_px, Wd = sh.width_px;
-    const bool short_a = amax - amin < L - 1.0, short_b = bmax - bmin < Wd - 1.0;
+    // An axis shorter than the known side only by the outline's inset on both sides is whole.
+    const double inset2 = 2.0 * kMaxInsetFraction * Wd;
+    const bool short_a = amax - amin < L - 1.0 - inset2, short_b = bmax - bmin < Wd - 1.0 - inset2;
     if (several)
     {
       const double tol_a = std::max(2.0, 0.1 * L), tol_b = std::max(2.0, 0.1 * Wd);
       if (amax - amin > L + tol_a || bmax - bmin > Wd + tol_b)
         continue;
-      if (short_a && (cut_points.empty() || std::abs(ca - 0.5 * (amin + amax)) < 0.25 * (amax - amin)))
+      if (short_a && !cutAtAnEnd(ca, vp.ca_min, vp.ca_max, amin, amax))
         continue;
-      if (short_b && (cut_points.empty() || std::abs(cb - 0.5 * (bmin + bmax)) < 0.25 * (bmax - bmin)))
+      if (short_b && !cutAtAnEnd(cb, vp.cb_min, vp.cb_max, bmin, bmax))
         continue;
     }
     RectangleEstimate f;
@@ -1495,6 +1521,11 @@ bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, c
 {
   const double L = sh.length_px, Wd = sh.width_px;
   const bool short_a = vp.amax - vp.amin < L - 1.0, short_b = vp.bmax - vp.bmin < Wd - 1.0;
+  // An axis cut at both ends (beyond the outline's inset) leaves the centre free along it.
+  const double inset2 = 2.0 * kMaxInsetFraction * Wd, tol = 3.0;
+  if ((vp.amax - vp.amin < L - 1.0 - inset2 && vp.ca_min <= vp.amin + tol && vp.ca_max >= vp.amax - tol) ||
+      (vp.bmax - vp.bmin < Wd - 1.0 - inset2 && vp.cb_min <= vp.bmin + tol && vp.cb_max >= vp.bmax - tol))
+    return false;
   // Candidate centres along each axis, the cut points' guess first.
   const double a_mid = 0.5 * (vp.amin + vp.amax), b_mid = 0.5 * (vp.bmin + vp.bmax);
   const double a_lo = vp.amin + 0.5 * L, a_hi = vp.amax - 0.5 * L;
@@ -1515,6 +1546,13 @@ bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, c
       const RectangleEstimate f = fitShapeAt(init, vp, out);
       if (!f.ok)
         continue;
+      if (found)
+      {
+        // two starts that fit about as well in different places: the sides do not fix the centre
+        const double lo = std::min(f.rms, fit.rms), hi = std::max(f.rms, fit.rms);
+        if (hi <= 1.5 * lo + 0.3 && std::hypot(f.u - fit.u, f.v - fit.v) > 1.0)
+          return false;
+      }
       if (!found || f.rms < fit.rms)
         fit = f;
       found = true;
@@ -1522,9 +1560,6 @@ bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, c
   return found;
 }
 
-//! (fraction of the known width) largest inset of a lamp's outline from its known sides: a
-//! diffuser's soft edge and blur move every side in by up to half their ramp.
-constexpr double kMaxInsetFraction = 0.25;
 
 //! The known rectangle `init` fitted from this start: first with its sides free to lie inside
 //! (or outside) the known ones by one common inset (soft edges), which needs three sides in
