@@ -1560,7 +1560,6 @@ bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, c
   return found;
 }
 
-
 //! The known rectangle `init` fitted from this start: first with its sides free to lie inside
 //! (or outside) the known ones by one common inset (soft edges), which needs three sides in
 //! view; when they leave the inset free (a corner cut showing one end and one long side), at
