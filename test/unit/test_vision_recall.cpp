@@ -6,6 +6,8 @@
 // single-tube lamp) are one lamp, and lamps with glare above the threshold around them are
 // measured at their own edge, at 176x144 too; two louvred tubes with a wide gap are one lamp. At
 // 480x360: a long glaring lamp cut by the border is not reported whole by the ring of its glare.
+// Clipped lamps with a wide halo are measured at their own edge; lamps with a diffuser's soft edge
+// cut by the border are completed from their known shape.
 
 #include "ceiling_lamp_nav/geometry/angles.h"
 #include "ceiling_lamp_nav/sim/ceiling_renderer.h"
