@@ -215,6 +215,17 @@ CeilingScene row(double length, double width, int tubes, int bars, double radian
   }
   return s;
 }
+
+//! `row` raised to `ceiling_z` over a dark ceiling (albedo 0.18): the bright lamps' glare shows.
+CeilingScene darkCeilingRow(double length, double width, int bars, double radiance, double ceiling_z)
+{
+  CeilingScene s = row(length, width, 1, bars, radiance);
+  s.ceiling_z = ceiling_z;
+  s.ceiling_albedo = 0.18;
+  for (CeilingLamp& l : s.lamps)
+    l.z = ceiling_z;
+  return s;
+}
 }  // namespace
 
 // Each tube of a two-tube lamp is as large as a lamp on its own when the map also has a narrow
@@ -323,11 +334,7 @@ TEST(DetectorRecall, GlareRingAroundACutLampIsNotAWholeLamp)
 // at its own edge, not at the glare's (too wide for the map's lamp, it was rejected and missed).
 TEST(DetectorRecall, GlaringLampsInSmallImagesAreMeasuredAtTheirEdge)
 {
-  CeilingScene sc = row(1.48, 0.25, 1, 0, 1.5);
-  sc.ceiling_z = 3.2;
-  sc.ceiling_albedo = 0.18;
-  for (CeilingLamp& l : sc.lamps)
-    l.z = sc.ceiling_z;
+  const CeilingScene sc = darkCeilingRow(1.48, 0.25, 0, 1.5, 3.2);
   RenderOptions opt;
   opt.exposure = 1.38;
   opt.halo_strength = 0.25;
@@ -403,11 +410,7 @@ HaloCounts countHalo(const CeilingScene& sc, const RenderOptions& opt, const Cam
 // the vignetting leaves the glow brighter). Measured at their own edge at 176x144 and 352x288.
 TEST(DetectorRecall, ClippedLampsWithAWideHaloAreMeasuredAtTheirEdge)
 {
-  CeilingScene sc = row(1.05, 0.21, 1, 8, 1.0);
-  sc.ceiling_z = 3.19;
-  sc.ceiling_albedo = 0.18;
-  for (CeilingLamp& l : sc.lamps)
-    l.z = sc.ceiling_z;
+  const CeilingScene sc = darkCeilingRow(1.05, 0.21, 8, 1.0, 3.19);
   RenderOptions opt;
   opt.exposure = 1.6;  // glow of ~200 grey next to the lamps' edge, ceiling ~75
   opt.halo_strength = 0.28;
