@@ -559,12 +559,10 @@ LampLocalizer::LabelCounts LampLocalizer::countOutcomes(const std::vector<LampLa
           // How far the lamp is from the map where the pose puts it: the health tells a pose that
           // is wrong from a covariance that is too small by this (HealthParams::gate_min_offset).
           ++n.gate_failures;
-          const double c = std::cos(x.yaw), s = std::sin(x.yaw);
-          const Eigen::Vector2d& p = obs[i].z.position;
-          const double wx = x.x + c * p.x() - s * p.y(), wy = x.y + s * p.x() + c * p.y();
-          const int j = queries_.nearestLamp(wx, wy);
+          const Pose2d w = composePose(x, { obs[i].z.position.x(), obs[i].z.position.y(), 0.0 });
+          const int j = queries_.nearestLamp(w.x, w.y);
           if (j >= 0)
-            n.gate_offset = std::min(n.gate_offset, std::hypot(map_.lamps[j].x - wx, map_.lamps[j].y - wy));
+            n.gate_offset = std::min(n.gate_offset, std::hypot(map_.lamps[j].x - w.x, map_.lamps[j].y - w.y));
         }
         break;
       case LabelOutcome::NoCandidate:

@@ -714,6 +714,9 @@ bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
   return lampLevelFromPeak(img, interior ? e2 : opened, win, levels);
 }
 
+//! Grey level from which a mask's peak counts as clipped by the sensor (8-bit frames).
+constexpr double kClippedLevel = 250.0;
+
 //! A bright lamp's glare can lie above the detection threshold over many px around it (a lamp
 //! clipped at 255 with a halo of 200 at its edge): the ring inside the mask is then on the
 //! glare, not on the lamp, and the midpoint of its level and the background's lies below the
@@ -723,9 +726,6 @@ bool LampDetectorImpl::fitLevelsNearMask(const GrayView& img, const Window& win,
 //! median is clipped too and the ring is not, the ring lies on the glare and the peak is the lamp
 //! level. The ring may be brighter than halfway: in a small image the ring 2 px inside the mask
 //! of a lamp 17 px wide is on glare of 190 grey (background 82).
-//! Grey level from which a mask's peak counts as clipped by the sensor (8-bit frames).
-constexpr double kClippedLevel = 250.0;
-
 bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
                                          Levels& levels)
 {
@@ -1458,13 +1458,15 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
 //! True when the cut points (mean `mean`, extent lo..hi along one axis) show the visible part
 //! cut at one of its ends lo_end..hi_end on that axis: their mean off the middle (an end cut),
 //! or some of them at an end (an oblique cut across a corner and a side).
+//! (px) cut points this close to an end of the visible part are at that end.
+constexpr double kCutAtEndPx = 3.0;
+
 static bool cutAtAnEnd(double mean, double lo, double hi, double lo_end, double hi_end)
 {
   if (!(lo <= hi))
     return false;  // no cut points
-  const double tol = 3.0;
-  return std::abs(mean - 0.5 * (lo_end + hi_end)) >= 0.25 * (hi_end - lo_end) || lo <= lo_end + tol ||
-         hi >= hi_end - tol;
+  return std::abs(mean - 0.5 * (lo_end + hi_end)) >= 0.25 * (hi_end - lo_end) || lo <= lo_end + kCutAtEndPx ||
+         hi >= hi_end - kCutAtEndPx;
 }
 
 //! (fraction of the known width) largest inset of a lamp's outline from its known sides: a
@@ -1543,7 +1545,7 @@ bool LampDetectorImpl::fitOneShape(const LampShape& sh, const VisiblePart& vp, c
   const double L = sh.length_px, Wd = sh.width_px;
   const bool short_a = vp.amax - vp.amin < L - 1.0, short_b = vp.bmax - vp.bmin < Wd - 1.0;
   // An axis cut at both ends (beyond the outline's inset) leaves the centre free along it.
-  const double inset2 = 2.0 * kMaxInsetFraction * Wd, tol = 3.0;
+  const double inset2 = 2.0 * kMaxInsetFraction * Wd, tol = kCutAtEndPx;
   if ((vp.amax - vp.amin < L - 1.0 - inset2 && vp.ca_min <= vp.amin + tol && vp.ca_max >= vp.amax - tol) ||
       (vp.bmax - vp.bmin < Wd - 1.0 - inset2 && vp.cb_min <= vp.bmin + tol && vp.cb_max >= vp.bmax - tol))
     return false;
@@ -1592,9 +1594,7 @@ RectangleEstimate LampDetectorImpl::fitShapeAt(const RectangleEstimate& init, co
   const auto accepted = [&](const RectangleEstimate& f) {
     return f.ok && std::max(f.cov[0][0], f.cov[1][1]) < kMaxRecoveredVariance && unseenPartOutOfView(f, vp, out);
   };
-  double inset = 0.0;
-  RectangleEstimate f =
-      fitInsetRectangle(edges.data(), edges.size(), init, kMaxInsetFraction * init.width, inset);
+  RectangleEstimate f = fitInsetRectangle(edges.data(), edges.size(), init, kMaxInsetFraction * init.width);
   if (accepted(f))
   {
     f.length = init.length;  // the lamp is the known rectangle at the fitted centre
@@ -1756,8 +1756,7 @@ namespace
 //! off along the axis.
 bool sameLamp(const LampDetection& a, const LampDetection& b)
 {
-  double dt = std::fabs(a.theta - b.theta);
-  dt = std::min(dt, M_PI - dt);
+  const double dt = std::fabs(wrapAxisAngle(a.theta - b.theta));
   const double du = b.u - a.u, dv = b.v - a.v, c = std::cos(a.theta), s = std::sin(a.theta);
   const double along = std::fabs(du * c + dv * s), across = std::fabs(dv * c - du * s);
   return across < 0.5 * std::min(a.width, b.width) && along < 0.5 * std::min(a.length, b.length) &&
@@ -1785,8 +1784,7 @@ void LampDetectorImpl::addLamp(const LampDetection& det, std::vector<LampDetecti
       // The core stays, whole or cut by the border: the ring's outline is the glare's, trimmed
       // to the lamp's edge, and where the border cuts the lamp the ring may end short of it and
       // take the lamp for whole (its centre then lies up to half a lamp off).
-      const bool better = coreOf(det, l);
-      if (better)
+      if (coreOf(det, l))
       {
         stats.partial += (det.partial ? 1 : 0) - (l.partial ? 1 : 0);
         stats.recovered += (det.recovered ? 1 : 0) - (l.recovered ? 1 : 0);
@@ -1873,9 +1871,7 @@ bool tubesSideBySide(const RunLabeler& labeler, const RunComponent& a, const Run
   const ComponentAxis ta = axisOf(labeler, a), tb = axisOf(labeler, b);
   if (ta.elongation < kTubeElongation || tb.elongation < kTubeElongation)
     return true;
-  double d = std::fabs(ta.angle - tb.angle);
-  d = std::min(d, M_PI - d);
-  if (d > kTubeAngleTolerance)
+  if (std::fabs(wrapAxisAngle(ta.angle - tb.angle)) > kTubeAngleTolerance)
     return false;
   const double shorter = std::min(ta.length, tb.length), longer = std::max(ta.length, tb.length);
   if (shorter < 0.7 * longer)

@@ -13,6 +13,10 @@ namespace
 using Vector5d = Eigen::Matrix<double, 5, 1>;
 using Matrix5d = Eigen::Matrix<double, 5, 5>;
 
+//! A row (column) crossing measures a side only when the side's |sin| (|cos|) to +u is at least
+//! this (sideResidual): sides within 40 deg of the crossing's direction are left to the other kind.
+const double kSideCond = std::sin(40.0 * M_PI / 180.0);
+
 //! The rectangle of one iteration: centre (px), cos and sin of its axis, half sides (px), and
 //! which sides each kind of point measures well (see sideResidual), decided once per iteration.
 struct SideFrame
@@ -160,10 +164,9 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
   est.ok = false;
   const int np = fix_size ? 3 : 5;
   // a row crossing measures a side well when the side is within ~50 deg of vertical
-  const double kCond = std::sin(40.0 * M_PI / 180.0);
   for (int it = 0; it < iterations; ++it)
   {
-    const SideFrame frame(est.u, est.v, est.theta, 0.5 * est.length, 0.5 * est.width, kCond);
+    const SideFrame frame(est.u, est.v, est.theta, 0.5 * est.length, 0.5 * est.width, kSideCond);
     NormalEquations ne;
     double sum_r2 = 0.0;
     int n = 0, n_long = 0, n_end = 0;
@@ -231,8 +234,7 @@ constexpr double kInsetPriorWeight = 1e-3;
 bool insetStep(const EdgePoint* points, size_t count, double outlier_px, bool reject, RectangleEstimate& est,
                double& inset, Eigen::Vector4d& step)
 {
-  const double kCond = std::sin(40.0 * M_PI / 180.0);
-  const SideFrame frame(est.u, est.v, est.theta, 0.5 * est.length, 0.5 * est.width, kCond);
+  const SideFrame frame(est.u, est.v, est.theta, 0.5 * est.length, 0.5 * est.width, kSideCond);
   NormalEquations ne;
   double sum_r2 = 0.0;
   int n = 0, n_long = 0;
@@ -282,11 +284,11 @@ bool insetStep(const EdgePoint* points, size_t count, double outlier_px, bool re
 }  // namespace
 
 RectangleEstimate fitInsetRectangle(const EdgePoint* points, size_t count, const RectangleEstimate& init,
-                                    double max_inset, double& inset, double outlier_px, int iterations)
+                                    double max_inset, double outlier_px, int iterations)
 {
   RectangleEstimate est = init;
   est.ok = false;
-  inset = 0.0;
+  double inset = 0.0;
   for (int it = 0; it < iterations; ++it)
   {
     Eigen::Vector4d step;

@@ -41,12 +41,12 @@ RectangleEstimate fitRectangle(const EdgePoint* points, size_t count, const Rect
                                double outlier_px = 1.5, int iterations = 12);
 
 //! @brief Fit of a rectangle of `init`'s proportions up to an inset: its centre, axis and one
-//! distance `inset` (px) by which every side lies inside `init`'s sides (a diffuser's soft edge
-//! or blur moves the outline in by the same distance all round; negative: out). The inset is
-//! free within +-max_inset (beyond it: not ok); when the visible sides leave it undetermined
-//! (they fix fewer than three sides' positions), the centre's covariance says so (very large).
-//! The result's length and width are the inset sides.
+//! distance (px) by which every side lies inside `init`'s sides (a diffuser's soft edge or blur
+//! moves the outline in by the same distance all round; negative: out). The inset is free within
+//! +-max_inset (beyond it: not ok); when the visible sides leave it undetermined (they fix fewer
+//! than three sides' positions), the centre's covariance says so (very large). The result's
+//! length and width are the inset sides (the inset is (init.width - width) / 2).
 RectangleEstimate fitInsetRectangle(const EdgePoint* points, size_t count, const RectangleEstimate& init,
-                                    double max_inset, double& inset, double outlier_px = 1.5, int iterations = 12);
+                                    double max_inset, double outlier_px = 1.5, int iterations = 12);
 
 }  // namespace ceiling_lamp_nav
