@@ -5,6 +5,7 @@
 // block is in view, whole. The robot stands at a known pose; each iteration gives the odometry
 // at the next 30 Hz stamp and processes one image (the lamps as the vision nodelet reports them,
 // with 0.3 px noise), cycling through 30 pre-generated images. Counters: lamps given and used.
+// BM_GlobalSeedImage: the seed image of a global localization over the same blocks.
 // Run: scripts/bench.sh (or cmake --build build --target bench_localization and run it)
 
 #include "ceiling_lamp_nav/localization/lamp_localizer.h"
@@ -103,8 +104,45 @@ void BM_LocalizationUpdate(benchmark::State& state)
   state.counters["used_mean"] = frames ? static_cast<double>(used) / frames : 0.0;
 }
 
+//! The seed image of a global localization (start without a pose, kidnap): every map lamp of the
+//! seed lamp's shape seeds hypotheses, each scored against every other lamp in view. Each
+//! iteration starts a global localization and processes one image of the same block as above.
+void BM_GlobalSeedImage(benchmark::State& state)
+{
+  const int n = static_cast<int>(state.range(0));
+  const MapQueries q(lampBlock(n));
+  const CameraGeometry cam = test::makeCamera(640, 480, 140.0);
+  const Pose2d robot{ 0.03, -0.02, 0.01 };
+  std::mt19937 rng(11);
+  LampImage img;
+  img.camera = cam;
+  for (const MapLamp& l : q.map().lamps)
+    if (const auto d = test::observe(cam, robot, test::CeilingThing{ l.x, l.y, l.z, l.yaw, l.length, l.width, l.id },
+                                     0.3, rng))
+      img.lamps.push_back(*d);
+  LampLocalizer loc(q, test::honestParams());
+  LocalizationResult res;
+  double t = 0.0;
+  int64_t hyps = 0, frames = 0;
+  loc.addOdometry(t, Pose2d{ 0, 0, 0 });
+  for (auto _ : state)
+  {
+    t += kDt;
+    loc.addOdometry(t, Pose2d{ 0, 0, 0 });
+    loc.startGlobalLocalization(t);
+    img.stamp = t;
+    if (!loc.processImage(img, &res))
+      state.SkipWithError("processImage refused an image");
+    hyps += static_cast<int64_t>(loc.hypotheses());
+    ++frames;
+  }
+  state.counters["lamps"] = n;
+  state.counters["hypotheses_left"] = frames ? static_cast<double>(hyps) / frames : 0.0;
+}
+
 }  // namespace
 
+BENCHMARK(BM_GlobalSeedImage)->Arg(2)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LocalizationUpdate)->Arg(2)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

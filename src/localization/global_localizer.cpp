@@ -4,7 +4,6 @@
 #include "ceiling_lamp_nav/localization/chi_square.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <algorithm>
@@ -80,6 +79,40 @@ namespace
 bool testable(const LampImage& image, const std::vector<LampObservation>& obs, std::size_t i)
 {
   return obs[i].valid && obs[i].usable && (!image.lamps[i].partial || image.lamps[i].recovered);
+}
+
+//! The largest eigenvalue of a symmetric 2 x 2 matrix (closed form).
+double largestEigenvalue(const Eigen::Matrix2d& A)
+{
+  const double mean = 0.5 * (A(0, 0) + A(1, 1)), half = 0.5 * (A(0, 0) - A(1, 1));
+  return mean + std::sqrt(half * half + A(0, 1) * A(1, 0));
+}
+
+//! Squared Mahalanobis distance of the first M rows of nu under the top-left M x M block of S
+//! (fixed size: this runs for every lamp pair of every hypothesis).
+template <int M>
+double mahalanobis(const Eigen::Vector3d& nu, const Eigen::Matrix3d& S)
+{
+  const Eigen::Matrix<double, M, M> Sm = S.topLeftCorner<M, M>();
+  const Eigen::Matrix<double, M, 1> v = nu.head<M>();
+  return v.dot(Sm.ldlt().solve(v));
+}
+
+//! EKF update of (x, P) with the first M rows of the innovation nu, Jacobian H and covariance R
+//! (Joseph form).
+template <int M>
+void kalmanUpdate(const Eigen::Vector3d& nu, const Eigen::Matrix3d& H, const Eigen::Matrix3d& R3, Pose2d* x,
+                  Eigen::Matrix3d* P)
+{
+  const Eigen::Matrix<double, M, 3> Hm = H.topRows<M>();
+  const Eigen::Matrix<double, M, M> R = R3.topLeftCorner<M, M>();
+  const Eigen::Matrix<double, M, M> S = Hm * *P * Hm.transpose() + R;
+  const Eigen::Matrix<double, 3, M> K = *P * Hm.transpose() * S.inverse();
+  const Eigen::Vector3d dx = K * nu.head<M>();
+  *x = Pose2d{ x->x + dx(0), x->y + dx(1), wrapAngle(x->yaw + dx(2)) };
+  const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * Hm;
+  const Eigen::Matrix3d Pn = IKH * *P * IKH.transpose() + K * R * K.transpose();
+  *P = 0.5 * (Pn + Pn.transpose());
 }
 
 }  // namespace
@@ -173,8 +206,7 @@ GlobalLocalizer::Match GlobalLocalizer::bestMatch(const LampImage& image, const 
   const double c = std::cos(h.x.yaw), s = std::sin(h.x.yaw);
   const Eigen::Vector2d zp = o.z.position;
   const double wx = h.x.x + c * zp.x() - s * zp.y(), wy = h.x.y + s * zp.x() + c * zp.y();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(h.P.topLeftCorner<2, 2>());
-  const double radius = 1.0 + 3.0 * std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+  const double radius = 1.0 + 3.0 * std::sqrt(std::max(0.0, largestEigenvalue(h.P.topLeftCorner<2, 2>())));
   for (int j : queries_.lampsNear(wx, wy, radius))
   {
     if (dark(j) || std::find(taken.begin(), taken.end(), j) != taken.end() ||
@@ -184,14 +216,14 @@ GlobalLocalizer::Match GlobalLocalizer::bestMatch(const LampImage& image, const 
     Eigen::Vector3d nu;
     Eigen::Matrix3d H;
     lampInnovation(o, map_.lamps[j], h.x, axis, &nu, &H);
-    const int m = axis ? 3 : 2;
-    const Eigen::MatrixXd S = (H * h.P * H.transpose() + o.z.covariance).topLeftCorner(m, m);
-    const double d2 = nu.head(m).dot(S.ldlt().solve(nu.head(m)));
+    const Eigen::Matrix3d S = H * h.P * H.transpose() + o.z.covariance;
+    const double d2 = axis ? mahalanobis<3>(nu, S) : mahalanobis<2>(nu, S);
     if (d2 > (axis ? gate3_ : gate2_) || (best.lamp >= 0 && d2 >= best.d2))
       continue;
     best.lamp = j;
     best.d2 = d2;
-    best.logdet = std::log(S.determinant()) + m * std::log(2.0 * M_PI);
+    best.logdet = axis ? std::log(S.determinant()) + 3.0 * std::log(2.0 * M_PI)
+                       : std::log(S.topLeftCorner<2, 2>().determinant()) + 2.0 * std::log(2.0 * M_PI);
     best.nu = nu;
     best.H = H;
     best.axis = axis;
@@ -201,16 +233,10 @@ GlobalLocalizer::Match GlobalLocalizer::bestMatch(const LampImage& image, const 
 
 void GlobalLocalizer::applyMatch(const LampObservation& o, const Match& mt, PoseHypothesis* h) const
 {
-  const int m = mt.axis ? 3 : 2;
-  const Eigen::MatrixXd Hm = mt.H.topRows(m);
-  const Eigen::MatrixXd R = o.z.covariance.topLeftCorner(m, m);
-  const Eigen::MatrixXd S = Hm * h->P * Hm.transpose() + R;
-  const Eigen::MatrixXd K = h->P * Hm.transpose() * S.inverse();
-  const Eigen::Vector3d dx = K * mt.nu.head(m);
-  h->x = Pose2d{ h->x.x + dx(0), h->x.y + dx(1), wrapAngle(h->x.yaw + dx(2)) };
-  const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * Hm;
-  const Eigen::Matrix3d Pn = IKH * h->P * IKH.transpose() + K * R * K.transpose();
-  h->P = 0.5 * (Pn + Pn.transpose());
+  if (mt.axis)
+    kalmanUpdate<3>(mt.nu, mt.H, o.z.covariance, &h->x, &h->P);
+  else
+    kalmanUpdate<2>(mt.nu, mt.H, o.z.covariance, &h->x, &h->P);
   h->score -= 0.5 * (mt.d2 + mt.logdet);
   h->matched_now = true;
   h->driven = h->turned = 0.0;
