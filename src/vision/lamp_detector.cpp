@@ -560,6 +560,7 @@ private:
   void scoreWholeLamp(LampDetection& out) const;
   void scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const;
   VisiblePart visiblePart(const LampDetection& out) const;
+  double visibleAxis(const LampDetection& out) const;
   bool fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
                      const LampShape*& chosen) const;
   bool fitOneShape(const LampShape& sh, const VisiblePart& vp, const LampDetection& out,
@@ -1343,10 +1344,14 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
 
   if (edges.size() < 8)
     return;
-  const VisiblePart vp = visiblePart(out);
+  // The visible part in the frame of its long sides: a lamp cut obliquely across a corner shows
+  // a trapezoid whose moment axis is off the lamp's by degrees.
+  LampDetection axis = out;
+  axis.theta = visibleAxis(out);
+  const VisiblePart vp = visiblePart(axis);
   RectangleEstimate fit;
   const LampShape* chosen = nullptr;
-  if (!fitKnownShape(vp, out, fit, chosen))
+  if (!fitKnownShape(vp, axis, fit, chosen))
     return;
   const double L = chosen->length_px, Wd = chosen->width_px;
   const double visible = std::min(1.0, visible_area / (L * Wd));
@@ -1453,6 +1458,39 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
     vp.cb /= cut_points.size();
   }
   return vp;
+}
+
+//! Largest angle (rad) between a partial lamp's moment axis and the axis of its visible long
+//! sides, and the step (rad) of the search between them: a lamp cut obliquely across a corner
+//! (a trapezoid 60 % of a 7:1 lamp) has its moment axis up to about 5 deg off the lamp's.
+constexpr double kAxisSearchRad = 8.0 * M_PI / 180.0;
+constexpr double kAxisStepRad = 0.25 * M_PI / 180.0;
+
+//! Axis of the visible part of `out`: the direction within kAxisSearchRad of its moment axis
+//! across which its outline points are narrowest (the lamp's long sides, whatever the cut
+//! leaves of its area). Outline points only: the cut points are no sides.
+double LampDetectorImpl::visibleAxis(const LampDetection& out) const
+{
+  double best = out.theta, best_width = std::numeric_limits<double>::infinity();
+  const int steps = static_cast<int>(std::lround(kAxisSearchRad / kAxisStepRad));
+  for (int k = -steps; k <= steps; ++k)
+  {
+    const double t = out.theta + k * kAxisStepRad, c = std::cos(t), s = std::sin(t);
+    double bmin = std::numeric_limits<double>::infinity(), bmax = -bmin;
+    for (const EdgePoint& p : edges)
+    {
+      const double b = -s * (p.u - out.u) + c * (p.v - out.v);
+      bmin = std::min(bmin, b);
+      bmax = std::max(bmax, b);
+    }
+    // ties (a whole side in view either way) keep the angle nearest the moment axis
+    if (bmax - bmin < best_width - 1e-6)
+    {
+      best_width = bmax - bmin;
+      best = t;
+    }
+  }
+  return wrapAxisAngle(best);
 }
 
 //! True when the cut points (mean `mean`, extent lo..hi along one axis) show the visible part
