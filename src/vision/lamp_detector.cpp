@@ -444,6 +444,9 @@ public:
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
   std::vector<EdgePoint> edges;
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
+  //! A glaring lamp's outline pixels on the image border / valid edge before its glare trims,
+  //! raw px (keepGlareCut).
+  std::vector<EdgePoint> glare_cut;
   Ring ring_lamp, ring_background;  //!< the samples the lamp and background planes are fitted to
 
   void buildTables()
@@ -474,6 +477,8 @@ public:
     edges.reserve(4 * (w + h) + 16);
     cut_points.clear();
     cut_points.reserve(4 * (w + h) + 16);
+    glare_cut.clear();
+    glare_cut.reserve(4 * (w + h) + 16);
     for (Ring* r : { &ring_lamp, &ring_background })
     {
       for (auto* a : { &r->X, &r->Y, &r->V })
@@ -550,6 +555,11 @@ private:
   //! the first background by more than kGlowOnOutline of the contrast.
   bool glowOnOutline(const Levels& first, const Levels& levels) const;
   void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
+  //! glare_cut = the pixels of `refined` on the image border or the valid edge (raw px).
+  void collectGlareCut(const Window& win);
+  //! A glaring lamp cut by the border whose glare trims pulled its outline off the border:
+  //! partial after all, its cut points glare_cut, without the outline points of the trimmed end.
+  void keepGlareCut(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
   void coverageMoments(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
@@ -645,8 +655,14 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   if (!anySpan(refined, win))
     return false;
   fitLevelsNearOutline(img, win, levels);
-  if ((glare || glowOnOutline(first, levels)) && !trimGlare(img, win, levels))
-    return false;
+  const bool trim_glare = glare || glowOnOutline(first, levels);
+  glare_cut.clear();
+  if (trim_glare)
+  {
+    collectGlareCut(win);
+    if (!trimGlare(img, win, levels))
+      return false;
+  }
 
   // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
   //    CoG) over the detection mask.
@@ -659,6 +675,8 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
 
   // 5. Sub-pixel outline points for the rectangle fit.
   collectEdgePoints(win, img.width, img.height);
+  if (!moments.partial && !glare_cut.empty())
+    keepGlareCut(img, win, levels, moments);
 
   // 6. Results: the region moments, checked by a rectangle fit of the outline, or for a partial
   //    lamp the known rectangle fitted to its visible sides.
@@ -776,6 +794,71 @@ bool LampDetectorImpl::glowOnOutline(const Levels& first, const Levels& levels) 
 {
   const double b0 = first.background(0), l = levels.lamp(0);
   return l >= kClippedLevel && levels.background(0) - b0 > kGlowOnOutline * (l - b0);
+}
+
+void LampDetectorImpl::collectGlareCut(const Window& win)
+{
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    const Span& s = refined[y];
+    for (int x = s.a; !s.empty() && x <= s.b && glare_cut.size() < glare_cut.capacity(); ++x)
+    {
+      const size_t i = tables.index(x, y);
+      if (!(tables.flags[i] & kLensValid) || (tables.flags[i] & kLensNearEdge))
+        glare_cut.push_back(EdgePoint{ static_cast<double>(x), static_cast<double>(y), 0 });
+    }
+  }
+}
+
+//! (px) outline points this much farther from the cut than the nearest of them are kept: the
+//! trimmed end is a line at about one distance from the cut, the lamp's sides run away from it.
+constexpr double kGlareCutBand = 3.0;
+//! (fraction of the contrast L - B) the least mean coverage of the trimmed-off pixels on the
+//! border for them to be the lamp's: glow falls off away from the lamp, so on the border it
+//! lies at or below the glow ring beside the outline (B, coverage <= 0); a vignetted lamp's
+//! plateau lies well above it (seed 45: 210 grey between B 180 and L 249, 0.43).
+constexpr double kGlareCutCoverage = 0.25;
+
+//! Under a lens's vignetting the lamp's plateau at the border can lie below the midpoint of
+//! its clipped peak and its glow: the glare trims then cut the lamp's dim end off at the border
+//! (random_world seed 45's lamps: 17 px), and the lamp, cut by the border, looks whole with its
+//! centre half that off. When the pixels trimmed off the border are the lamp's (brighter than
+//! its glow ring, kGlareCutCoverage), its outline there is no edge: the lamp is partial, and the
+//! outline points within kGlareCutBand of the nearest one to the cut are dropped (the trimmed
+//! end and the first px of the sides beside it).
+void LampDetectorImpl::keepGlareCut(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m)
+{
+  const Eigen::Vector3d& pl = levels.lamp;
+  const Eigen::Vector3d& pb = levels.background;
+  double coverage_sum = 0.0;
+  for (const EdgePoint& p : glare_cut)
+  {
+    const double xx = p.u - win.xc, yy = p.v - win.yc;
+    const double l = pl(0) + pl(1) * xx + pl(2) * yy, b = pb(0) + pb(1) * xx + pb(2) * yy;
+    const int x = static_cast<int>(p.u), y = static_cast<int>(p.v);
+    coverage_sum += (img.row(y)[x] - b) / std::max(8.0, l - b);
+  }
+  if (coverage_sum < kGlareCutCoverage * glare_cut.size())
+    return;  // glow between the lamp's end and the border
+  m.partial = true;
+  cut_points.clear();
+  for (const EdgePoint& p : glare_cut)
+  {
+    const size_t i = tables.index(static_cast<int>(p.u), static_cast<int>(p.v));
+    cut_points.push_back(EdgePoint{ tables.rect_u[i], tables.rect_v[i], 0 });
+  }
+  const auto distanceToCut = [&](const EdgePoint& p) {
+    double d2 = std::numeric_limits<double>::infinity();
+    for (const EdgePoint& c : cut_points)
+      d2 = std::min(d2, (p.u - c.u) * (p.u - c.u) + (p.v - c.v) * (p.v - c.v));
+    return std::sqrt(d2);
+  };
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const EdgePoint& p : edges)
+    nearest = std::min(nearest, distanceToCut(p));
+  const double keep = nearest + kGlareCutBand;
+  edges.erase(std::remove_if(edges.begin(), edges.end(), [&](const EdgePoint& p) { return distanceToCut(p) < keep; }),
+              edges.end());
 }
 
 //! Most trims of a glaring lamp's outline (each moves it inward by the glare above the midpoint).
