@@ -1427,14 +1427,22 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
 
   if (edges.size() < 8)
     return;
-  // The visible part in the frame of its long sides: a lamp cut obliquely across a corner shows
-  // a trapezoid whose moment axis is off the lamp's by degrees.
-  LampDetection axis = out;
-  axis.theta = visibleAxis(out);
-  const VisiblePart vp = visiblePart(axis);
   RectangleEstimate fit;
   const LampShape* chosen = nullptr;
-  if (!fitKnownShape(vp, axis, fit, chosen))
+  // The visible part in the frame of its moment axis, else of its long sides: a lamp cut
+  // obliquely across a corner shows a trapezoid whose moment axis is off the lamp's by degrees,
+  // and in that frame it can seem too wide for every known size. The moment frame stays first:
+  // of two sizes whose widths differ by 10 % (random_world seed 3: 52.5 and 47.1 px), the visible
+  // part of the wider, its outline a px inside its sides (soft edge), fits both in the frame of
+  // its long sides, and the fit alone cannot tell them apart (unrecovered).
+  LampDetection axis = out;
+  bool found = fitKnownShape(visiblePart(axis), axis, fit, chosen);
+  if (!found)
+  {
+    axis.theta = visibleAxis(out);
+    found = fitKnownShape(visiblePart(axis), axis, fit, chosen);
+  }
+  if (!found)
     return;
   const double L = chosen->length_px, Wd = chosen->width_px;
   const double visible = std::min(1.0, visible_area / (L * Wd));
