@@ -816,7 +816,7 @@ constexpr double kGlareCutBand = 3.0;
 //! (fraction of the contrast L - B) the least mean coverage of the trimmed-off pixels on the
 //! border for them to be the lamp's: glow falls off away from the lamp, so on the border it
 //! lies at or below the glow ring beside the outline (B, coverage <= 0); a vignetted lamp's
-//! plateau lies well above it (seed 45: 210 grey between B 180 and L 249, 0.43).
+//! plateau lies well above it (test_vision_recall, seed 45's lamps: 0.40 and 0.49).
 constexpr double kGlareCutCoverage = 0.25;
 
 //! Under a lens's vignetting the lamp's plateau at the border can lie below the midpoint of
@@ -1553,7 +1553,7 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
 
 //! Largest angle (rad) between a partial lamp's moment axis and the axis of its visible long
 //! sides, and the step (rad) of the search between them: a lamp cut obliquely across a corner
-//! (a trapezoid 60 % of a 7:1 lamp) has its moment axis up to about 5 deg off the lamp's.
+//! has its moment axis degrees off the lamp's (test_vision_recall's misses: 4 deg).
 constexpr double kAxisSearchRad = 8.0 * M_PI / 180.0;
 constexpr double kAxisStepRad = 0.25 * M_PI / 180.0;
 
@@ -1564,8 +1564,9 @@ double LampDetectorImpl::visibleAxis(const LampDetection& out) const
 {
   double best = out.theta, best_width = std::numeric_limits<double>::infinity();
   const int steps = static_cast<int>(std::lround(kAxisSearchRad / kAxisStepRad));
-  for (int k = -steps; k <= steps; ++k)
+  for (int i = 0; i <= 2 * steps; ++i)
   {
+    const int k = (i % 2 == 0 ? 1 : -1) * ((i + 1) / 2);  // 0, -1, +1, -2, +2, ...: nearest first
     const double t = out.theta + k * kAxisStepRad, c = std::cos(t), s = std::sin(t);
     double bmin = std::numeric_limits<double>::infinity(), bmax = -bmin;
     for (const EdgePoint& p : edges)
