@@ -152,6 +152,8 @@ cln_rostest(localization_faults)
 add_rostest(test/ros/localization_faults_global.test DEPENDENCIES localization_faults)
 cln_rostest(odometry_nodelet)
 cln_rostest(odometry_faults)
+# goals on navigate/goal_node, each delivered more than once, against the navigator alone
+cln_rostest(navigator_goal_topic)
 cln_rostest(param_reader LINK ros_conversions localization vision)
 cln_rostest(replay_launch)
 cln_rostest(sim_nodelet)

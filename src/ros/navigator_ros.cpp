@@ -22,6 +22,7 @@ namespace
 {
 
 const std::size_t kRateWindow = 20;  // processed images the frame rate and delay are measured over
+const double kPendingExpiry = 2.0;   // s a goal sent to the server counts as pending (the timer accepts it)
 
 geometry_msgs::Pose2D toPose2D(double x, double y, double yaw)
 {
@@ -116,6 +117,16 @@ void NavigatorRos::goalNodeCb(const std_msgs::StringConstPtr& msg)
 
 void NavigatorRos::sendGoal(const std::string& node, const std::string& via)
 {
+  const double now = ros::Time::now().toSec();
+  const bool pending = !pending_goal_.empty() && now - pending_since_ < kPendingExpiry;
+  if (pending ? node == pending_goal_ : active_ && active_->goal == node)
+  {
+    ROS_INFO_STREAM("[" << name_ << "] goal '" << node << "' from " << via << " again while it is "
+                        << (pending ? "pending" : "running") << ": the repeat is ignored");
+    return;
+  }
+  pending_goal_ = node;
+  pending_since_ = now;
   NavigateActionGoal g;
   g.header.stamp = ros::Time::now();
   g.goal_id.stamp = g.header.stamp;
@@ -301,28 +312,34 @@ void NavigatorRos::pollServer(double now)
 {
   if (server_->isNewGoalAvailable())
   {
-    const bool had = active_.has_value();
+    // the running goal ends with its own result before acceptNewGoal() cancels it with an empty one
+    const std::string preempted = active_ ? active_->goal : "";
+    if (active_)
+      preemptActive("preempted by a new goal", now);
     const std::string goal = server_->acceptNewGoal()->goal_node;
-    if (had)
-    {
-      ++stats_.preempted;
-      ROS_INFO_STREAM("[" << name_ << "] goal '" << active_->goal << "' preempted by '" << goal << "'");
-    }
+    if (!preempted.empty())
+      ROS_INFO_STREAM("[" << name_ << "] goal '" << preempted << "' preempted by '" << goal << "'");
+    pending_goal_.clear();
     startGoal(goal, now);
   }
   if (active_ && server_->isPreemptRequested())
   {
     ROS_INFO_STREAM("[" << name_ << "] goal '" << active_->goal << "' cancelled: stopping");
-    NavigateResult r;
-    r.arrived = false;
-    r.message = "cancelled";
-    r.lamps_passed = active_->passed;
-    r.duration = now - active_->start;
-    server_->setPreempted(r, r.message);
-    ++stats_.preempted;
-    active_.reset();
+    preemptActive("cancelled", now);
     publishHold();
   }
+}
+
+void NavigatorRos::preemptActive(const std::string& message, double now)
+{
+  NavigateResult r;
+  r.arrived = false;
+  r.message = message;
+  r.lamps_passed = active_->passed;
+  r.duration = now - active_->start;
+  server_->setPreempted(r, r.message);
+  ++stats_.preempted;
+  active_.reset();
 }
 
 void NavigatorRos::startGoal(const std::string& goal, double now)

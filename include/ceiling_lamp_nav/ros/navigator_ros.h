@@ -73,6 +73,8 @@ private:
   //! Accepts new goals and handles cancels: the action server is polled from the timer only, so
   //! its lock and mutex_ never nest the other way round.
   void pollServer(double now);
+  //! Ends the running goal as preempted, its result saying `message` (with lamps passed, duration).
+  void preemptActive(const std::string& message, double now);
   void startGoal(const std::string& goal, double now);
   void goalNodeCb(const std_msgs::StringConstPtr& msg);
   void navGoalCb(const geometry_msgs::PoseStampedConstPtr& msg);
@@ -85,6 +87,9 @@ private:
   void timerCb(const ros::TimerEvent& e);
 
   // --- the goal's steps (mutex_ held) ---
+  //! Sends `node` to the action server as a goal of its own, unless it repeats the goal already
+  //! pending or running (a latched navigate/goal_node can arrive twice on one connection): a
+  //! repeat would cancel that goal and restart it.
   void sendGoal(const std::string& node, const std::string& via);
   void tick(double now);
   bool localized() const;
@@ -128,6 +133,8 @@ private:
   std::string resolution_ = "low";
   double last_feedback_ = -1e9, last_hold_ = -1e9;
   uint64_t goal_seq_ = 0;
+  std::string pending_goal_;     // goal node sent to the server by sendGoal and not accepted yet
+  double pending_since_ = -1e9;  // ros time it was sent (s); a pending goal expires after 2 s
   struct Stats
   {
     uint64_t goals = 0, arrived = 0, aborted = 0, preempted = 0, replans = 0, hops = 0, resolution_failures = 0;
