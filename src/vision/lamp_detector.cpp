@@ -22,20 +22,39 @@ namespace ceiling_lamp_nav
 
 namespace
 {
-//! Far outside any image (px): the ends of the empty span.
-constexpr int kNoSpan = 1 << 28;
+//! The ends of the empty span (px): far right and far left of any image (LampDetector refuses
+//! images wider than an int16), the largest and smallest int16.
+constexpr int kNoSpanA = std::numeric_limits<int16_t>::max();
+constexpr int kNoSpanB = std::numeric_limits<int16_t>::min();
 
-//! Pixels a .. b (inclusive) of one row; empty when a > b. An empty span has its a far right
-//! and its b far left of any image (Span(), or one moved by a few px by dilateSpans), so that
-//! the smallest a and the largest b of some rows are those of their non-empty spans with no
-//! test of their own (dilateSpans), and an empty row among them makes an erosion empty
-//! (erodeSpans).
+//! Pixels a .. b (inclusive) of one row; empty when a > b. Every empty span the span passes
+//! write is Span() (a far right, b far left of any image), so that the smallest a and the
+//! largest b of some rows are those of their non-empty spans with no test of their own (dilation,
+//! row hull), and an empty row among them makes an erosion empty.
 struct Span
 {
-  int a = kNoSpan;
-  int b = -kNoSpan;
+  int a = kNoSpanA;
+  int b = kNoSpanB;
   bool empty() const { return a > b; }
   bool contains(int x) const { return x >= a && x <= b; }
+};
+
+//! One span per row of the frame, as two int16 arrays (the span passes read eight rows at a
+//! time with SSE2); rows outside the window being measured hold whatever an earlier window left.
+struct SpanRows
+{
+  std::vector<int16_t> a, b;
+  void assign(std::size_t rows)
+  {
+    a.assign(rows, static_cast<int16_t>(kNoSpanA));
+    b.assign(rows, static_cast<int16_t>(kNoSpanB));
+  }
+  Span operator[](int y) const { return Span{ a[y], b[y] }; }
+  void set(int y, const Span& s)
+  {
+    a[y] = static_cast<int16_t>(s.a);
+    b[y] = static_cast<int16_t>(s.b);
+  }
 };
 
 //! first[x] = the first of rows from .. to (step +1 or -1) whose span contains x, for every x of
@@ -43,12 +62,12 @@ struct Span
 //! row beats: past the last row). Rows are visited in order, keeping an interval [ua, ub] of
 //! columns already set: only the part of a span outside it is written, so a blob costs its
 //! rows and its width, not its area.
-void firstRowCovering(const std::vector<Span>& spans, int from, int to, int step, std::vector<int>& first)
+void firstRowCovering(const SpanRows& spans, int from, int to, int step, std::vector<int>& first)
 {
   int ua = 1, ub = 0;  // empty
   for (int y = from; y != to + step; y += step)
   {
-    const Span& s = spans[y];
+    const Span s = spans[y];
     if (s.empty())
       continue;
     if (ua > ub)
@@ -73,37 +92,118 @@ void firstRowCovering(const std::vector<Span>& spans, int from, int to, int step
   }
 }
 
+//! The span operations of one row, on ints: the scalar twin of the SSE2 lanes below (which do
+//! the same with saturating int16 arithmetic: both give the same spans, every empty one Span()).
+//! Erosion of rows ys .. ys + n - 1 (radius r): their largest a and smallest b moved inward by r.
+inline Span erodedRow(const SpanRows& src, int ys, int n, int r)
+{
+  int a = src.a[ys], b = src.b[ys];
+  for (int k = 1; k < n; ++k)
+  {
+    a = std::max<int>(a, src.a[ys + k]);
+    b = std::min<int>(b, src.b[ys + k]);
+  }
+  a += r;
+  b -= r;
+  return a <= b ? Span{ a, b } : Span();
+}
+
+//! Dilation of rows ys .. ys + n - 1 (radius r), clipped to [0, width).
+inline Span dilatedRow(const SpanRows& src, int ys, int n, int r, int width)
+{
+  int a = src.a[ys], b = src.b[ys];
+  for (int k = 1; k < n; ++k)
+  {
+    a = std::min<int>(a, src.a[ys + k]);
+    b = std::max<int>(b, src.b[ys + k]);
+  }
+  a = std::max(0, a - r);
+  b = std::min(width - 1, b + r);
+  return a <= b ? Span{ a, b } : Span();
+}
+
+#if CLN_VISION_SSE2
+inline __m128i load8(const int16_t* p)
+{
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+}
+
+inline void store8(int16_t* p, __m128i v)
+{
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v);
+}
+
+//! Rows whose a > b become Span() (kNoSpanA, kNoSpanB), eight at a time.
+inline void storeSpans8(SpanRows& dst, int y, __m128i a, __m128i b)
+{
+  const __m128i empty = _mm_cmpgt_epi16(a, b);
+  store8(dst.a.data() + y, _mm_or_si128(_mm_andnot_si128(empty, a), _mm_and_si128(empty, _mm_set1_epi16(kNoSpanA))));
+  store8(dst.b.data() + y, _mm_or_si128(_mm_andnot_si128(empty, b), _mm_and_si128(empty, _mm_set1_epi16(kNoSpanB))));
+}
+
+//! Rows y .. y + 7 of the erosion (Erode) or the clipped dilation of src, radius r (R > 0: a
+//! compile-time r), from its rows y - r .. y + 7 + r.
+template <bool Erode, int R>
+inline void morphRows8(const SpanRows& src, SpanRows& dst, int y, int r, __m128i vr, __m128i clip)
+{
+  if (R > 0)
+    r = R;
+  const int16_t *pa = src.a.data() + (y - r), *pb = src.b.data() + (y - r);
+  __m128i a = load8(pa), b = load8(pb);
+  for (int k = 1; k <= 2 * r; ++k)
+  {
+    a = Erode ? _mm_max_epi16(a, load8(pa + k)) : _mm_min_epi16(a, load8(pa + k));
+    b = Erode ? _mm_min_epi16(b, load8(pb + k)) : _mm_max_epi16(b, load8(pb + k));
+  }
+  if (Erode)
+    storeSpans8(dst, y, _mm_adds_epi16(a, vr), _mm_subs_epi16(b, vr));
+  else
+    storeSpans8(dst, y, _mm_max_epi16(_mm_subs_epi16(a, vr), _mm_setzero_si128()),
+                _mm_min_epi16(_mm_adds_epi16(b, vr), clip));
+}
+#endif
+
+//! Rows y0 .. y1 of the erosion (Erode) or dilation of src, each from its rows y - r .. y + r
+//! (all within the window): eight rows at a time with SSE2 (the last eight overlapping the ones
+//! before, dst != src), one at a time in the scalar code.
+template <bool Erode, int R>
+void morphMiddle(const SpanRows& src, SpanRows& dst, int r, int y0, int y1, int width)
+{
+  int y = y0;
+#if CLN_VISION_SSE2
+  if (y1 - y0 + 1 >= 8)
+  {
+    const __m128i vr = _mm_set1_epi16(static_cast<int16_t>(r)), clip = _mm_set1_epi16(static_cast<int16_t>(width - 1));
+    for (;; y += 8)
+    {
+      y = std::min(y, y1 - 7);
+      morphRows8<Erode, R>(src, dst, y, r, vr, clip);
+      if (y == y1 - 7)
+        return;
+    }
+  }
+#endif
+  for (; y <= y1; ++y)
+    dst.set(y, Erode ? erodedRow(src, y - r, 2 * r + 1, r) : dilatedRow(src, y - r, 2 * r + 1, r, width));
+}
+
 //! Chessboard erosion of a row-convex set given as one span per row (rows lo..hi); rows
-//! outside lo..hi count as empty. An empty span among rows y - r .. y + r needs no test of its
-//! own: its a (far right) makes the largest a exceed the smallest b, so the result is empty as
-//! well. R > 0 a compile-time radius (the loop over the 2R + 1 rows unrolled), R = 0 the
-//! run-time r.
+//! outside lo..hi count as empty (so rows within r of lo or hi are empty).
 template <int R>
-void erodeSpansR(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
+void erodeSpansR(const SpanRows& src, SpanRows& dst, int r, int lo, int hi)
 {
   if (R > 0)
     r = R;
   const int y0 = lo + r, y1 = hi - r;  // the rows whose 2r + 1 rows all lie within lo..hi
   for (int y = lo; y <= hi && y < y0; ++y)
-    dst[y] = Span();
-  for (int y = y0; y <= y1; ++y)
-  {
-    const Span* s = src.data() + (y - r);
-    int a = s[0].a, b = s[0].b;
-    for (int k = 1; k <= 2 * r; ++k)
-    {
-      a = std::max(a, s[k].a);
-      b = std::min(b, s[k].b);
-    }
-    a += r;
-    b -= r;
-    dst[y] = a <= b ? Span{ a, b } : Span();
-  }
+    dst.set(y, Span());
+  morphMiddle<true, R>(src, dst, r, y0, y1, 0);
   for (int y = std::max(y0, y1 + 1); y <= hi; ++y)
-    dst[y] = Span();
+    dst.set(y, Span());
 }
 
-void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi)
+//! Radius 1 and 2 (every fixed radius of the detector) with the loop over their rows unrolled.
+void erodeSpans(const SpanRows& src, SpanRows& dst, int r, int lo, int hi)
 {
   if (r == 1)
     erodeSpansR<1>(src, dst, r, lo, hi);
@@ -114,44 +214,27 @@ void erodeSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int
 }
 
 //! Chessboard dilation (as the row-wise hull) of a span set, clipped to [0, width); rows
-//! outside lo..hi count as empty. An empty row needs no test: its ends are far outside any
-//! image, and stay so when moved by r (an empty result is no Span(), but as far out: every
-//! consumer tests empty(), and a chain of a few dilations and erosions moves them by a few px).
-//! R > 0 a compile-time radius (the 2R + 1 rows unrolled away from lo and hi), R = 0 the
-//! run-time r.
+//! outside lo..hi count as empty.
 template <int R>
-void dilateSpansR(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi, int width)
+void dilateSpansR(const SpanRows& src, SpanRows& dst, int r, int lo, int hi, int width)
 {
   if (R > 0)
     r = R;
-  auto hull = [&](int y, int y0, int y1) {
-    int a = src[y0].a, b = src[y0].b;
-    for (int k = y0 + 1; k <= y1; ++k)
-    {
-      a = std::min(a, src[k].a);
-      b = std::max(b, src[k].b);
-    }
-    dst[y] = Span{ std::max(0, a - r), std::min(width - 1, b + r) };
-  };
   const int y0 = lo + r, y1 = hi - r;  // the rows whose 2r + 1 rows all lie within lo..hi
   for (int y = lo; y <= hi && y < y0; ++y)
-    hull(y, lo, std::min(hi, y + r));
-  for (int y = y0; y <= y1; ++y)
   {
-    const Span* s = src.data() + (y - r);
-    int a = s[0].a, b = s[0].b;
-    for (int k = 1; k <= 2 * r; ++k)
-    {
-      a = std::min(a, s[k].a);
-      b = std::max(b, s[k].b);
-    }
-    dst[y] = Span{ std::max(0, a - r), std::min(width - 1, b + r) };
+    const int e = std::min(hi, y + r);
+    dst.set(y, dilatedRow(src, lo, e - lo + 1, r, width));
   }
+  morphMiddle<false, R>(src, dst, r, y0, y1, width);
   for (int y = std::max(y0, y1 + 1); y <= hi; ++y)
-    hull(y, std::max(lo, y - r), hi);
+  {
+    const int s = std::max(lo, y - r);
+    dst.set(y, dilatedRow(src, s, hi - s + 1, r, width));
+  }
 }
 
-void dilateSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, int lo, int hi, int width)
+void dilateSpans(const SpanRows& src, SpanRows& dst, int r, int lo, int hi, int width)
 {
   if (r == 1)
     dilateSpansR<1>(src, dst, r, lo, hi, width);
@@ -161,24 +244,41 @@ void dilateSpans(const std::vector<Span>& src, std::vector<Span>& dst, int r, in
     dilateSpansR<0>(src, dst, r, lo, hi, width);
 }
 
+//! dst[y] = dst[y] intersected with src[y] for rows lo..hi (every empty result Span()).
+void intersectSpans(const SpanRows& src, SpanRows& dst, int lo, int hi)
+{
+  int y = lo;
+#if CLN_VISION_SSE2
+  if (hi - lo + 1 >= 8)
+    for (;; y += 8)
+    {
+      y = std::min(y, hi - 7);  // the last eight overlap the ones before: the same result again
+      storeSpans8(dst, y, _mm_max_epi16(load8(dst.a.data() + y), load8(src.a.data() + y)),
+                  _mm_min_epi16(load8(dst.b.data() + y), load8(src.b.data() + y)));
+      if (y == hi - 7)
+        return;
+    }
+#endif
+  for (; y <= hi; ++y)
+  {
+    const Span s{ std::max<int>(dst.a[y], src.a[y]), std::min<int>(dst.b[y], src.b[y]) };
+    dst.set(y, s.empty() ? Span() : s);
+  }
+}
+
 //! dst = src opened (chessboard erosion, then dilation, radius r; src itself when r = 0), clipped
 //! to src; `scratch` receives the erosion.
-void openSpans(const std::vector<Span>& src, std::vector<Span>& scratch, std::vector<Span>& dst, int r, int lo,
-               int hi, int width)
+void openSpans(const SpanRows& src, SpanRows& scratch, SpanRows& dst, int r, int lo, int hi, int width)
 {
   if (r > 0)
   {
     erodeSpans(src, scratch, r, lo, hi);
     dilateSpans(scratch, dst, r, lo, hi, width);
-    for (int y = lo; y <= hi; ++y)
-    {
-      const Span s{ std::max(dst[y].a, src[y].a), std::min(dst[y].b, src[y].b) };
-      dst[y] = s.empty() ? Span() : s;  // an empty row stays Span()
-    }
+    intersectSpans(src, dst, lo, hi);
   }
   else
     for (int y = lo; y <= hi; ++y)
-      dst[y] = src[y];
+      dst.set(y, src[y]);
 }
 
 //! Least-squares plane I = p0 + p1 x + p2 y over samples (x, y relative to a reference); plain
@@ -263,7 +363,7 @@ int ringStride(const Window& win)
   return size >= kRingStride4From ? 4 : size >= kRingStrideFrom ? 2 : 1;
 }
 
-bool anySpan(const std::vector<Span>& spans, const Window& win)
+bool anySpan(const SpanRows& spans, const Window& win)
 {
   bool any = false;
   for (int y = win.lo; y <= win.hi && !any; ++y)
@@ -439,7 +539,7 @@ public:
   std::array<uint32_t, 256> histogram{};
 
   // per-component scratch, sized in setCamera()
-  std::vector<Span> hull, opened, refined, tmp, e1, e2, e3, e4, d1, d2, d3;
+  SpanRows hull, opened, refined, tmp, e1, e2, e3, e4, d1, d2, d3;
   std::vector<float> coverage;        //!< window-sized coverage (0..1)
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
   std::vector<EdgePoint> edges;
@@ -466,7 +566,7 @@ public:
     labeler.reserve(camera.width, camera.height);
     const size_t h = static_cast<size_t>(camera.height), w = static_cast<size_t>(camera.width);
     for (auto* v : { &hull, &opened, &refined, &tmp, &e1, &e2, &e3, &e4, &d1, &d2, &d3 })
-      v->assign(h, Span());
+      v->assign(h);
     coverage.assign(w * h, 0.0f);
     for (auto* v : { &col_in_top, &col_in_bot, &col_band_top, &col_band_bot })
       v->assign(w, 0);
@@ -541,8 +641,8 @@ private:
   RunComponent hullOf(const GrayView& img, const RunComponent& comp);
   //! True when the lamp level came from the mask's peak (lampLevelFromPeak: glare).
   bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
-  bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
-  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const std::vector<Span>& from);
+  bool lampLevelFromPeak(const GrayView& img, const SpanRows& mask, const Window& win, Levels& levels);
+  void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const SpanRows& from);
   //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
   bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
   //! True when the outline trimmed with the `first` levels lies on the lamp's glow, not at its
@@ -568,12 +668,12 @@ private:
   RectangleEstimate fitShapeAt(const RectangleEstimate& init, const VisiblePart& vp, const LampDetection& out) const;
 
   // Level planes from the rings in \ in_core (lamp) and out \ out_core (background).
-  void fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                 const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win, Levels& levels,
+  void fitLevels(const GrayView& img, const SpanRows& in, const SpanRows& in_core,
+                 const SpanRows& out, const SpanRows& out_core, const Window& win, Levels& levels,
                  int passes, int stride);
   template <int Stride>
-  void collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win);
+  void collectRing(const GrayView& img, const SpanRows& in, const SpanRows& in_core,
+                   const SpanRows& out, const SpanRows& out_core, const Window& win);
   void startLevels(Levels& levels);
   void refitLevels(Levels& levels, int passes) const;
 
@@ -678,19 +778,16 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
 void LampDetectorImpl::rowHull(const RunComponent& comp, const Window& win)
 {
   for (int y = win.lo; y <= win.hi; ++y)
-    hull[y] = Span();
+    hull.set(y, Span());
+  // Span() has its a far right and its b far left: the runs' min / max need no emptiness test
   for (const int32_t first : { comp.first_run, partner_first_run })
     for (int32_t r = first; r >= 0; r = labeler.runs()[r].next)
     {
       const PixelRun& run = labeler.runs()[r];
-      Span& s = hull[run.y];
-      if (s.empty())
-        s = Span{ run.x0, run.x1 - 1 };
-      else
-      {
-        s.a = std::min(s.a, run.x0);
-        s.b = std::max(s.b, run.x1 - 1);
-      }
+      int16_t& a = hull.a[run.y];
+      int16_t& b = hull.b[run.y];
+      a = static_cast<int16_t>(std::min<int>(a, run.x0));
+      b = static_cast<int16_t>(std::max<int>(b, run.x1 - 1));
     }
 }
 
@@ -726,7 +823,7 @@ constexpr double kClippedLevel = 250.0;
 //! median is clipped too and the ring is not, the ring lies on the glare and the peak is the lamp
 //! level. The ring may be brighter than halfway: in a small image the ring 2 px inside the mask
 //! of a lamp 17 px wide is on glare of 190 grey (background 82).
-bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win,
+bool LampDetectorImpl::lampLevelFromPeak(const GrayView& img, const SpanRows& mask, const Window& win,
                                          Levels& levels)
 {
   // A clipped ring above halfway for any peak (at most 255) passes the test below whatever the
@@ -783,7 +880,7 @@ constexpr int kMaxGlareTrims = 8;
 bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels& levels)
 {
   const int mr = std::max(0, params.morphology_radius);
-  auto pixels = [&](const std::vector<Span>& spans) {
+  auto pixels = [&](const SpanRows& spans) {
     long n = 0;
     for (int y = win.lo; y <= win.hi; ++y)
       n += spans[y].empty() ? 0 : spans[y].b - spans[y].a + 1;
@@ -808,7 +905,7 @@ bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels&
 
 //! tmp = each row of `from` trimmed to its outermost pixels brighter than (L + B) / 2.
 void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels,
-                                      const std::vector<Span>& from)
+                                      const SpanRows& from)
 {
   const Eigen::Vector3d& plane_l = levels.lamp;
   const Eigen::Vector3d& plane_b = levels.background;
@@ -833,7 +930,7 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
       if (a <= b)
         r = Span{ a, b };
     }
-    tmp[y] = r;
+    tmp.set(y, r);
   }
 }
 
@@ -853,8 +950,8 @@ void LampDetectorImpl::fitLevelsNearOutline(const GrayView& img, const Window& w
 // --- level planes ---------------------------------------------------------------------------------
 
 //! Lamp plane from the ring in \ in_core, background plane from the ring out \ out_core.
-void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                                 const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win,
+void LampDetectorImpl::fitLevels(const GrayView& img, const SpanRows& in, const SpanRows& in_core,
+                                 const SpanRows& out, const SpanRows& out_core, const Window& win,
                                  Levels& levels, int passes, int stride)
 {
   if (stride == 4)
@@ -870,12 +967,12 @@ void LampDetectorImpl::fitLevels(const GrayView& img, const std::vector<Span>& i
 //! ring = the pixels of in \ in_core (lamp ring) and of out \ out_core (background ring) whose
 //! (x + y) is a multiple of `stride`, and the histogram of each ring.
 template <int Stride>
-void LampDetectorImpl::collectRing(const GrayView& img, const std::vector<Span>& in, const std::vector<Span>& in_core,
-                                   const std::vector<Span>& out, const std::vector<Span>& out_core, const Window& win)
+void LampDetectorImpl::collectRing(const GrayView& img, const SpanRows& in, const SpanRows& in_core,
+                                   const SpanRows& out, const SpanRows& out_core, const Window& win)
 {
   const int cx2 = win.wx0 + win.wx1, cy2 = win.lo + win.hi;  // the doubled window centre
   constexpr int odd = Stride - 1;  // Stride is 1, 2 or 4: a mask, no division (this runs for every row)
-  auto fill = [&](Ring& ring, const std::vector<Span>& span, const std::vector<Span>& core) {
+  auto fill = [&](Ring& ring, const SpanRows& span, const SpanRows& core) {
     ring.bound = std::max({ 256, win.ww, win.hi - win.lo + 1 });
     ring.hist.fill(0);
     int16_t *X = ring.X.data(), *Y = ring.Y.data(), *V = ring.V.data();
