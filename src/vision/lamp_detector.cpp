@@ -57,15 +57,16 @@ struct SpanRows
   }
 };
 
-//! first[x] = the first of rows from .. to (step +1 or -1) whose span contains x, for every x of
+//! first[x] = the first of rows from .. to (Step +1 or -1) whose span contains x, for every x of
 //! the spans' union; other entries are left as they are (the caller sets them to a value no
 //! row beats: past the last row). Rows are visited in order, keeping an interval [ua, ub] of
 //! columns already set: only the part of a span outside it is written, so a blob costs its
 //! rows and its width, not its area.
-void firstRowCovering(const SpanRows& spans, int from, int to, int step, std::vector<int>& first)
+template <int Step>
+void firstRowCovering(const SpanRows& spans, int from, int to, std::vector<int>& first)
 {
   int ua = 1, ub = 0;  // empty
-  for (int y = from; y != to + step; y += step)
+  for (int y = from; y != to + Step; y += Step)
   {
     const Span s = spans[y];
     if (s.empty())
@@ -79,11 +80,13 @@ void firstRowCovering(const SpanRows& spans, int from, int to, int step, std::ve
       continue;
     }
     // columns outside [ua, ub] may still be unset, or set by an earlier disjoint span
-    auto take = [&](int x) { first[x] = step > 0 ? std::min(first[x], y) : std::max(first[x], y); };
-    for (int x = s.a, e = std::min(s.b, ua - 1); x <= e; ++x)
-      take(x);
-    for (int x = std::max(s.a, ub + 1); x <= s.b; ++x)
-      take(x);
+    auto take = [&](int x) { first[x] = Step > 0 ? std::min(first[x], y) : std::max(first[x], y); };
+    if (s.a < ua)
+      for (int x = s.a, e = std::min(s.b, ua - 1); x <= e; ++x)
+        take(x);
+    if (s.b > ub)
+      for (int x = std::max(s.a, ub + 1); x <= s.b; ++x)
+        take(x);
     if (s.a <= ub + 1 && s.b >= ua - 1)
     {
       ua = std::min(ua, s.a);
@@ -410,15 +413,23 @@ void luminanceRowSums(const uint8_t* px, const float* jac, const float* ju, cons
 #if CLN_VISION_SSE2
   __m128 a0 = _mm_setzero_ps(), a1 = _mm_setzero_ps(), a2 = _mm_setzero_ps();
   const __m128i zero = _mm_setzero_si128();
+  auto add = [&](__m128 I, int at) {
+    a0 = _mm_add_ps(a0, _mm_mul_ps(I, _mm_loadu_ps(jac + at)));
+    a1 = _mm_add_ps(a1, _mm_mul_ps(I, _mm_loadu_ps(ju + at)));
+    a2 = _mm_add_ps(a2, _mm_mul_ps(I, _mm_loadu_ps(jv + at)));
+  };
+  for (; k + 8 <= n; k += 8)  // eight pixels from one load, added as two steps of four
+  {
+    const __m128i w = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(px + k)), zero);
+    add(_mm_cvtepi32_ps(_mm_unpacklo_epi16(w, zero)), k);
+    add(_mm_cvtepi32_ps(_mm_unpackhi_epi16(w, zero)), k + 4);
+  }
   for (; k + 4 <= n; k += 4)
   {
     int32_t q;
     std::memcpy(&q, px + k, 4);
     const __m128i b = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(q), zero), zero);
-    const __m128 I = _mm_cvtepi32_ps(b);
-    a0 = _mm_add_ps(a0, _mm_mul_ps(I, _mm_loadu_ps(jac + k)));
-    a1 = _mm_add_ps(a1, _mm_mul_ps(I, _mm_loadu_ps(ju + k)));
-    a2 = _mm_add_ps(a2, _mm_mul_ps(I, _mm_loadu_ps(jv + k)));
+    add(_mm_cvtepi32_ps(b), k);
   }
   float l0[4], l1[4], l2[4];
   _mm_storeu_ps(l0, a0);
@@ -1286,10 +1297,10 @@ void LampDetectorImpl::collectEdgePoints(const Window& win, int width, int heigh
 //! column's interior and band, for columnEdgePoints().
 void LampDetectorImpl::rowEdgePoints(const Window& win, int width)
 {
-  firstRowCovering(d1, win.lo, win.hi, 1, col_band_top);
-  firstRowCovering(d1, win.hi, win.lo, -1, col_band_bot);
-  firstRowCovering(e1, win.lo, win.hi, 1, col_in_top);
-  firstRowCovering(e1, win.hi, win.lo, -1, col_in_bot);
+  firstRowCovering<1>(d1, win.lo, win.hi, col_band_top);
+  firstRowCovering<-1>(d1, win.hi, win.lo, col_band_bot);
+  firstRowCovering<1>(e1, win.lo, win.hi, col_in_top);
+  firstRowCovering<-1>(e1, win.hi, win.lo, col_in_bot);
   for (int y = win.lo; y <= win.hi; ++y)
   {
     const Span& in = e1[y];

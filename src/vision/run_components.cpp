@@ -38,6 +38,71 @@ int32_t RunLabeler::find(int32_t i)
 
 namespace
 {
+#if CLN_VISION_SSE2
+//! Appends the runs that bits 0 .. Bits-1 of m (bit k: pixel x + k is bright) end or start to
+//! `runs`; in_run and start carry a run across calls (it may go on past bit Bits-1).
+template <int Bits>
+inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, std::vector<PixelRun>& runs)
+{
+  constexpr uint64_t full = Bits == 64 ? ~uint64_t{ 0 } : (uint64_t{ 1 } << Bits) - 1;
+  for (;;)
+  {
+    if (in_run)
+    {
+      const uint64_t z = ~m & full;
+      if (z == 0)
+        return;
+      const int b = __builtin_ctzll(z);
+      PixelRun r;
+      r.y = y;
+      r.x0 = start;
+      r.x1 = x + b;
+      runs.push_back(r);
+      in_run = false;
+      m &= full << b;
+    }
+    if (m == 0)
+      return;
+    const int b = __builtin_ctzll(m);
+    start = x + b;
+    in_run = true;
+    m |= (uint64_t{ 1 } << b) - 1;
+  }
+}
+
+//! The SSE2 part of extractRow(): 64 bytes at a time (a block entirely dark outside a run, or
+//! entirely bright inside one, is passed over with one test), then 16 at a time; returns where
+//! it stopped (the scalar code does the rest of the row).
+inline int extractRowSse2(const uint8_t* p, int width, int y, int threshold, bool& in_run, int& start,
+                          std::vector<PixelRun>& runs)
+{
+  // v > t  <=>  max(v, t+1) == v ; threshold < 255 here
+  const __m128i t1 = _mm_set1_epi8(static_cast<char>(threshold + 1));
+  auto load = [p](int at) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + at)); };
+  auto bright = [t1](__m128i v) {
+    return static_cast<uint64_t>(static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t1), v))));
+  };
+  int x = 0;
+  for (; x + 64 <= width; x += 64)
+  {
+    const __m128i v0 = load(x), v1 = load(x + 16), v2 = load(x + 32), v3 = load(x + 48);
+    if (!in_run && bright(_mm_max_epu8(_mm_max_epu8(v0, v1), _mm_max_epu8(v2, v3))) == 0)
+      continue;  // 64 dark bytes: the common case
+    if (in_run && bright(_mm_min_epu8(_mm_min_epu8(v0, v1), _mm_min_epu8(v2, v3))) == 0xFFFFu)
+      continue;  // inside a lamp
+    emitRuns<64>(bright(v0) | bright(v1) << 16 | bright(v2) << 32 | bright(v3) << 48, x, y, in_run, start, runs);
+  }
+  for (; x + 16 <= width; x += 16)
+  {
+    const uint64_t m = bright(load(x));
+    if ((!in_run && m == 0) || (in_run && m == 0xFFFFu))
+      continue;
+    emitRuns<16>(m, x, y, in_run, start, runs);
+  }
+  return x;
+}
+#endif
+
 //! Appends the runs of one row (values > threshold) to `runs`.
 inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::vector<PixelRun>& runs)
 {
@@ -45,51 +110,7 @@ inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::v
   int start = 0;
   int x = 0;
 #if CLN_VISION_SSE2
-  // v > t  <=>  max(v, t+1) == v ; threshold < 255 here
-  const __m128i t1 = _mm_set1_epi8(static_cast<char>(threshold + 1));
-  auto load = [p](int at) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + at)); };
-  for (; x + 16 <= width; x += 16)
-  {
-    if (!in_run && x + 64 <= width)
-    {
-      // four dark blocks at once (the brightest of 64 bytes not above the threshold)
-      const __m128i hi = _mm_max_epu8(_mm_max_epu8(load(x), load(x + 16)), _mm_max_epu8(load(x + 32), load(x + 48)));
-      if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(hi, t1), hi)) == 0)
-      {
-        x += 48;
-        continue;
-      }
-    }
-    const __m128i v = load(x);
-    uint32_t m = static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t1), v)));
-    if (!in_run && m == 0)
-      continue;  // a dark block: the common case
-    if (in_run && m == 0xFFFFu)
-      continue;  // inside a lamp
-    for (;;)
-    {
-      if (in_run)
-      {
-        const uint32_t z = ~m & 0xFFFFu;
-        if (z == 0)
-          break;
-        const int b = __builtin_ctz(z);
-        PixelRun r;
-        r.y = y;
-        r.x0 = start;
-        r.x1 = x + b;
-        runs.push_back(r);
-        in_run = false;
-        m &= 0xFFFFu << b;
-      }
-      if (m == 0)
-        break;
-      const int b = __builtin_ctz(m);
-      start = x + b;
-      in_run = true;
-      m |= (1u << b) - 1u;
-    }
-  }
+  x = extractRowSse2(p, width, y, threshold, in_run, start, runs);
 #endif
   // the scalar fallback, and the tail of the row
   for (; x < width; ++x)
