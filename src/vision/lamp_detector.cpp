@@ -555,6 +555,9 @@ public:
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
   std::vector<EdgePoint> edges;
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
+  //! A glaring lamp's outline pixels on the image border / valid edge before its glare trims,
+  //! raw px (keepGlareCut).
+  std::vector<EdgePoint> glare_cut;
   Ring ring_lamp, ring_background;  //!< the samples the lamp and background planes are fitted to
 
   void buildTables()
@@ -585,6 +588,8 @@ public:
     edges.reserve(4 * (w + h) + 16);
     cut_points.clear();
     cut_points.reserve(4 * (w + h) + 16);
+    glare_cut.clear();
+    glare_cut.reserve(4 * (w + h) + 16);
     for (Ring* r : { &ring_lamp, &ring_background })
     {
       for (auto* a : { &r->X, &r->Y, &r->V })
@@ -661,6 +666,11 @@ private:
   //! the first background by more than kGlowOnOutline of the contrast.
   bool glowOnOutline(const Levels& first, const Levels& levels) const;
   void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
+  //! glare_cut = the pixels of `refined` on the image border or the valid edge (raw px).
+  void collectGlareCut(const Window& win);
+  //! A glaring lamp cut by the border whose glare trims pulled its outline off the border:
+  //! partial after all, its cut points glare_cut, without the outline points of the trimmed end.
+  void keepGlareCut(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
   void coverageMoments(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
@@ -671,6 +681,7 @@ private:
   void scoreWholeLamp(LampDetection& out) const;
   void scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const;
   VisiblePart visiblePart(const LampDetection& out) const;
+  double visibleAxis(const LampDetection& out) const;
   bool fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
                      const LampShape*& chosen) const;
   bool fitOneShape(const LampShape& sh, const VisiblePart& vp, const LampDetection& out,
@@ -755,8 +766,14 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   if (!anySpan(refined, win))
     return false;
   fitLevelsNearOutline(img, win, levels);
-  if ((glare || glowOnOutline(first, levels)) && !trimGlare(img, win, levels))
-    return false;
+  const bool trim_glare = glare || glowOnOutline(first, levels);
+  glare_cut.clear();
+  if (trim_glare)
+  {
+    collectGlareCut(win);
+    if (!trimGlare(img, win, levels))
+      return false;
+  }
 
   // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
   //    CoG) over the detection mask.
@@ -769,6 +786,8 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
 
   // 5. Sub-pixel outline points for the rectangle fit.
   collectEdgePoints(win, img.width, img.height);
+  if (!moments.partial && !glare_cut.empty())
+    keepGlareCut(img, win, levels, moments);
 
   // 6. Results: the region moments, checked by a rectangle fit of the outline, or for a partial
   //    lamp the known rectangle fitted to its visible sides.
@@ -883,6 +902,71 @@ bool LampDetectorImpl::glowOnOutline(const Levels& first, const Levels& levels) 
 {
   const double b0 = first.background(0), l = levels.lamp(0);
   return l >= kClippedLevel && levels.background(0) - b0 > kGlowOnOutline * (l - b0);
+}
+
+void LampDetectorImpl::collectGlareCut(const Window& win)
+{
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    const Span& s = refined[y];
+    for (int x = s.a; !s.empty() && x <= s.b && glare_cut.size() < glare_cut.capacity(); ++x)
+    {
+      const size_t i = tables.index(x, y);
+      if (!(tables.flags[i] & kLensValid) || (tables.flags[i] & kLensNearEdge))
+        glare_cut.push_back(EdgePoint{ static_cast<double>(x), static_cast<double>(y), 0 });
+    }
+  }
+}
+
+//! (px) outline points this much farther from the cut than the nearest of them are kept: the
+//! trimmed end is a line at about one distance from the cut, the lamp's sides run away from it.
+constexpr double kGlareCutBand = 3.0;
+//! (fraction of the contrast L - B) the least mean coverage of the trimmed-off pixels on the
+//! border for them to be the lamp's: glow falls off away from the lamp, so on the border it
+//! lies at or below the glow ring beside the outline (B, coverage <= 0); a vignetted lamp's
+//! plateau lies well above it (test_vision_recall, seed 45's lamps: 0.40 and 0.49).
+constexpr double kGlareCutCoverage = 0.25;
+
+//! Under a lens's vignetting the lamp's plateau at the border can lie below the midpoint of
+//! its clipped peak and its glow: the glare trims then cut the lamp's dim end off at the border
+//! (random_world seed 45's lamps: 17 px), and the lamp, cut by the border, looks whole with its
+//! centre half that off. When the pixels trimmed off the border are the lamp's (brighter than
+//! its glow ring, kGlareCutCoverage), its outline there is no edge: the lamp is partial, and the
+//! outline points within kGlareCutBand of the nearest one to the cut are dropped (the trimmed
+//! end and the first px of the sides beside it).
+void LampDetectorImpl::keepGlareCut(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m)
+{
+  const Eigen::Vector3d& pl = levels.lamp;
+  const Eigen::Vector3d& pb = levels.background;
+  double coverage_sum = 0.0;
+  for (const EdgePoint& p : glare_cut)
+  {
+    const double xx = p.u - win.xc, yy = p.v - win.yc;
+    const double l = pl(0) + pl(1) * xx + pl(2) * yy, b = pb(0) + pb(1) * xx + pb(2) * yy;
+    const int x = static_cast<int>(p.u), y = static_cast<int>(p.v);
+    coverage_sum += (img.row(y)[x] - b) / std::max(8.0, l - b);
+  }
+  if (coverage_sum < kGlareCutCoverage * glare_cut.size())
+    return;  // glow between the lamp's end and the border
+  m.partial = true;
+  cut_points.clear();
+  for (const EdgePoint& p : glare_cut)
+  {
+    const size_t i = tables.index(static_cast<int>(p.u), static_cast<int>(p.v));
+    cut_points.push_back(EdgePoint{ tables.rect_u[i], tables.rect_v[i], 0 });
+  }
+  const auto distanceToCut = [&](const EdgePoint& p) {
+    double d2 = std::numeric_limits<double>::infinity();
+    for (const EdgePoint& c : cut_points)
+      d2 = std::min(d2, (p.u - c.u) * (p.u - c.u) + (p.v - c.v) * (p.v - c.v));
+    return std::sqrt(d2);
+  };
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const EdgePoint& p : edges)
+    nearest = std::min(nearest, distanceToCut(p));
+  const double keep = nearest + kGlareCutBand;
+  edges.erase(std::remove_if(edges.begin(), edges.end(), [&](const EdgePoint& p) { return distanceToCut(p) < keep; }),
+              edges.end());
 }
 
 //! Most trims of a glaring lamp's outline (each moves it inward by the glare above the midpoint).
@@ -1451,10 +1535,22 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
 
   if (edges.size() < 8)
     return;
-  const VisiblePart vp = visiblePart(out);
   RectangleEstimate fit;
   const LampShape* chosen = nullptr;
-  if (!fitKnownShape(vp, out, fit, chosen))
+  // The visible part in the frame of its moment axis, else of its long sides: a lamp cut
+  // obliquely across a corner shows a trapezoid whose moment axis is off the lamp's by degrees,
+  // and in that frame it can seem too wide for every known size. The moment frame stays first:
+  // of two sizes whose widths differ by 10 % (random_world seed 3: 52.5 and 47.1 px), the visible
+  // part of the wider, its outline a px inside its sides (soft edge), fits both in the frame of
+  // its long sides, and the fit alone cannot tell them apart (unrecovered).
+  LampDetection axis = out;
+  bool found = fitKnownShape(visiblePart(axis), axis, fit, chosen);
+  if (!found)
+  {
+    axis.theta = visibleAxis(out);
+    found = fitKnownShape(visiblePart(axis), axis, fit, chosen);
+  }
+  if (!found)
     return;
   const double L = chosen->length_px, Wd = chosen->width_px;
   const double visible = std::min(1.0, visible_area / (L * Wd));
@@ -1561,6 +1657,40 @@ VisiblePart LampDetectorImpl::visiblePart(const LampDetection& out) const
     vp.cb /= cut_points.size();
   }
   return vp;
+}
+
+//! Largest angle (rad) between a partial lamp's moment axis and the axis of its visible long
+//! sides, and the step (rad) of the search between them: a lamp cut obliquely across a corner
+//! has its moment axis degrees off the lamp's (test_vision_recall's misses: 4 deg).
+constexpr double kAxisSearchRad = 8.0 * M_PI / 180.0;
+constexpr double kAxisStepRad = 0.25 * M_PI / 180.0;
+
+//! Axis of the visible part of `out`: the direction within kAxisSearchRad of its moment axis
+//! across which its outline points are narrowest (the lamp's long sides, whatever the cut
+//! leaves of its area). Outline points only: the cut points are no sides.
+double LampDetectorImpl::visibleAxis(const LampDetection& out) const
+{
+  double best = out.theta, best_width = std::numeric_limits<double>::infinity();
+  const int steps = static_cast<int>(std::lround(kAxisSearchRad / kAxisStepRad));
+  for (int i = 0; i <= 2 * steps; ++i)
+  {
+    const int k = (i % 2 == 0 ? 1 : -1) * ((i + 1) / 2);  // 0, -1, +1, -2, +2, ...: nearest first
+    const double t = out.theta + k * kAxisStepRad, c = std::cos(t), s = std::sin(t);
+    double bmin = std::numeric_limits<double>::infinity(), bmax = -bmin;
+    for (const EdgePoint& p : edges)
+    {
+      const double b = -s * (p.u - out.u) + c * (p.v - out.v);
+      bmin = std::min(bmin, b);
+      bmax = std::max(bmax, b);
+    }
+    // ties (a whole side in view either way) keep the angle nearest the moment axis
+    if (bmax - bmin < best_width - 1e-6)
+    {
+      best_width = bmax - bmin;
+      best = t;
+    }
+  }
+  return wrapAxisAngle(best);
 }
 
 //! True when the cut points (mean `mean`, extent lo..hi along one axis) show the visible part
