@@ -38,6 +38,12 @@ struct Span
   bool contains(int x) const { return x >= a && x <= b; }
 };
 
+//! One end of a row span: row y, column x.
+struct RowPoint
+{
+  int y = 0, x = 0;
+};
+
 //! first[x] = the first of rows from .. to (step +1 or -1) whose span contains x, for every x of
 //! the spans' union; other entries are left as they are (the caller sets them to a value no
 //! row beats: past the last row). Rows are visited in order, keeping an interval [ua, ub] of
@@ -444,6 +450,7 @@ public:
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
   std::vector<EdgePoint> edges;
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
+  std::vector<RowPoint> chain;        //!< scratch of fillNotches(): one side's convex chain
   Ring ring_lamp, ring_background;  //!< the samples the lamp and background planes are fitted to
 
   void buildTables()
@@ -474,6 +481,7 @@ public:
     edges.reserve(4 * (w + h) + 16);
     cut_points.clear();
     cut_points.reserve(4 * (w + h) + 16);
+    chain.reserve(h);
     for (Ring* r : { &ring_lamp, &ring_background })
     {
       for (auto* a : { &r->X, &r->Y, &r->V })
@@ -543,6 +551,8 @@ private:
   bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
   bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
   void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const std::vector<Span>& from);
+  //! Fills the notches deeper than kNotchDepth of `spans`' outline (see fillNotches()).
+  void fillNotches(const Window& win, std::vector<Span>& spans);
   //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
   bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
   //! True when the outline trimmed with the `first` levels lies on the lamp's glow, not at its
@@ -558,6 +568,12 @@ private:
   void columnEdgePoints(const Window& win, int height);
   void describeByMoments(const RunComponent& comp, const RegionMoments& m, LampDetection& out) const;
   void scoreWholeLamp(LampDetection& out) const;
+  //! Adds to a whole lamp's sigmas what its size's difference from the nearest known lamp shape
+  //! leaves open: a length short by more than the width (an end that is not the lamp's: half of
+  //! it along the axis), a width short by more than the length (one tube of two: half of it
+  //! across), a width beyond the lamp's (across, and that width over the length on the axis);
+  //! differences within edge_slack per side (soft edges, blur) add nothing.
+  void addSizeMismatchSigmas(LampDetection& out) const;
   void scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const;
   VisiblePart visiblePart(const LampDetection& out) const;
   bool fitKnownShape(const VisiblePart& vp, const LampDetection& out, RectangleEstimate& fit,
@@ -643,6 +659,7 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
   if (!anySpan(refined, win))
     return false;
+  fillNotches(win, refined);
   fitLevelsNearOutline(img, win, levels);
   if ((glare || glowOnOutline(first, levels)) && !trimGlare(img, win, levels))
     return false;
@@ -797,6 +814,7 @@ bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels&
     openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);
     if (!anySpan(refined, win))
       return false;
+    fillNotches(win, refined);
     fitLevelsNearOutline(img, win, levels);
     const long after = pixels(refined);
     if (after >= before)
@@ -834,6 +852,89 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
         r = Span{ a, b };
     }
     tmp[y] = r;
+  }
+}
+
+//! Deepest notch (px, along a row) of a trimmed outline that fillNotches() leaves: a lamp's
+//! digitised edge departs from its convex hull by less.
+constexpr int kNotchDepth = 2;
+
+namespace
+{
+//! (b - o) x (c - o) in the (y, x) plane: > 0 when o, b, c turn toward +x.
+long turn(const RowPoint& o, const RowPoint& b, const RowPoint& c)
+{
+  return static_cast<long>(b.y - o.y) * (c.x - o.x) - static_cast<long>(b.x - o.x) * (c.y - o.y);
+}
+
+//! chain = the convex chain of the rows' left ends (left: the lower hull in x) or right ends
+//! (the upper hull), rows lo .. hi in order (Andrew's monotone chain).
+void sideChain(const std::vector<Span>& spans, int lo, int hi, bool left, std::vector<RowPoint>& chain)
+{
+  chain.clear();
+  for (int y = lo; y <= hi; ++y)
+  {
+    if (spans[y].empty())
+      continue;
+    const RowPoint p{ y, left ? spans[y].a : spans[y].b };
+    while (chain.size() >= 2 && (left ? turn(chain[chain.size() - 2], chain.back(), p) <= 0
+                                      : turn(chain[chain.size() - 2], chain.back(), p) >= 0))
+      chain.pop_back();
+    chain.push_back(p);
+  }
+}
+
+//! The chain's x at row y (between its first and last row), linear between its vertices;
+//! `k` is the vertex the search starts from (rows are visited in order).
+double chainAt(const std::vector<RowPoint>& chain, int y, std::size_t& k)
+{
+  while (k + 1 < chain.size() && chain[k + 1].y <= y)
+    ++k;
+  if (k + 1 >= chain.size())
+    return chain[k].x;
+  const RowPoint &p = chain[k], &q = chain[k + 1];
+  return p.x + static_cast<double>(q.x - p.x) * (y - p.y) / (q.y - p.y);
+}
+}  // namespace
+
+//! A lamp is a convex rectangle (its raw image under barrel distortion too), but the trim to the
+//! midpoint keeps each row's outermost bright pixels only: where a dim part of the lamp reaches
+//! its outline (the louvre gap between two tubes meeting a short side) the trimmed outline has a
+//! notch, asymmetric about the lamp's axis unless the lamp lies along a pixel axis, which turns
+//! the moments' axis (1.1 deg on a two-tube lamp 17 deg off the rows, random_world seed 30) and
+//! shortens / widens its rectangle. Each row end lying more than kNotchDepth px inside the
+//! convex hull of the outline moves out to the hull (rows without a span between two with one
+//! are filled too); shallower departures (the digitised edge) stay.
+void LampDetectorImpl::fillNotches(const Window& win, std::vector<Span>& spans)
+{
+  int lo = win.lo, hi = win.hi;
+  while (lo <= hi && spans[lo].empty())
+    ++lo;
+  while (hi >= lo && spans[hi].empty())
+    --hi;
+  if (hi - lo < 2)
+    return;
+  for (const bool left : { true, false })
+  {
+    sideChain(spans, lo, hi, left, chain);
+    std::size_t k = 0;
+    for (int y = lo; y <= hi; ++y)
+    {
+      const double h = chainAt(chain, y, k);
+      Span& s = spans[y];
+      if (left)
+      {
+        const int a = static_cast<int>(std::ceil(h - 1e-9));
+        if (s.empty() || s.a - a > kNotchDepth)
+          s.a = a;
+      }
+      else
+      {
+        const int b = static_cast<int>(std::floor(h + 1e-9));
+        if (s.empty() || b - s.b > kNotchDepth)
+          s.b = b;
+      }
+    }
   }
 }
 
@@ -1314,6 +1415,43 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
   out.sigma_u = su;
   out.sigma_v = sv;
   out.sigma_theta = st;
+  addSizeMismatchSigmas(out);
+}
+
+void LampDetectorImpl::addSizeMismatchSigmas(LampDetection& out) const
+{
+  const LampShape* nearest = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const LampShape& sh : shapes)
+  {
+    const double dl = (out.length - sh.length_px) / sh.length_px, dw = (out.width - sh.width_px) / sh.width_px;
+    if (dl * dl + dw * dw < best)
+    {
+      best = dl * dl + dw * dw;
+      nearest = &sh;
+    }
+  }
+  if (!nearest)
+    return;
+  const double slack = std::max(0.0, params.edge_slack);
+  const double short_l = nearest->length_px - out.length, short_w = nearest->width_px - out.width;
+  // Soft edges and blur move every side alike (each size within edge_slack): what the length
+  // lacks beyond the width's lack is an end that is not the lamp's (the centre may lie half of it
+  // away along the axis), what the width lacks beyond the length's a side (one tube of two:
+  // across).
+  const double uneven = short_l - short_w;
+  const double cut_end = std::max(0.0, uneven - 2.0 * slack), cut_side = std::max(0.0, -uneven - 2.0 * slack);
+  // Wider than the lamp: something beside it was measured too (across), and the axis may be
+  // turned by that width over the length.
+  const double wide = std::max(0.0, -short_w - slack);
+  if (cut_end <= 0.0 && cut_side <= 0.0 && wide <= 0.0)
+    return;
+  const double along = 0.5 * cut_end, across = 0.5 * std::max(cut_side, wide);
+  const double c = std::cos(out.theta), s = std::sin(out.theta);
+  out.sigma_u = std::sqrt(out.sigma_u * out.sigma_u + along * along * c * c + across * across * s * s);
+  out.sigma_v = std::sqrt(out.sigma_v * out.sigma_v + along * along * s * s + across * across * c * c);
+  const double tilt = wide / std::max(1.0, out.length);
+  out.sigma_theta = std::sqrt(out.sigma_theta * out.sigma_theta + tilt * tilt);
 }
 
 //! Sigmas and reliability of a partial lamp, whose visible part's moments are biased toward the
