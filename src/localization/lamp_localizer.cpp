@@ -696,13 +696,16 @@ void LampLocalizer::associateWithRetry(const LampImage& image, const std::vector
   {
     const LabelOutcome o = (*labels)[i].outcome;
     any_used |= o == LabelOutcome::Matched || o == LabelOutcome::TrackKept;
-    any_failed |= o == LabelOutcome::GateFailed && obs[i].usable;
+    any_failed |= o == LabelOutcome::GateFailed && obs[i].usable && !image.lamps[i].partial;
   }
   if (any_used || !any_failed)
     return;
-  // Every usable lamp failed the gate: the odometry may have been worse than modelled (a slip, a
-  // bump). Retry once with the pose covariance inflated (D P D, D = diag(sqrt k, sqrt k, sqrt k,
-  // 1, 1, 1), so P stays positive definite); two candidates passing stays ambiguous.
+  // Every usable lamp failed the gate, a whole one among them: the odometry may have been worse
+  // than modelled (a slip, a bump). A partial lamp failing alone says nothing of the odometry (a
+  // completion from a piece at the border can be 15 px off at sigma 0.3 px, random_world seed 21,
+  // and the inflated gate let it in). Retry once with the pose covariance inflated (D P D,
+  // D = diag(sqrt k, sqrt k, sqrt k, 1, 1, 1), so P stays positive definite); two candidates
+  // passing stays ambiguous.
   StateCov P = pred->P;
   const double r = std::sqrt(k);
   P.topLeftCorner<3, 3>() *= k;
