@@ -551,8 +551,9 @@ private:
   bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
   bool lampLevelFromPeak(const GrayView& img, const std::vector<Span>& mask, const Window& win, Levels& levels);
   void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const std::vector<Span>& from);
-  //! Fills the notches deeper than kNotchDepth of `spans`' outline (see fillNotches()).
-  void fillNotches(const Window& win, std::vector<Span>& spans);
+  //! Fills the notches deeper than kNotchDepth of `spans`' outline (see fillNotches()), unless it
+  //! reaches the image border or the lens model's edge (a partial lamp).
+  void fillNotches(const Window& win, int width, int height, std::vector<Span>& spans);
   //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
   bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
   //! True when the outline trimmed with the `first` levels lies on the lamp's glow, not at its
@@ -659,7 +660,7 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
   if (!anySpan(refined, win))
     return false;
-  fillNotches(win, refined);
+  fillNotches(win, img.width, img.height, refined);
   fitLevelsNearOutline(img, win, levels);
   if ((glare || glowOnOutline(first, levels)) && !trimGlare(img, win, levels))
     return false;
@@ -814,7 +815,7 @@ bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels&
     openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);
     if (!anySpan(refined, win))
       return false;
-    fillNotches(win, refined);
+    fillNotches(win, img.width, img.height, refined);
     fitLevelsNearOutline(img, win, levels);
     const long after = pixels(refined);
     if (after >= before)
@@ -905,7 +906,7 @@ double chainAt(const std::vector<RowPoint>& chain, int y, std::size_t& k)
 //! shortens / widens its rectangle. Each row end lying more than kNotchDepth px inside the
 //! convex hull of the outline moves out to the hull (rows without a span between two with one
 //! are filled too); shallower departures (the digitised edge) stay.
-void LampDetectorImpl::fillNotches(const Window& win, std::vector<Span>& spans)
+void LampDetectorImpl::fillNotches(const Window& win, int width, int height, std::vector<Span>& spans)
 {
   int lo = win.lo, hi = win.hi;
   while (lo <= hi && spans[lo].empty())
@@ -914,6 +915,16 @@ void LampDetectorImpl::fillNotches(const Window& win, std::vector<Span>& spans)
     --hi;
   if (hi - lo < 2)
     return;
+  // A lamp cut by the image border or the lens model's edge is partial: its visible part is left
+  // as measured (recovery fits the known rectangle to its sides).
+  if (lo == 0 || hi == height - 1)
+    return;
+  for (int y = lo; y <= hi; ++y)
+  {
+    const Span& s = spans[y];
+    if (!s.empty() && (s.a <= 0 || s.b >= width - 1 || nearEdge(s.a, y) || nearEdge(s.b, y)))
+      return;
+  }
   for (const bool left : { true, false })
   {
     sideChain(spans, lo, hi, left, chain);
