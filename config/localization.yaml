@@ -98,6 +98,8 @@ id_border_margin: 0.1              # (1) a partial lamp names its map lamp only 
 use_partial_unrecovered: false     # (bool) let partial lamps the detector did not complete correct the pose (paper: no)
 min_reliability: 0.2               # (1) lamps less reliable than this (and > 0) are labelled but not used
 iterations: 3                      # (count) iterated-EKF iterations (1 = plain EKF)
+correlation_window: 10.0           # (tracks) forgetting window of the lamp variance factor learnt from lamp tracks whose innovations are correlated (errors persisting over the images a lamp is seen in; 0 = off)
+correlation_max_scale: 400.0       # (1) largest such factor on the lamp measurement variance (20x sigma)
 pose_floor_sigma_xy: 0.00015        # (m) the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)
 pose_floor_sigma_yaw: 0.0           # (rad) the same for yaw
 reset_reliability: 0.5             # (1) reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)

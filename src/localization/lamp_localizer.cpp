@@ -1,6 +1,7 @@
 #include "ceiling_lamp_nav/localization/lamp_localizer.h"
 
 #include "ceiling_lamp_nav/geometry/angles.h"
+#include "ceiling_lamp_nav/localization/chi_square.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -341,6 +342,21 @@ Eigen::Matrix3d noiseInverse(const Eigen::Matrix3d& R, int m)
   return W;
 }
 
+//! Innovation `nu` of one lamp whitened by its S block (m x m): info->white[i] = L⁻¹ν (S = L Lᵀ).
+template <typename Info>
+void whitenInnovation(const Eigen::Vector3d& nu, const Eigen::Matrix3d& S, int m, std::size_t i, Info* info)
+{
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+  const Eigen::LLT<Block> llt{ Block(S.topLeftCorner(m, m)) };
+  if (llt.info() != Eigen::Success)
+    return;
+  const Rows w = llt.matrixL().solve(Rows(nu.head(m)));
+  info->white[i].setZero();
+  info->white[i].head(m) = w;
+  info->rows[i] = m;
+}
+
 }  // namespace
 
 bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
@@ -357,6 +373,8 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     }
   if (used.empty())
     return false;
+  info->white.assign(obs.size(), Eigen::Vector3d::Zero());
+  info->rows.assign(obs.size(), 0);
   // The stacked S = H P Hᵀ + R (n x n) is never formed: all goes through the 6 x 6 G = Hᵀ R⁻¹ H
   // and X = (I + P G)⁻¹ P (see the header), O(n) instead of O(n³) (100 ms at 50 lamps).
   const Pose2d xp = *x;
@@ -388,6 +406,8 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
       if (it == 0)
       {
         rWr += nu.dot(W[k] * nu);
+        whitenInnovation(nu, Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose() + obs[i].z.covariance,
+                         chosen[i].use_axis ? 3 : 2, i, info);
         if (i < info->fresh.size() && info->fresh[i])
           freshLampStatistics(nu, Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose(), obs[i].z.covariance,
                               chosen[i].use_axis ? 3 : 2, info);
@@ -597,7 +617,8 @@ bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObserv
       info.fresh[i] = image.lamps[i].track_id != 0
                           ? labels[i].outcome == LabelOutcome::Matched
                           : std::find(last_used_.begin(), last_used_.end(), chosen[i].index) == last_used_.end();
-    corrected = filterUpdate(obs, labels, chosen, &pred->x, &bias_, &pred->P, &info);
+    corrected = filterUpdate(withCorrelationScale(obs, labels), labels, chosen, &pred->x, &bias_, &pred->P, &info);
+    learnCorrelation(corrected, labels, chosen, info);
     res->nis = info.nis;
     res->nis_dof = info.dof;
     if (corrected)
@@ -740,6 +761,62 @@ void LampLocalizer::freshLampStatistics(const Eigen::Vector3d& r, const Eigen::M
   info->fresh_nis += ri.dot(Sd.solve(ri));
   info->fresh_predicted += Sd.solve(HPHi).trace();
   info->fresh_measured += Sd.solve(Si - HPHi).trace();
+}
+
+std::vector<LampObservation> LampLocalizer::withCorrelationScale(const std::vector<LampObservation>& obs,
+                                                                 const std::vector<LampLabel>& labels) const
+{
+  std::vector<LampObservation> out = obs;
+  if (c_scale_ > 1.0)
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
+        out[i].z.covariance *= c_scale_;
+  return out;
+}
+
+void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel>& labels,
+                                     const std::vector<AssociationCandidate>& chosen, const UpdateInfo& info)
+{
+  if (params_.correlation_window <= 0.0)
+    return;
+  constexpr int kMinTrackImages = 5;  // a shorter track says little about its correlation
+  const std::size_t n = map_.lamps.size();
+  track_run_.resize(n, 0);
+  track_white_.resize(n, Eigen::Vector3d::Zero());
+  track_rows_.resize(n, 0);
+  std::vector<char> now(n, 0);
+  for (std::size_t i = 0; corrected && i < labels.size() && i < info.rows.size(); ++i)
+    if (info.rows[i] > 0)
+    {
+      const std::size_t j = static_cast<std::size_t>(chosen[i].index);
+      now[j] = 1;
+      if (track_run_[j] > 0)
+      {
+        track_white_[j] += info.white[i];
+        track_rows_[j] += info.rows[i];
+      }
+      track_run_[j] = static_cast<uint16_t>(std::min<int>(track_run_[j] + 1, 60000));
+    }
+  const double f = 1.0 - 1.0 / std::max(1.0, params_.correlation_window);
+  for (std::size_t j = 0; j < n; ++j)
+  {
+    if (now[j] || track_run_[j] == 0)
+      continue;
+    if (track_run_[j] >= kMinTrackImages && track_rows_[j] > 0)
+    {
+      // Whitened innovations of n images: |sum w|^2 / n ~ tau chi^2(m) (m rows per image), tau = 1
+      // when white. In units of the configured noise the scale is tau * c_scale_ (the same
+      // matching as adaptNoise); it takes the one-sided 97.5 % lower confidence bound of tau, so
+      // a world whose innovations are white keeps its configured noise.
+      const double images = track_run_[j] - 1.0;  // the first is left out
+      c_num_ = f * c_num_ + c_scale_ * track_white_[j].squaredNorm() / images;
+      c_den_ = f * c_den_ + std::round(track_rows_[j] / images);  // rows per image
+      c_scale_ = std::clamp(c_num_ / chiSquareQuantile(0.975, c_den_), 1.0, params_.correlation_max_scale);
+    }
+    track_run_[j] = 0;
+    track_white_[j].setZero();
+    track_rows_[j] = 0;
+  }
 }
 
 void LampLocalizer::adaptNoise(const UpdateInfo& u)

@@ -194,6 +194,10 @@ void addAssociation(ParamTable<C>& t)
            [](C& c) -> double& { return c.filter.min_reliability; })
       .add(paramSpec("iterations", "count", "iterated-EKF iterations (1 = plain EKF)", ParamRange::closed(1, 20)),
            [](C& c) -> int& { return c.filter.iterations; })
+      .add(paramSpec("correlation_window", "tracks", "forgetting window of the lamp variance factor learnt from the innovations of lamp tracks (errors persisting over a track; 0 = off)", kNonNegative),
+           [](C& c) -> double& { return c.filter.correlation_window; })
+      .add(paramSpec("correlation_max_scale", "1", "largest factor on the lamp variance for errors correlated along a track", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.correlation_max_scale; })
       .add(paramSpec("pose_floor_sigma_xy", "m", "the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)", kNonNegative),
            [](C& c) -> double& { return c.filter.pose_floor_sigma_xy; })
       .add(paramSpec("pose_floor_sigma_yaw", "rad", "the same for yaw", kNonNegative), [](C& c) -> double& { return c.filter.pose_floor_sigma_yaw; })

@@ -97,6 +97,16 @@ struct LocalizerParams
   //! predicted pose covariance times this (the odometry was worse than modelled); 1 = no retry
   double gate_retry_inflation = 9.0;
 
+  // --- correlated lamp errors (doc/localization.md#correlated-lamp-errors) ------------------------
+  // A lamp's measurement error persists over the images it is seen in (detector bias from halo,
+  // vignetting and lens residuals, map, height, tilt), so fusing each image as independent
+  // overcounts its information. The innovations of one lamp track say by how much: their whitened
+  // sum over the track has variance tau (its integrated autocorrelation time) times the number of
+  // rows, 1 when they are white. The lamp variance is scaled by the tau so learnt (covariance
+  // matching on tracks, never below 1), so a track counts as its independent stretches.
+  double correlation_window = 10.0;      //!< (tracks) forgetting window of the scale (0 = model off)
+  double correlation_max_scale = 400.0;  //!< (1) largest factor on the lamp variance from it
+
   // --- measurements -----------------------------------------------------------------------------
   bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
   double min_reliability = 0.2;          //!< detections below this (and > 0; 0 = not given) are labelled only
@@ -200,6 +210,8 @@ public:
   //! @brief The adapted factors on the process noise and on the measurement variance (>= 1).
   double processNoiseScale() const { return q_scale_; }
   double measurementNoiseScale() const { return r_scale_; }
+  //! @brief The learnt factor on the lamp variance for errors correlated along a track (>= 1).
+  double correlationScale() const { return c_scale_; }
   double stamp() const { return t_; }
   //! @brief map->odom from the last processed image (identity-anchored at initialization).
   const Pose2d& mapToOdom() const { return map_T_odom_; }
@@ -242,6 +254,9 @@ private:
     //! The same for the lamps associated afresh (not used in the previous update) only.
     double fresh_nis = 0.0, fresh_predicted = 0.0, fresh_measured = 0.0;
     std::vector<char> fresh;  //!< input: per observation, whether it was associated afresh
+    //! Per observation used: its innovation whitened by its own S block (L⁻¹ν, S = L Lᵀ) and rows.
+    std::vector<Eigen::Vector3d> white;
+    std::vector<int> rows;
   };
 
   bool propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1, StateCov* P1,
@@ -269,6 +284,14 @@ private:
   //! and R_i (the top-left m x m of each, m = 3 with an axis, 2 without).
   void freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH, const Eigen::Matrix3d& R, int m,
                            UpdateInfo* info) const;
+  //! @brief The observations to fuse: `obs` with the used lamps' covariance times correlationScale().
+  std::vector<LampObservation> withCorrelationScale(const std::vector<LampObservation>& obs,
+                                                    const std::vector<LampLabel>& labels) const;
+  //! @brief Adds the whitened innovations of the used lamps to their tracks (a track is a map lamp
+  //! used in consecutive updates, its first image left out: its innovation carries the state's
+  //! error, not the track's); a finished track updates the correlation scale.
+  void learnCorrelation(bool corrected, const std::vector<LampLabel>& labels,
+                        const std::vector<AssociationCandidate>& chosen, const UpdateInfo& info);
   //! @brief Covariance matching: the process and measurement noise scales from one update.
   void adaptNoise(const UpdateInfo& info);
   //! @brief Association, retried with an inflated prediction when every usable lamp failed the gate.
@@ -316,6 +339,10 @@ private:
   bool bias_initialized_ = false;
   double q_scale_ = 1.0, r_scale_ = 1.0;  // adapted noise factors
   std::vector<int> last_used_;            // map lamps of the last update (the others are fresh)
+  double c_scale_ = 1.0, c_num_ = 0.0, c_den_ = 0.0;  // correlation scale and its forgetting sums
+  std::vector<uint16_t> track_run_;          // per map lamp: consecutive updates it was used in
+  std::vector<Eigen::Vector3d> track_white_;  // per map lamp: sum of its whitened innovations
+  std::vector<int> track_rows_;               // per map lamp: their rows
   double q_num_ = 0.0, q_den_ = 0.0, q_n_ = 0.0, r_num_ = 0.0, r_den_ = 0.0, r_n_ = 0.0;  // their forgetting sums
   Pose2d odom_at_t_;
   Pose2d map_T_odom_;
