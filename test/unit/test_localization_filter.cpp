@@ -368,3 +368,58 @@ TEST(LampLocalizer, BiasStatesLearnWheelRadiusAndWheelBaseErrorsWithinAFewLamps)
             << expected << "), sigmas " << std::sqrt(C(0, 0)) << ", " << std::sqrt(C(1, 1)) << ", " << std::sqrt(C(2, 2))
             << "\n";
 }
+
+namespace
+{
+//! One straight drive down the first leg; with `scale` != 0 every lamp centre is off by that
+//! fraction of its offset from the principal point (a radial error of the detector, as a halo or
+//! vignetting makes it): the error of a lamp changes slowly along its track and persists there.
+RunScore persistentErrorRun(const MapQueries& q, double scale, double correlation_window, double* c_scale)
+{
+  std::mt19937 rng(57);
+  DriveSim sim = lDrive(0.5, 10.0, 352, 288, 312.0);
+  sim.pixel_sigma = 0.05;
+  sim.segments.resize(1);
+  sim.segments[0].duration = 40.0;
+  sim.run(q.map(), rng);
+  const CameraModel& k = sim.camera.intrinsics;
+  for (auto& im : sim.images)
+    for (auto& d : im.lamps)
+    {
+      d.u += scale * (d.u - k.pcx);
+      d.v += scale * (d.v - k.pcy);
+    }
+  // The simulated odometry's own noise (its heading noise, 0.0005 rad/sqrt(s) at 0.5 m/s; no slip),
+  // so that with white lamp errors the filter is consistent and its innovations white.
+  LocalizerParams p = honestParams();
+  p.odom_sigma_along_per_sqrt_m = 0.0003;
+  p.odom_sigma_cross_per_sqrt_m = 0.0003;
+  p.odom_sigma_yaw_per_sqrt_m = 0.0008;
+  p.correlation_window = correlation_window;
+  LampLocalizer loc(q, p);
+  const RunScore sc = replay(loc, sim, startCov(), 10);
+  *c_scale = loc.correlationScale();
+  return sc;
+}
+}  // namespace
+
+TEST(LampLocalizer, CorrelatedLampErrorsInflateTheLampVarianceAndWhiteOnesDoNot)
+{
+  // A lamp's error that persists over its track is not averaged out by seeing it in 20 images:
+  // the track's innovations are correlated, and the lamp variance is scaled by what they show.
+  const MapQueries q(makeLCorridor());
+  double c_white = 0.0, c_off = 0.0, c_on = 0.0;
+  const RunScore white = persistentErrorRun(q, 0.0, 10.0, &c_white);
+  const RunScore off = persistentErrorRun(q, 0.01, 0.0, &c_off);
+  const RunScore on = persistentErrorRun(q, 0.01, 10.0, &c_on);
+  const double nees_white = white.nees_sum / white.n, nees_off = off.nees_sum / off.n, nees_on = on.nees_sum / on.n;
+  std::cout << "white: scale " << c_white << " NEES " << nees_white << "; persistent error, model off: NEES "
+            << nees_off << " (RMSE " << off.rmse * 1e3 << " mm); on: scale " << c_on << " NEES " << nees_on
+            << " (RMSE " << on.rmse * 1e3 << " mm)\n";
+  EXPECT_LT(c_white, 1.5) << "white innovations keep the configured noise";
+  EXPECT_EQ(c_off, 1.0);
+  EXPECT_GT(c_on, 2.0) << "the correlated tracks raise the lamp variance";
+  EXPECT_LT(nees_on, 0.97 * nees_off) << "and the covariance is less overconfident";
+  EXPECT_EQ(on.wrong, 0);
+  EXPECT_LT(on.rmse, 1.5 * off.rmse) << "at no real cost in accuracy";
+}
