@@ -811,7 +811,8 @@ void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel
       const double images = track_run_[j] - 1.0;  // the first is left out
       c_num_ = f * c_num_ + c_scale_ * track_white_[j].squaredNorm() / images;
       c_den_ = f * c_den_ + std::round(track_rows_[j] / images);  // rows per image
-      c_scale_ = std::clamp(c_num_ / chiSquareQuantile(0.975, c_den_), 1.0, params_.correlation_max_scale);
+      const bool correlated = c_num_ > chiSquareQuantile(0.975, c_den_);
+      c_scale_ = correlated ? std::clamp(c_num_ / c_den_, 1.0, params_.correlation_max_scale) : 1.0;
     }
     track_run_[j] = 0;
     track_white_[j].setZero();
