@@ -806,8 +806,8 @@ void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel
     {
       // Whitened innovations of n images: |sum w|^2 / n ~ tau chi^2(m) (m rows per image), tau = 1
       // when white. In units of the configured noise the scale is tau * c_scale_ (the same
-      // matching as adaptNoise); it takes the one-sided 97.5 % lower confidence bound of tau, so
-      // a world whose innovations are white keeps its configured noise.
+      // matching as adaptNoise), used once the configured noise is rejected at 97.5 %, so a world
+      // whose innovations are white keeps it.
       const double images = track_run_[j] - 1.0;  // the first is left out
       c_num_ = f * c_num_ + c_scale_ * track_white_[j].squaredNorm() / images;
       c_den_ = f * c_den_ + std::round(track_rows_[j] / images);  // rows per image

@@ -103,7 +103,8 @@ struct LocalizerParams
   // overcounts its information. The innovations of one lamp track say by how much: their whitened
   // sum over the track has variance tau (its integrated autocorrelation time) times the number of
   // rows, 1 when they are white. The lamp variance is scaled by the tau so learnt (covariance
-  // matching on tracks, never below 1), so a track counts as its independent stretches.
+  // matching on tracks, used once white is rejected at 97.5 %, never below 1), so a track counts
+  // as its independent stretches.
   double correlation_window = 10.0;      //!< (tracks) forgetting window of the scale (0 = model off)
   double correlation_max_scale = 400.0;  //!< (1) largest factor on the lamp variance from it
 
