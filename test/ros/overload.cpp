@@ -23,12 +23,13 @@ namespace ceiling_lamp_nav
 namespace
 {
 
-//! The newest values of the vision nodelet's /diagnostics status, by key.
-class VisionDiagnostics
+//! The newest values of one nodelet's /diagnostics status (the status whose name contains
+//! `name`), by key.
+class NodeletDiagnostics
 {
 public:
-  explicit VisionDiagnostics(ros::NodeHandle& nh)
-    : sub_(nh.subscribe("/diagnostics", 20, &VisionDiagnostics::cb, this))
+  NodeletDiagnostics(ros::NodeHandle& nh, const std::string& name)
+    : name_(name), sub_(nh.subscribe("/diagnostics", 20, &NodeletDiagnostics::cb, this))
   {
   }
   std::map<std::string, std::string> values() const
@@ -48,10 +49,11 @@ private:
   {
     std::lock_guard<std::mutex> lock(m_);
     for (const auto& s : msg->status)
-      if (s.name.find("vision") != std::string::npos)
+      if (s.name.find(name_) != std::string::npos)
         for (const auto& kv : s.values)
           values_[kv.key] = kv.value;
   }
+  std::string name_;
   ros::Subscriber sub_;
   mutable std::mutex m_;
   std::map<std::string, std::string> values_;
@@ -64,7 +66,8 @@ TEST(Overload, FramesThatCannotBeProcessedAreDroppedAndCountedAndThePoseStaysCor
   const double delay = pnh.param("/vision/test_processing_delay", 0.0);  // s per frame, vision's
   ASSERT_GT(delay, 0.0) << "/vision/test_processing_delay is not set";
   RunCollector collector(nh);
-  VisionDiagnostics diagnostics(nh);
+  NodeletDiagnostics diagnostics(nh, "vision");
+  NodeletDiagnostics localization(nh, "localization");
   ros::AsyncSpinner spinner(2);
   spinner.start();
 
@@ -107,6 +110,12 @@ TEST(Overload, FramesThatCannotBeProcessedAreDroppedAndCountedAndThePoseStaysCor
   EXPECT_LE(processed + superseded, received + 3.0) << "frames counted twice";
   EXPECT_GT(superseded, 0.3 * received) << "superseded " << superseded << " of " << received;
 
+  // How the localization got its odometry: images that had to use the newest odometry (forced),
+  // stalls. Printed to tell a timing cause from an estimator one when the pose bounds fail.
+  std::printf("[score] overload: localization images processed %.0f, newer than odometry (forced) %.0f, "
+              "odometry stalls %.0f, pending %.0f\n",
+              localization.number("images processed"), localization.number("images newer than odometry (forced)"),
+              localization.number("odometry stalls"), localization.number("images pending"));
   const RunScore score = scoreRun(collector.runData());
   std::printf("%s", formatReport(score).c_str());
   ScoreBounds bounds;
