@@ -469,6 +469,21 @@ void accumulate(JacobianMoments& a, const JacobianMoments& b)
   a.jvv += b.jvv;
 }
 
+//! m's coverage moments about m.ref from the band pixels' sums (m0 .. mvv, about ref already) and
+//! the interior's (about the image origin): sum J (u - r)^2 = sum J u^2 - 2 r sum J u + r^2 sum J,
+//! etc.
+void momentsAboutRef(double m0, double mu, double mv, double muu, double muv, double mvv,
+                     const JacobianMoments& inner, const Point2d& ref, RegionMoments& m)
+{
+  const double rx = ref.x, ry = ref.y;
+  m.m0 = m0 + inner.j;
+  m.mu = mu + inner.ju - rx * inner.j;
+  m.mv = mv + inner.jv - ry * inner.j;
+  m.muu = muu + inner.juu - 2.0 * rx * inner.ju + rx * rx * inner.j;
+  m.muv = muv + inner.juv - rx * inner.jv - ry * inner.ju + rx * ry * inner.j;
+  m.mvv = mvv + inner.jvv - 2.0 * ry * inner.jv + ry * ry * inner.j;
+}
+
 //! Smallest grey level whose cumulative count exceeds q * n.
 int histogramQuantile(const std::array<uint32_t, 256>& h, uint32_t n, double q)
 {
@@ -551,8 +566,11 @@ public:
 
   // per-component scratch, sized in setCamera()
   SpanRows hull, opened, refined, tmp, e1, e2, e3, e4, d1, d2, d3;
-  std::vector<float> coverage;        //!< window-sized coverage (0..1)
   std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
+  //! Covered length of the band outside the interior (the sum of its pixels' coverage, in the
+  //! order rowEdgePoints() / columnEdgePoints() need it): per row left / right of the interior,
+  //! per column above / below it; written by coverageMoments().
+  std::vector<double> row_cover_left, row_cover_right, col_cover_top, col_cover_bot;
   std::vector<EdgePoint> edges;
   std::vector<EdgePoint> cut_points;  //!< outline pixels lying on the image border / valid edge
   //! A glaring lamp's outline pixels on the image border / valid edge before its glare trims,
@@ -581,9 +599,12 @@ public:
     const size_t h = static_cast<size_t>(camera.height), w = static_cast<size_t>(camera.width);
     for (auto* v : { &hull, &opened, &refined, &tmp, &e1, &e2, &e3, &e4, &d1, &d2, &d3 })
       v->assign(h);
-    coverage.assign(w * h, 0.0f);
     for (auto* v : { &col_in_top, &col_in_bot, &col_band_top, &col_band_bot })
       v->assign(w, 0);
+    for (auto* v : { &row_cover_left, &row_cover_right })
+      v->assign(h, 0.0);
+    for (auto* v : { &col_cover_top, &col_cover_bot })
+      v->assign(w, 0.0);
     edges.clear();
     edges.reserve(4 * (w + h) + 16);
     cut_points.clear();
@@ -650,7 +671,7 @@ public:
 
 private:
   // The steps of measure(), in order. They pass their results through the scratch spans above
-  // (hull, opened, refined, their rings), `coverage`, `edges` and `cut_points`.
+  // (hull, opened, refined, their rings), the covered lengths, `edges` and `cut_points`.
   void rowHull(const RunComponent& comp, const Window& win);
   //! @brief comp with the area of its row hull (with the partner's runs, the gap between two
   //! tubes included: the lamp's outline that measure() measures).
@@ -674,6 +695,8 @@ private:
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
   void coverageMoments(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
+  //! The first and last rows of each column's interior and band (col_in_top .. col_band_bot).
+  void columnExtents(const Window& win, int height);
   void collectEdgePoints(const Window& win, int width, int height);
   void rowEdgePoints(const Window& win, int width);
   void columnEdgePoints(const Window& win, int height);
@@ -700,11 +723,6 @@ private:
   void refitLevels(Levels& levels, int passes) const;
 
   bool nearEdge(int x, int y) const { return (tables.flags[tables.index(x, y)] & kLensNearEdge) != 0; }
-  //! Coverage of a band pixel outside the interior (0 outside the band); only those are stored.
-  float coverageAt(const Window& win, int x, int y) const
-  {
-    return d1[y].contains(x) ? coverage[static_cast<size_t>(y - win.lo) * win.ww + (x - win.wx0)] : 0.0f;
-  }
   //! Adds the outline point at raw (x, y) of row y (kind 0, x fractional) or of column x (kind
   //! 1, y fractional), mapped to the rectified frame. The whole coordinate needs no
   //! interpolation: two table entries per coordinate instead of LensTables::rawToRectified()'s
@@ -780,6 +798,7 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   RegionMoments moments;
   moments.ref = rectifiedCentre(comp);
   luminanceMoments(img, win, moments);
+  columnExtents(win, img.height);
   coverageMoments(img, win, levels, moments);
   if (!(moments.m0 > 0.0) || !(moments.y0 > 0.0))
     return false;
@@ -1285,13 +1304,14 @@ void LampDetectorImpl::luminanceMoments(const GrayView& img, const Window& win, 
 //! and vignetting inside the lamp do not matter), band pixels their covered fraction
 //! (I - B) / (L - B); each pixel contributes its rectified area (Jacobian) at its rectified
 //! position. Outline pixels on the image border or the valid edge make the lamp partial and
-//! are kept as cut points.
+//! are kept as cut points. Each band pixel's coverage (as float) is also added to the covered
+//! lengths of its row and column (row_cover_left .. col_cover_bot, needs columnExtents()), in
+//! the order of x within a row and of y within a column.
 void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, const Levels& levels,
                                        RegionMoments& m)
 {
   const Eigen::Vector3d& plane_l = levels.lamp;
   const Eigen::Vector3d& plane_b = levels.background;
-  const int wx0 = win.wx0, ww = win.ww;
   const double xc = win.xc, yc = win.yc;
   const Point2d ref = m.ref;
   double m0 = 0, mu = 0, mv = 0, muu = 0, muv = 0, mvv = 0;
@@ -1300,17 +1320,19 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
   cut_points.clear();
   for (int y = win.lo; y <= win.hi; ++y)
   {
-    // Only band pixels outside the interior are written (and read, see coverageAt()).
-    float* cov = coverage.data() + static_cast<size_t>(y - win.lo) * ww;  // cov[x - wx0]
-    const Span& band = d1[y];
+    const Span band = d1[y];
+    double left = 0.0, right = 0.0;
     if (band.empty())
+    {
+      row_cover_left[y] = row_cover_right[y] = 0.0;
       continue;
+    }
     const uint8_t* row = img.row(y);
-    const Span& in = e1[y];
-    const Span& s = refined[y];
+    const Span in = e1[y];
+    const Span s = refined[y];
     const double yy = y - yc;
     const double lb = plane_l(0) + plane_l(2) * yy, bb = plane_b(0) + plane_b(2) * yy;
-    auto edgePixel = [&](int x) {
+    auto edgePixel = [&](int x, double& side) {
       const size_t i = tables.index(x, y);
       const double xx = x - xc;
       const double l = lb + plane_l(1) * xx, b = bb + plane_b(1) * xx;
@@ -1325,7 +1347,13 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
             cut_points.push_back(EdgePoint{ tables.rect_u[i], tables.rect_v[i], 0 });
         }
       }
-      cov[x - wx0] = static_cast<float>(c);
+      // covered lengths: a band pixel outside the interior lies above or below its column's one
+      const float cf = static_cast<float>(c);
+      side += cf;
+      if (y < col_in_top[x])
+        col_cover_top[x] += cf;
+      else if (y > col_in_bot[x])
+        col_cover_bot[x] += cf;
       const double du = tables.rect_u[i] - ref.x, dv = tables.rect_v[i] - ref.y;
       const double w = c * tables.jacobian[i];
       m0 += w;
@@ -1342,70 +1370,63 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
       ia = band.b + 1;
       ib = band.b;
     }
+    // an interior wholly left of the band has the band on its right
+    double& first = !in.empty() && in.b < band.a ? right : left;
     for (int x = band.a; x < ia; ++x)
-      edgePixel(x);
+      edgePixel(x, first);
     if (ia <= ib)
       accumulate(inner, tables.spanMoments(y, ia, ib));
     for (int x = ib + 1; x <= band.b; ++x)
-      edgePixel(x);
+      edgePixel(x, right);
+    row_cover_left[y] = left;
+    row_cover_right[y] = right;
   }
-  // interior moments about ref: sum J (u - r)^2 = sum J u^2 - 2 r sum J u + r^2 sum J, etc.
-  const double rx = ref.x, ry = ref.y;
-  m.m0 = m0 + inner.j;
-  m.mu = mu + inner.ju - rx * inner.j;
-  m.mv = mv + inner.jv - ry * inner.j;
-  m.muu = muu + inner.juu - 2.0 * rx * inner.ju + rx * rx * inner.j;
-  m.muv = muv + inner.juv - rx * inner.jv - ry * inner.ju + rx * ry * inner.j;
-  m.mvv = mvv + inner.jvv - 2.0 * ry * inner.jv + ry * ry * inner.j;
   m.partial = partial;
+  momentsAboutRef(m0, mu, mv, muu, muv, mvv, inner, ref, m);
 }
 
 // --- outline points -------------------------------------------------------------------------------
 
-//! edges = sub-pixel outline points: along each row the covered length left / right of the
-//! interior gives the crossing; along each column the same for the top / bottom sides. Points
-//! next to the image border or the valid edge are cuts, not sides, and are left out.
-void LampDetectorImpl::collectEdgePoints(const Window& win, int width, int height)
+//! The first and last rows of each column's interior (e1) and band (d1), for the covered lengths
+//! and columnEdgePoints(); the columns' covered lengths cleared.
+void LampDetectorImpl::columnExtents(const Window& win, int height)
 {
-  edges.clear();
   for (int x = win.wx0; x <= win.wx1; ++x)
   {
     col_in_top[x] = col_band_top[x] = height;
     col_in_bot[x] = col_band_bot[x] = -1;
+    col_cover_top[x] = col_cover_bot[x] = 0.0;
   }
-  rowEdgePoints(win, width);
-  columnEdgePoints(win, height);
-}
-
-//! Left and right crossings of every row; first records the first and last row of each
-//! column's interior and band, for columnEdgePoints().
-void LampDetectorImpl::rowEdgePoints(const Window& win, int width)
-{
   firstRowCovering<1>(d1, win.lo, win.hi, col_band_top);
   firstRowCovering<-1>(d1, win.hi, win.lo, col_band_bot);
   firstRowCovering<1>(e1, win.lo, win.hi, col_in_top);
   firstRowCovering<-1>(e1, win.hi, win.lo, col_in_bot);
+}
+
+//! edges = sub-pixel outline points: along each row the covered length left / right of the
+//! interior gives the crossing; along each column the same for the top / bottom sides. Points
+//! next to the image border or the valid edge are cuts, not sides, and are left out. Needs
+//! columnExtents() and coverageMoments() of the same outline.
+void LampDetectorImpl::collectEdgePoints(const Window& win, int width, int height)
+{
+  edges.clear();
+  rowEdgePoints(win, width);
+  columnEdgePoints(win, height);
+}
+
+//! Left and right crossings of every row.
+void LampDetectorImpl::rowEdgePoints(const Window& win, int width)
+{
   for (int y = win.lo; y <= win.hi; ++y)
   {
-    const Span& in = e1[y];
-    const Span& band = d1[y];
-    const Span& s = refined[y];
+    const Span in = e1[y];
+    const Span s = refined[y];
     if (in.empty() || s.empty())
       continue;
     if (!nearEdge(s.a, y) && s.a > 0)
-    {
-      double sum = 0.0;
-      for (int x = band.a; x < in.a; ++x)
-        sum += coverageAt(win, x, y);
-      addEdge(in.a - 0.5 - sum, y, 0);
-    }
+      addEdge(in.a - 0.5 - row_cover_left[y], y, 0);
     if (!nearEdge(s.b, y) && s.b < width - 1)
-    {
-      double sum = 0.0;
-      for (int x = in.b + 1; x <= band.b; ++x)
-        sum += coverageAt(win, x, y);
-      addEdge(in.b + 0.5 + sum, y, 0);
-    }
+      addEdge(in.b + 0.5 + row_cover_right[y], y, 0);
   }
 }
 
@@ -1424,19 +1445,9 @@ void LampDetectorImpl::columnEdgePoints(const Window& win, int height)
     while (s_bot + 1 <= win.hi && refined[s_bot + 1].contains(x))
       ++s_bot;
     if (!nearEdge(x, s_top) && s_top > 0)
-    {
-      double sum = 0.0;
-      for (int y = col_band_top[x]; y < top; ++y)
-        sum += coverageAt(win, x, y);
-      addEdge(x, top - 0.5 - sum, 1);
-    }
+      addEdge(x, top - 0.5 - col_cover_top[x], 1);
     if (!nearEdge(x, s_bot) && s_bot < height - 1)
-    {
-      double sum = 0.0;
-      for (int y = bot + 1; y <= col_band_bot[x]; ++y)
-        sum += coverageAt(win, x, y);
-      addEdge(x, bot + 0.5 + sum, 1);
-    }
+      addEdge(x, bot + 0.5 + col_cover_bot[x], 1);
   }
 }
 
