@@ -566,7 +566,7 @@ public:
 
   // per-component scratch, sized in setCamera()
   SpanRows hull, opened, refined, tmp, e1, e2, e3, e4, d1, d2, d3;
-  std::vector<int> col_in_top, col_in_bot, col_band_top, col_band_bot;
+  std::vector<int> col_in_top, col_in_bot;  //!< per column, the interior's first / last row
   //! Covered length of the band outside the interior (the sum of its pixels' coverage, in the
   //! order rowEdgePoints() / columnEdgePoints() need it): per row left / right of the interior,
   //! per column above / below it; written by coverageMoments().
@@ -599,7 +599,7 @@ public:
     const size_t h = static_cast<size_t>(camera.height), w = static_cast<size_t>(camera.width);
     for (auto* v : { &hull, &opened, &refined, &tmp, &e1, &e2, &e3, &e4, &d1, &d2, &d3 })
       v->assign(h);
-    for (auto* v : { &col_in_top, &col_in_bot, &col_band_top, &col_band_bot })
+    for (auto* v : { &col_in_top, &col_in_bot })
       v->assign(w, 0);
     for (auto* v : { &row_cover_left, &row_cover_right })
       v->assign(h, 0.0);
@@ -695,7 +695,7 @@ private:
   Point2d rectifiedCentre(const RunComponent& comp) const;
   void luminanceMoments(const GrayView& img, const Window& win, RegionMoments& m) const;
   void coverageMoments(const GrayView& img, const Window& win, const Levels& levels, RegionMoments& m);
-  //! The first and last rows of each column's interior and band (col_in_top .. col_band_bot).
+  //! The first and last rows of each column's interior (col_in_top, col_in_bot).
   void columnExtents(const Window& win, int height);
   void collectEdgePoints(const Window& win, int width, int height);
   void rowEdgePoints(const Window& win, int width);
@@ -1387,18 +1387,17 @@ void LampDetectorImpl::coverageMoments(const GrayView& img, const Window& win, c
 
 // --- outline points -------------------------------------------------------------------------------
 
-//! The first and last rows of each column's interior (e1) and band (d1), for the covered lengths
-//! and columnEdgePoints(); the columns' covered lengths cleared.
+//! The first and last rows of each column's interior (e1), for the covered lengths and
+//! columnEdgePoints(); the columns' covered lengths cleared. (The band's own first and last rows
+//! are not needed: its pixels are summed where they are, in coverageMoments().)
 void LampDetectorImpl::columnExtents(const Window& win, int height)
 {
   for (int x = win.wx0; x <= win.wx1; ++x)
   {
-    col_in_top[x] = col_band_top[x] = height;
-    col_in_bot[x] = col_band_bot[x] = -1;
+    col_in_top[x] = height;
+    col_in_bot[x] = -1;
     col_cover_top[x] = col_cover_bot[x] = 0.0;
   }
-  firstRowCovering<1>(d1, win.lo, win.hi, col_band_top);
-  firstRowCovering<-1>(d1, win.hi, win.lo, col_band_bot);
   firstRowCovering<1>(e1, win.lo, win.hi, col_in_top);
   firstRowCovering<-1>(e1, win.hi, win.lo, col_in_bot);
 }
