@@ -57,6 +57,12 @@ struct SpanRows
   }
 };
 
+//! One end of a row span: row y, column x.
+struct RowPoint
+{
+  int y = 0, x = 0;
+};
+
 //! first[x] = the first of rows from .. to (Step +1 or -1) whose span contains x, for every x of
 //! the spans' union; other entries are left as they are (the caller sets them to a value no
 //! row beats: past the last row). Rows are visited in order, keeping an interval [ua, ub] of
@@ -576,6 +582,7 @@ public:
   //! A glaring lamp's outline pixels on the image border / valid edge before its glare trims,
   //! raw px (keepGlareCut).
   std::vector<EdgePoint> glare_cut;
+  std::vector<RowPoint> chain;        //!< scratch of fillNotches(): one side's convex chain
   Ring ring_lamp, ring_background;  //!< the samples the lamp and background planes are fitted to
 
   void buildTables()
@@ -611,6 +618,7 @@ public:
     cut_points.reserve(4 * (w + h) + 16);
     glare_cut.clear();
     glare_cut.reserve(4 * (w + h) + 16);
+    chain.reserve(h);
     for (Ring* r : { &ring_lamp, &ring_background })
     {
       for (auto* a : { &r->X, &r->Y, &r->V })
@@ -680,6 +688,9 @@ private:
   bool fitLevelsNearMask(const GrayView& img, const Window& win, Levels& levels);
   bool lampLevelFromPeak(const GrayView& img, const SpanRows& mask, const Window& win, Levels& levels);
   void trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels, const SpanRows& from);
+  //! Fills the notches deeper than kNotchDepth of `spans`' outline (see fillNotches()), unless it
+  //! reaches the image border or the lens model's edge (a partial lamp).
+  void fillNotches(const Window& win, int width, int height, SpanRows& spans);
   //! Steps 3 again on a glaring lamp, from the refined outline, until it no longer shrinks.
   bool trimGlare(const GrayView& img, const Window& win, Levels& levels);
   //! True when the outline trimmed with the `first` levels lies on the lamp's glow, not at its
@@ -702,6 +713,12 @@ private:
   void columnEdgePoints(const Window& win, int height);
   void describeByMoments(const RunComponent& comp, const RegionMoments& m, LampDetection& out) const;
   void scoreWholeLamp(LampDetection& out) const;
+  //! Adds to a whole lamp's sigmas what its size's difference from the nearest known lamp shape
+  //! leaves open: a length short by more than the width (an end that is not the lamp's: half of
+  //! it along the axis), a width short by more than the length (one tube of two: half of it
+  //! across), a width beyond the lamp's (across, and that width over the length on the axis);
+  //! differences within edge_slack per side (soft edges, blur) add nothing.
+  void addSizeMismatchSigmas(LampDetection& out) const;
   void scorePartialLamp(const RunComponent& comp, double visible_area, LampDetection& out) const;
   VisiblePart visiblePart(const LampDetection& out) const;
   double visibleAxis(const LampDetection& out) const;
@@ -783,6 +800,7 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
   openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);  // e1: scratch until its ring below
   if (!anySpan(refined, win))
     return false;
+  fillNotches(win, img.width, img.height, refined);
   fitLevelsNearOutline(img, win, levels);
   const bool trim_glare = glare || glowOnOutline(first, levels);
   glare_cut.clear();
@@ -1008,6 +1026,7 @@ bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels&
     openSpans(tmp, e1, refined, mr, win.lo, win.hi, img.width);
     if (!anySpan(refined, win))
       return false;
+    fillNotches(win, img.width, img.height, refined);
     fitLevelsNearOutline(img, win, levels);
     const long after = pixels(refined);
     if (after >= before)
@@ -1045,6 +1064,103 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
         r = Span{ a, b };
     }
     tmp.set(y, r);
+  }
+}
+
+//! Deepest notch (px, along a row) of a trimmed outline that fillNotches() leaves: a lamp's
+//! digitised edge departs from its convex hull by less.
+constexpr int kNotchDepth = 2;
+
+namespace
+{
+//! (b - o) x (c - o) in the (y, x) plane: > 0 when o, b, c turn toward +x.
+long turn(const RowPoint& o, const RowPoint& b, const RowPoint& c)
+{
+  return static_cast<long>(b.y - o.y) * (c.x - o.x) - static_cast<long>(b.x - o.x) * (c.y - o.y);
+}
+
+//! chain = the convex chain of the rows' left ends (left: the lower hull in x) or right ends
+//! (the upper hull), rows lo .. hi in order (Andrew's monotone chain).
+void sideChain(const SpanRows& spans, int lo, int hi, bool left, std::vector<RowPoint>& chain)
+{
+  chain.clear();
+  for (int y = lo; y <= hi; ++y)
+  {
+    const Span s = spans[y];
+    if (s.empty())
+      continue;
+    const RowPoint p{ y, left ? s.a : s.b };
+    while (chain.size() >= 2 && (left ? turn(chain[chain.size() - 2], chain.back(), p) <= 0
+                                      : turn(chain[chain.size() - 2], chain.back(), p) >= 0))
+      chain.pop_back();
+    chain.push_back(p);
+  }
+}
+
+//! The chain's x at row y (between its first and last row), linear between its vertices;
+//! `k` is the vertex the search starts from (rows are visited in order).
+double chainAt(const std::vector<RowPoint>& chain, int y, std::size_t& k)
+{
+  while (k + 1 < chain.size() && chain[k + 1].y <= y)
+    ++k;
+  if (k + 1 >= chain.size())
+    return chain[k].x;
+  const RowPoint &p = chain[k], &q = chain[k + 1];
+  return p.x + static_cast<double>(q.x - p.x) * (y - p.y) / (q.y - p.y);
+}
+}  // namespace
+
+//! A lamp is a convex rectangle (its raw image under barrel distortion too), but the trim to the
+//! midpoint keeps each row's outermost bright pixels only: where a dim part of the lamp reaches
+//! its outline (the louvre gap between two tubes meeting a short side) the trimmed outline has a
+//! notch, asymmetric about the lamp's axis unless the lamp lies along a pixel axis, which turns
+//! the moments' axis (1.1 deg on a two-tube lamp 17 deg off the rows, random_world seed 30) and
+//! shortens / widens its rectangle. Each row end lying more than kNotchDepth px inside the
+//! convex hull of the outline moves out to the hull (rows without a span between two with one
+//! are filled too); shallower departures (the digitised edge) stay.
+void LampDetectorImpl::fillNotches(const Window& win, int width, int height, SpanRows& spans)
+{
+  int lo = win.lo, hi = win.hi;
+  while (lo <= hi && spans[lo].empty())
+    ++lo;
+  while (hi >= lo && spans[hi].empty())
+    --hi;
+  if (hi - lo < 2)
+    return;
+  // A lamp cut by the image border or the lens model's edge is partial: its visible part is left
+  // as measured (recovery fits the known rectangle to its sides).
+  if (lo == 0 || hi == height - 1)
+    return;
+  for (int y = lo; y <= hi; ++y)
+  {
+    const Span s = spans[y];
+    if (!s.empty() && (s.a <= 0 || s.b >= width - 1 || nearEdge(s.a, y) || nearEdge(s.b, y)))
+      return;
+  }
+  for (const bool left : { true, false })
+  {
+    sideChain(spans, lo, hi, left, chain);
+    std::size_t k = 0;
+    for (int y = lo; y <= hi; ++y)
+    {
+      const double h = chainAt(chain, y, k);
+      Span s = spans[y];
+      if (left)
+      {
+        const int a = static_cast<int>(std::ceil(h - 1e-9));
+        if (s.empty() || s.a - a > kNotchDepth)
+          s.a = a;
+      }
+      else
+      {
+        const int b = static_cast<int>(std::floor(h + 1e-9));
+        if (s.empty() || b - s.b > kNotchDepth)
+          s.b = b;
+        if (s.empty())
+          s = Span{};  // the span passes expect an empty row as (kNoSpanA, kNoSpanB)
+      }
+      spans.set(y, s);
+    }
   }
 }
 
@@ -1516,6 +1632,43 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
   out.sigma_u = su;
   out.sigma_v = sv;
   out.sigma_theta = st;
+  addSizeMismatchSigmas(out);
+}
+
+void LampDetectorImpl::addSizeMismatchSigmas(LampDetection& out) const
+{
+  const LampShape* nearest = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const LampShape& sh : shapes)
+  {
+    const double dl = (out.length - sh.length_px) / sh.length_px, dw = (out.width - sh.width_px) / sh.width_px;
+    if (dl * dl + dw * dw < best)
+    {
+      best = dl * dl + dw * dw;
+      nearest = &sh;
+    }
+  }
+  if (!nearest)
+    return;
+  const double slack = std::max(0.0, params.edge_slack);
+  const double short_l = nearest->length_px - out.length, short_w = nearest->width_px - out.width;
+  // Soft edges and blur move every side alike (each size within edge_slack): what the length
+  // lacks beyond the width's lack is an end that is not the lamp's (the centre may lie half of it
+  // away along the axis), what the width lacks beyond the length's a side (one tube of two:
+  // across).
+  const double uneven = short_l - short_w;
+  const double cut_end = std::max(0.0, uneven - 2.0 * slack), cut_side = std::max(0.0, -uneven - 2.0 * slack);
+  // Wider than the lamp: something beside it was measured too (across), and the axis may be
+  // turned by that width over the length.
+  const double wide = std::max(0.0, -short_w - slack);
+  if (cut_end <= 0.0 && cut_side <= 0.0 && wide <= 0.0)
+    return;
+  const double along = 0.5 * cut_end, across = 0.5 * std::max(cut_side, wide);
+  const double c = std::cos(out.theta), s = std::sin(out.theta);
+  out.sigma_u = std::sqrt(out.sigma_u * out.sigma_u + along * along * c * c + across * across * s * s);
+  out.sigma_v = std::sqrt(out.sigma_v * out.sigma_v + along * along * s * s + across * across * c * c);
+  const double tilt = wide / std::max(1.0, out.length);
+  out.sigma_theta = std::sqrt(out.sigma_theta * out.sigma_theta + tilt * tilt);
 }
 
 //! Sigmas and reliability of a partial lamp, whose visible part's moments are biased toward the
