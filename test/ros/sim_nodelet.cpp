@@ -12,6 +12,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <algorithm>
 #include <functional>
 #include <mutex>
 #include <vector>
@@ -57,6 +58,14 @@ void checkFrames(Recorder& r, int width, int height, double fps, const std::stri
 {
   std::lock_guard<std::mutex> l(r.m);
   ASSERT_GE(r.images.size(), 4u);
+  // The image and camera_info subscriptions connect (and the recorder is cleared) independently
+  // of each other: the first images may come before the first camera_info recorded. Every image
+  // from the first recorded camera_info's stamp on must have its own.
+  ASSERT_FALSE(r.infos.empty()) << "no camera_info";
+  ros::Time first_info = r.infos.front()->header.stamp;
+  for (const auto& i : r.infos)
+    first_info = std::min(first_info, i->header.stamp);
+  size_t with_info = 0;
   for (size_t i = 0; i < r.images.size(); ++i)
   {
     const sensor_msgs::Image& im = *r.images[i];
@@ -71,9 +80,10 @@ void checkFrames(Recorder& r, int width, int height, double fps, const std::stri
       EXPECT_NEAR((im.header.stamp - r.images[i - 1]->header.stamp).toSec(), 1.0 / fps, 2e-3);
     }
     const sensor_msgs::CameraInfoConstPtr* info = infoFor(r, im.header.stamp);
-    if (i + 1 < r.images.size())  // the last one's info may still be on its way
+    if (i + 1 < r.images.size() && im.header.stamp >= first_info)  // the last one's info may still be on its way
     {
       ASSERT_NE(info, nullptr) << "no camera_info with the stamp of image " << i;
+      ++with_info;
       EXPECT_EQ((*info)->width, im.width);
       EXPECT_EQ((*info)->height, im.height);
       EXPECT_EQ((*info)->distortion_model, "plumb_bob");
@@ -81,6 +91,7 @@ void checkFrames(Recorder& r, int width, int height, double fps, const std::stri
       EXPECT_NEAR((*info)->P[0], fx, 1e-6);
     }
   }
+  EXPECT_GE(with_info + 2, r.images.size()) << "images before the first camera_info: more than the first";
 }
 }  // namespace
 
