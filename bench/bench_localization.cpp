@@ -62,6 +62,22 @@ TopologicalMap lampBlock(int n)
   return m;
 }
 
+//! One image of every lamp of the block seen from `robot` (0.3 px noise); throws unless all are
+//! in view.
+LampImage blockImage(const MapQueries& q, const CameraGeometry& cam, const Pose2d& robot, std::mt19937& rng)
+{
+  LampImage img;
+  img.camera = cam;
+  for (const MapLamp& l : q.map().lamps)
+    if (const auto d = test::observe(cam, robot, test::CeilingThing{ l.x, l.y, l.z, l.yaw, l.length, l.width, l.id },
+                                     0.3, rng))
+      img.lamps.push_back(*d);
+  if (img.lamps.size() != q.map().lamps.size())
+    throw std::logic_error("bench_localization: " + std::to_string(img.lamps.size()) + " of " +
+                           std::to_string(q.map().lamps.size()) + " lamps in view");
+  return img;
+}
+
 void BM_LocalizationUpdate(benchmark::State& state)
 {
   const int n = static_cast<int>(state.range(0));
@@ -71,16 +87,7 @@ void BM_LocalizationUpdate(benchmark::State& state)
   std::mt19937 rng(11);
   std::vector<LampImage> images(30);
   for (LampImage& img : images)
-  {
-    img.camera = cam;
-    for (const MapLamp& l : q.map().lamps)
-      if (const auto d = test::observe(cam, robot, test::CeilingThing{ l.x, l.y, l.z, l.yaw, l.length, l.width, l.id },
-                                       0.3, rng))
-        img.lamps.push_back(*d);
-    if (static_cast<int>(img.lamps.size()) != n)
-      throw std::logic_error("bench_localization: " + std::to_string(img.lamps.size()) + " of " +
-                             std::to_string(n) + " lamps in view");
-  }
+    img = blockImage(q, cam, robot, rng);
   LampLocalizer loc(q, test::honestParams());
   loc.addOdometry(0.0, Pose2d{ 0, 0, 0 });
   loc.initialize(0.0, robot, Eigen::Vector3d(0.02 * 0.02, 0.02 * 0.02, 0.01 * 0.01).asDiagonal());
@@ -114,12 +121,7 @@ void BM_GlobalSeedImage(benchmark::State& state)
   const CameraGeometry cam = test::makeCamera(640, 480, 140.0);
   const Pose2d robot{ 0.03, -0.02, 0.01 };
   std::mt19937 rng(11);
-  LampImage img;
-  img.camera = cam;
-  for (const MapLamp& l : q.map().lamps)
-    if (const auto d = test::observe(cam, robot, test::CeilingThing{ l.x, l.y, l.z, l.yaw, l.length, l.width, l.id },
-                                     0.3, rng))
-      img.lamps.push_back(*d);
+  LampImage img = blockImage(q, cam, robot, rng);
   LampLocalizer loc(q, test::honestParams());
   LocalizationResult res;
   double t = 0.0;

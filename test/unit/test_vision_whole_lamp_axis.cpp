@@ -58,35 +58,44 @@ struct AxisErrors
   double size_max = 0.0;    // (px) of length and width
 };
 
-//! The camera turned in place under the lamp of `sc` (0..180 deg in 3 deg steps, 5 cm off its
-//! centre): the errors of the whole-lamp detections against the truth.
-AxisErrors turnUnderLamp(const CeilingScene& sc, const std::vector<std::pair<double, double>>& map_sizes)
+//! The camera turned in place under the lamp of `sc`, 5 cm off its centre, at yaws 0, step_deg,
+//! .. views * step_deg (noise seeds seed + k): `fn(truth, detection nearest it or null)` for each
+//! view in which the lamp is fully visible.
+template <typename Fn>
+void turnInPlace(const CeilingScene& sc, const std::vector<std::pair<double, double>>& map_sizes, int views,
+                 double step_deg, unsigned seed, Fn fn)
 {
   const CameraModel cam = referenceWideLens(480, 360);
   CeilingRenderer renderer(cam);
   LampPipeline pipeline;
   pipeline.setMapLampSizes(map_sizes, sc.ceiling_z);
   std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
-  AxisErrors e;
-  for (int k = 0; k <= 60; ++k)
+  for (int k = 0; k <= views; ++k)
   {
-    const Eigen::Isometry3d pose = upwardCameraPose(0.05, -0.03, 3.0 * k * kDeg, kCameraZ);
-    std::mt19937 noise(500 + static_cast<unsigned>(k));
+    const Eigen::Isometry3d pose = upwardCameraPose(0.05, -0.03, step_deg * k * kDeg, kCameraZ);
+    std::mt19937 noise(seed + static_cast<unsigned>(k));
     renderer.render(sc, pose, RenderOptions(), noise, px.data(), static_cast<size_t>(cam.width));
     const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
     const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
     const LampTruth t = projectLamp(cam, pose, sc.lamps.front());
-    if (!t.fully_visible)
-      continue;
+    if (t.fully_visible)
+      fn(t, nearestDetection(d, t.u, t.v, 10.0));
+  }
+}
+
+//! 0..180 deg in 3 deg steps: the errors of the whole-lamp detections against the truth.
+AxisErrors turnUnderLamp(const CeilingScene& sc, const std::vector<std::pair<double, double>>& map_sizes)
+{
+  AxisErrors e;
+  turnInPlace(sc, map_sizes, 60, 3.0, 500, [&e](const LampTruth& t, const LampDetection* m) {
     ++e.views;
-    const LampDetection* m = nearestDetection(d, t.u, t.v, 10.0);
     if (!m || m->partial)
-      continue;
+      return;
     ++e.found;
     e.theta_max = std::max(e.theta_max, std::abs(wrapAxisAngle(m->theta - t.theta)));
     e.centre_max = std::max(e.centre_max, std::hypot(m->u - t.u, m->v - t.v));
     e.size_max = std::max({ e.size_max, std::abs(m->length - t.length_px), std::abs(m->width - t.width_px) });
-  }
+  });
   return e;
 }
 }  // namespace
@@ -109,35 +118,20 @@ TEST(WholeLampAxis, ALampShorterThanTheMapsHasSigmasCoveringItsCentre)
   // The map says 1.04 m, the lamp is 0.83 m: seen whole, its centre is right, yet nothing tells
   // the detector which end is missing, so sigma along the axis covers half the difference.
   const CeilingScene sc = twoTubeLamp(0.83, 0.36);
-  const CameraModel cam = referenceWideLens(480, 360);
-  CeilingRenderer renderer(cam);
-  LampPipeline pipeline;
-  pipeline.setMapLampSizes({ { 1.04, 0.36 } }, sc.ceiling_z);
-  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
   int checked = 0;
-  for (int k = 0; k < 12; ++k)
-  {
-    const double yaw = 15.0 * k * kDeg;
-    const Eigen::Isometry3d pose = upwardCameraPose(0.05, -0.03, yaw, kCameraZ);
-    std::mt19937 noise(700 + static_cast<unsigned>(k));
-    renderer.render(sc, pose, RenderOptions(), noise, px.data(), static_cast<size_t>(cam.width));
-    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
-    const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
-    const LampTruth t = projectLamp(cam, pose, sc.lamps.front());
-    const LampDetection* m = nearestDetection(d, t.u, t.v, 10.0);
-    if (!t.fully_visible || !m || m->partial)
-      continue;
+  turnInPlace(sc, { { 1.04, 0.36 } }, 11, 15.0, 700, [&checked](const LampTruth& t, const LampDetection* m) {
+    if (!m || m->partial)
+      return;
     ++checked;
     const double map_length_px = t.length_px * 1.04 / 0.83;
     const double half_missing = 0.5 * (map_length_px - t.length_px - 4.0);  // beyond edge_slack 2 px per side
     const double c = std::cos(m->theta), s = std::sin(m->theta);
     const double along = std::sqrt(m->sigma_u * m->sigma_u * c * c + m->sigma_v * m->sigma_v * s * s);
-    EXPECT_GT(std::hypot(m->sigma_u, m->sigma_v), 0.9 * half_missing) << "yaw " << yaw / kDeg;
-    EXPECT_GT(along, 0.6 * half_missing) << "yaw " << yaw / kDeg;
-  }
+    EXPECT_GT(std::hypot(m->sigma_u, m->sigma_v), 0.9 * half_missing) << "theta " << t.theta / kDeg;
+    EXPECT_GT(along, 0.6 * half_missing) << "theta " << t.theta / kDeg;
+  });
   EXPECT_GE(checked, 10);
 }
-
 
 TEST(WholeLampAxis, SoftEdgesShrinkingEverySideAddNoSigma)
 {
@@ -147,28 +141,15 @@ TEST(WholeLampAxis, SoftEdgesShrinkingEverySideAddNoSigma)
   sc.lamps.front().tubes = 1;
   sc.lamps.front().louvre_bars = 0;
   sc.lamps.front().soft_edge = 0.032;
-  const CameraModel cam = referenceWideLens(480, 360);
-  CeilingRenderer renderer(cam);
-  LampPipeline pipeline;
-  pipeline.setMapLampSizes({ { 1.2, 0.25 } }, sc.ceiling_z);
-  std::vector<uint8_t> px(static_cast<size_t>(cam.width) * cam.height);
   int checked = 0;
   double shrink_max = 0.0, sigma_max = 0.0;
-  for (int k = 0; k < 12; ++k)
-  {
-    const Eigen::Isometry3d pose = upwardCameraPose(0.05, -0.03, 15.0 * k * kDeg, kCameraZ);
-    std::mt19937 noise(800 + static_cast<unsigned>(k));
-    renderer.render(sc, pose, RenderOptions(), noise, px.data(), static_cast<size_t>(cam.width));
-    const FrameView view{ PixelFormat::Mono8, px.data(), cam.width, cam.height, static_cast<size_t>(cam.width) };
-    const std::vector<LampDetection>& d = pipeline.process(view, cam, k, kCameraZ);
-    const LampTruth t = projectLamp(cam, pose, sc.lamps.front());
-    const LampDetection* m = nearestDetection(d, t.u, t.v, 10.0);
-    if (!t.fully_visible || !m || m->partial)
-      continue;
+  turnInPlace(sc, { { 1.2, 0.25 } }, 11, 15.0, 800, [&](const LampTruth& t, const LampDetection* m) {
+    if (!m || m->partial)
+      return;
     ++checked;
     shrink_max = std::max(shrink_max, t.length_px - m->length);
     sigma_max = std::max({ sigma_max, m->sigma_u, m->sigma_v });
-  }
+  });
   std::printf("[score] soft-edged lamp: %d checked, length short by up to %.1f px, sigma max %.3f px\n", checked,
               shrink_max, sigma_max);
   EXPECT_GE(checked, 10);
