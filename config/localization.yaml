@@ -64,7 +64,7 @@ adapt_window: 40.0                 # (images) forgetting window of the measureme
 adapt_lamp_window: 10.0            # (lamps) forgetting window of the process noise statistics, from lamps associated afresh (their innovations test the state's covariance)
 adapt_max_process_scale: 16.0      # (1) largest factor on the odometry process noise variance (4x sigma)
 adapt_max_noise_scale: 25.0        # (1) largest factor on the lamp measurement variance (5x sigma)
-gate_retry_inflation: 36.0        # (1) all usable lamps of an image failed the gate: associate once more with the predicted pose covariance times this (6x sigma; 1 = no retry); two candidates passing stays ambiguous
+gate_retry_inflation: 36.0        # (1) all usable lamps of an image failed the gate, a whole one among them (a recovered lamp failing alone is no sign of bad odometry): associate once more with the predicted pose covariance times this (6x sigma; 1 = no retry); two candidates passing stays ambiguous
 
 # --- measurement noise (lamp -> base_link through the camera intrinsics and tf extrinsics) --------
 # The floors are the detector's measured accuracy (doc/vision.md: ~0.06 px per axis (0.07 px radial), ~0.02 deg axis

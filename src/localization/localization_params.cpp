@@ -138,7 +138,7 @@ void addPrediction(ParamTable<C>& t)
            [](C& c) -> double& { return c.filter.adapt_max_process_scale; })
       .add(paramSpec("adapt_max_noise_scale", "1", "largest factor on the lamp measurement variance", ParamRange::atLeast(1.0)),
            [](C& c) -> double& { return c.filter.adapt_max_noise_scale; })
-      .add(paramSpec("gate_retry_inflation", "1", "every usable lamp of an image failed the gate: association is retried once with the predicted pose covariance times this (1 = no retry)", ParamRange::atLeast(1.0)),
+      .add(paramSpec("gate_retry_inflation", "1", "every usable lamp of an image failed the gate, a whole one among them: association is retried once with the predicted pose covariance times this (1 = no retry)", ParamRange::atLeast(1.0)),
            [](C& c) -> double& { return c.filter.gate_retry_inflation; });
 }
 

@@ -93,8 +93,9 @@ struct LocalizerParams
   double adapt_lamp_window = 10.0;
   double adapt_max_process_scale = 16.0;  //!< (1) largest factor on the odometry process noise variance
   double adapt_max_noise_scale = 25.0;    //!< (1) largest factor on the lamp measurement variance
-  //! (1) when every usable lamp of an image fails the gate, association is retried once with the
-  //! predicted pose covariance times this (the odometry was worse than modelled); 1 = no retry
+  //! (1) when every usable lamp of an image fails the gate, a whole one among them, association is
+  //! retried once with the predicted pose covariance times this (the odometry was worse than
+  //! modelled; a recovered lamp failing alone says nothing of the odometry); 1 = no retry
   double gate_retry_inflation = 9.0;
 
   // --- correlated lamp errors (doc/localization.md#correlated-lamp-errors) ------------------------
