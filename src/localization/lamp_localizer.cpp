@@ -406,11 +406,11 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
       if (it == 0)
       {
         rWr += nu.dot(W[k] * nu);
-        whitenInnovation(nu, Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose() + obs[i].z.covariance,
-                         chosen[i].use_axis ? 3 : 2, i, info);
+        const Eigen::Matrix3d HPH = Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose();
+        const int m = chosen[i].use_axis ? 3 : 2;
+        whitenInnovation(nu, HPH + obs[i].z.covariance, m, i, info);
         if (i < info->fresh.size() && info->fresh[i])
-          freshLampStatistics(nu, Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose(), obs[i].z.covariance,
-                              chosen[i].use_axis ? 3 : 2, info);
+          freshLampStatistics(nu, HPH, obs[i].z.covariance, m, info);
       }
     }
     X = (StateCov::Identity() + Pp * G).partialPivLu().solve(Pp);
@@ -766,15 +766,16 @@ void LampLocalizer::freshLampStatistics(const Eigen::Vector3d& r, const Eigen::M
   info->fresh_measured += Sd.solve(Si - HPHi).trace();
 }
 
-std::vector<LampObservation> LampLocalizer::withCorrelationScale(const std::vector<LampObservation>& obs,
-                                                                 const std::vector<LampLabel>& labels) const
+const std::vector<LampObservation>& LampLocalizer::withCorrelationScale(const std::vector<LampObservation>& obs,
+                                                                        const std::vector<LampLabel>& labels)
 {
-  std::vector<LampObservation> out = obs;
-  if (c_scale_ > 1.0)
-    for (std::size_t i = 0; i < out.size(); ++i)
-      if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
-        out[i].z.covariance *= c_scale_;
-  return out;
+  if (c_scale_ <= 1.0)
+    return obs;
+  scaled_obs_ = obs;  // keeps its capacity: no allocation per image once grown
+  for (std::size_t i = 0; i < scaled_obs_.size(); ++i)
+    if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
+      scaled_obs_[i].z.covariance *= c_scale_;
+  return scaled_obs_;
 }
 
 void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel>& labels,
@@ -787,12 +788,12 @@ void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel
   track_run_.resize(n, 0);
   track_white_.resize(n, Eigen::Vector3d::Zero());
   track_rows_.resize(n, 0);
-  std::vector<char> now(n, 0);
+  tracks_now_.clear();
   for (std::size_t i = 0; corrected && i < labels.size() && i < info.rows.size(); ++i)
     if (info.rows[i] > 0)
     {
-      const std::size_t j = static_cast<std::size_t>(chosen[i].index);
-      now[j] = 1;
+      const int j = chosen[i].index;
+      tracks_now_.push_back(j);
       if (track_run_[j] > 0)
       {
         track_white_[j] += info.white[i];
@@ -801,9 +802,11 @@ void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel
       track_run_[j] = static_cast<uint16_t>(std::min<int>(track_run_[j] + 1, 60000));
     }
   const double f = 1.0 - 1.0 / std::max(1.0, params_.correlation_window);
-  for (std::size_t j = 0; j < n; ++j)
+  // The tracks that ended: running before, not used in this update (in map order).
+  std::sort(tracks_.begin(), tracks_.end());
+  for (const int j : tracks_)
   {
-    if (now[j] || track_run_[j] == 0)
+    if (track_run_[j] == 0 || std::find(tracks_now_.begin(), tracks_now_.end(), j) != tracks_now_.end())
       continue;
     if (track_run_[j] >= kMinTrackImages && track_rows_[j] > 0)
     {
@@ -821,6 +824,7 @@ void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel
     track_white_[j].setZero();
     track_rows_[j] = 0;
   }
+  tracks_.swap(tracks_now_);
 }
 
 void LampLocalizer::adaptNoise(const UpdateInfo& u)

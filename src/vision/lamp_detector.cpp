@@ -655,6 +655,9 @@ public:
   //! Squared relative size difference (length, width; within edge_slack px counts as equal) of
   //! `out` to the nearest known lamp shape; infinity without shapes.
   double knownSizeDistance2(const LampDetection& out) const;
+  //! The known lamp shape nearest `out` in relative size (sides within `slack` px count as equal;
+  //! the first of equals), its squared distance in `d2` (infinity without shapes); null without.
+  const LampShape* nearestKnownShape(const LampDetection& out, double slack, double* d2) const;
   //! Shape tests of a measured lamp against the expected size (only with one): a whole lamp's
   //! aspect ratio and fill, a partial lamp's visible part no larger than the largest lamp.
   bool shapeFits(const LampDetection& out) const;
@@ -1637,17 +1640,7 @@ void LampDetectorImpl::scoreWholeLamp(LampDetection& out) const
 
 void LampDetectorImpl::addSizeMismatchSigmas(LampDetection& out) const
 {
-  const LampShape* nearest = nullptr;
-  double best = std::numeric_limits<double>::infinity();
-  for (const LampShape& sh : shapes)
-  {
-    const double dl = (out.length - sh.length_px) / sh.length_px, dw = (out.width - sh.width_px) / sh.width_px;
-    if (dl * dl + dw * dw < best)
-    {
-      best = dl * dl + dw * dw;
-      nearest = &sh;
-    }
-  }
+  const LampShape* nearest = nearestKnownShape(out, 0.0, nullptr);
   if (!nearest)
     return;
   const double slack = std::max(0.0, params.edge_slack);
@@ -1729,17 +1722,30 @@ void LampDetectorImpl::scorePartialLamp(const RunComponent& comp, double visible
   out.reliability = std::clamp(0.7 * visible * std::exp(-0.5 * fit.rms * fit.rms), 0.0, 1.0);
 }
 
-double LampDetectorImpl::knownSizeDistance2(const LampDetection& out) const
+const LampShape* LampDetectorImpl::nearestKnownShape(const LampDetection& out, double slack, double* d2) const
 {
+  const LampShape* nearest = nullptr;
   double best = std::numeric_limits<double>::infinity();
-  const double slack = std::max(0.0, params.edge_slack);
   for (const LampShape& sh : shapes)
   {
     const double dl = std::max(0.0, std::abs(out.length - sh.length_px) - slack) / sh.length_px;
     const double dw = std::max(0.0, std::abs(out.width - sh.width_px) - slack) / sh.width_px;
-    best = std::min(best, dl * dl + dw * dw);
+    if (dl * dl + dw * dw < best)
+    {
+      best = dl * dl + dw * dw;
+      nearest = &sh;
+    }
   }
-  return best;
+  if (d2)
+    *d2 = best;
+  return nearest;
+}
+
+double LampDetectorImpl::knownSizeDistance2(const LampDetection& out) const
+{
+  double d2 = 0.0;
+  nearestKnownShape(out, std::max(0.0, params.edge_slack), &d2);
+  return d2;
 }
 
 double LampDetectorImpl::rectifiedArea(const RunComponent& comp) const

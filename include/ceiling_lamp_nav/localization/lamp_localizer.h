@@ -286,9 +286,10 @@ private:
   //! and R_i (the top-left m x m of each, m = 3 with an axis, 2 without).
   void freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH, const Eigen::Matrix3d& R, int m,
                            UpdateInfo* info) const;
-  //! @brief The observations to fuse: `obs` with the used lamps' covariance times correlationScale().
-  std::vector<LampObservation> withCorrelationScale(const std::vector<LampObservation>& obs,
-                                                    const std::vector<LampLabel>& labels) const;
+  //! @brief The observations to fuse: `obs` itself while correlationScale() is 1, else a copy
+  //! (scaled_obs_) with the used lamps' covariance times it.
+  const std::vector<LampObservation>& withCorrelationScale(const std::vector<LampObservation>& obs,
+                                                           const std::vector<LampLabel>& labels);
   //! @brief Adds the whitened innovations of the used lamps to their tracks (a track is a map lamp
   //! used in consecutive updates, its first image left out: its innovation carries the state's
   //! error, not the track's); a finished track updates the correlation scale.
@@ -345,6 +346,8 @@ private:
   std::vector<uint16_t> track_run_;          // per map lamp: consecutive updates it was used in
   std::vector<Eigen::Vector3d> track_white_;  // per map lamp: sum of its whitened innovations
   std::vector<int> track_rows_;               // per map lamp: their rows
+  std::vector<int> tracks_, tracks_now_;      // map lamps with a running track (before / after this update)
+  std::vector<LampObservation> scaled_obs_;   // scratch of withCorrelationScale()
   double q_num_ = 0.0, q_den_ = 0.0, q_n_ = 0.0, r_num_ = 0.0, r_den_ = 0.0, r_n_ = 0.0;  // their forgetting sums
   Pose2d odom_at_t_;
   Pose2d map_T_odom_;
