@@ -21,6 +21,14 @@ rate: 1.0
 # true: publish /clock with the simulated time and stamp everything with it (launch files then set
 # /use_sim_time); false: stamps are ros::Time::now() at start plus the simulated time elapsed.
 publish_clock: false
+# Topics (space-separated, relative to the sim's namespace) that must have a subscriber before the
+# simulation starts: time, /clock and the scripted path wait for them, so that a robot does not
+# drive off its start pose while the stack is still loading (a slow or busy computer). The sim's
+# own topics (joint_states, camera/image_raw) need a connected subscriber, others one registered
+# at the master. Default "" = start at once. sim.launch sets it from wait_for:=.
+wait_for_subscribers: ""
+# (wall s) after this long without them the simulation starts anyway, with a warning naming them.
+wait_timeout: 30.0
 # (wall s) period of the simulation timer; events (encoder samples, frames) between ticks are
 # still simulated at their exact times.
 tick_period: 0.01

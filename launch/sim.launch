@@ -1,5 +1,5 @@
 <!-- The simulator alone: roslaunch ceiling_lamp_nav sim.launch [scenario:=ABS_PATH] [scripted:=true]
-     [publish_clock:=false] [rate:=1] [manager:=NAME]. With manager:= naming an existing nodelet
+     [publish_clock:=false] [rate:=1] [manager:=NAME] [wait_for:="TOPIC ..."]. With manager:= naming an existing nodelet
      manager the SimNodelet is loaded into it (zero-copy images for the vision nodelet); otherwise
      a manager named sim_manager is started here. Topics in the current namespace:
      camera/image_raw, camera/camera_info, camera/set_resolution, joint_states, cmd_vel,
@@ -11,6 +11,8 @@
   <arg name="rate" default="1.0"/>
   <arg name="seed" default="-1"/>
   <arg name="manager" default=""/>
+  <!-- topics that need a subscriber before the simulation starts (config/sim.yaml) -->
+  <arg name="wait_for" default=""/>
   <arg name="start_manager" value="$(eval manager == '')"/>
   <arg name="manager_name" value="$(eval 'sim_manager' if manager == '' else manager)"/>
 
@@ -26,5 +28,6 @@
     <param name="publish_clock" value="$(arg publish_clock)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="wait_for_subscribers" value="$(arg wait_for)"/>
   </node>
 </launch>

@@ -159,6 +159,8 @@ cln_rostest(navigator_goal_topic)
 cln_rostest(param_reader LINK ros_conversions localization vision)
 cln_rostest(replay_launch)
 cln_rostest(sim_nodelet)
+# ~wait_for_subscribers: the simulation starts only once the listed topics have subscribers
+cln_rostest(sim_wait)
 cln_rostest(sim_recorder LINK bag)
 cln_rostest(vision_nodelet LINK ros_conversions sim)
 # images twice as fast as the vision nodelet can process them: superseded frames dropped and counted

@@ -4,8 +4,13 @@
 
 #include <rosgraph_msgs/Clock.h>
 
+#include <ros/master.h>
+#include <xmlrpcpp/XmlRpcValue.h>
+
 #include <algorithm>
 #include <cmath>
+#include <set>
+#include <sstream>
 
 namespace ceiling_lamp_nav
 {
@@ -32,6 +37,18 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("package_root", package_root, std::string());
   int seed = -1;
   pnh_.param("seed", seed, -1);
+  std::string wait_for;
+  pnh_.param("wait_for_subscribers", wait_for, std::string());
+  std::replace(wait_for.begin(), wait_for.end(), ',', ' ');
+  std::istringstream topics(wait_for);
+  for (std::string topic; topics >> topic;)
+    wait_for_.push_back(nh_.resolveName(topic));
+  pnh_.param("wait_timeout", wait_timeout_, 30.0);
+  if (!(wait_timeout_ >= 0.0) || !std::isfinite(wait_timeout_))
+  {
+    ROS_ERROR("sim: ~wait_timeout must be >= 0 (wall s), got %g; using 30", wait_timeout_);
+    wait_timeout_ = 30.0;
+  }
   if (!(rate_ > 0.0) || !std::isfinite(rate_))
   {
     ROS_ERROR("sim: ~rate must be > 0 (sim seconds per wall second), got %g; using 1", rate_);
@@ -135,6 +152,66 @@ bool SimRos::setResolutionCb(SetResolution::Request& req, SetResolution::Respons
   return true;
 }
 
+bool SimRos::subscribersReady(std::string* missing) const
+{
+  missing->clear();
+  if (wait_for_.empty())
+    return true;
+  // The master's view: topic -> nodes subscribed to it.
+  std::set<std::string> subscribed;
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  if (ros::master::execute("getSystemState", args, result, payload, false) &&
+      payload.getType() == XmlRpc::XmlRpcValue::TypeArray && payload.size() >= 2)
+  {
+    XmlRpc::XmlRpcValue& subs = payload[1];
+    for (int i = 0; i < subs.size(); ++i)
+      if (subs[i].getType() == XmlRpc::XmlRpcValue::TypeArray && subs[i].size() >= 2 && subs[i][1].size() > 0)
+        subscribed.insert(static_cast<std::string>(subs[i][0]));
+  }
+  for (const std::string& topic : wait_for_)
+  {
+    // The sim's own topics need a connection, so that the first message is not lost.
+    bool ok;
+    if (topic == joint_pub_.getTopic())
+      ok = joint_pub_.getNumSubscribers() > 0;
+    else if (topic == camera_pub_.getTopic())
+      ok = camera_pub_.getNumSubscribers() > 0;
+    else
+      ok = subscribed.count(topic) > 0;
+    if (!ok)
+      *missing += (missing->empty() ? "" : ", ") + topic;
+  }
+  return missing->empty();
+}
+
+bool SimRos::readyToStart(const ros::WallTime& now)
+{
+  if (wait_for_.empty())
+    return true;
+  if (wait_start_.isZero())
+    wait_start_ = now;
+  if (!last_wait_check_.isZero() && (now - last_wait_check_).toSec() < 0.1)
+    return false;
+  last_wait_check_ = now;
+  std::string missing;
+  if (subscribersReady(&missing))
+  {
+    ROS_INFO("sim: every topic in ~wait_for_subscribers has a subscriber after %.1f s; the simulation starts",
+             (now - wait_start_).toSec());
+    return true;
+  }
+  const double waited = (now - wait_start_).toSec();
+  if (waited >= wait_timeout_)
+  {
+    ROS_WARN("sim: still no subscriber on %s after %.1f s (~wait_timeout); the simulation starts anyway",
+             missing.c_str(), waited);
+    return true;
+  }
+  ROS_INFO_THROTTLE(5.0, "sim: waiting for a subscriber on %s before the simulation starts", missing.c_str());
+  return false;
+}
+
 void SimRos::publishDue(double sim_t)
 {
   while (!pending_.empty() && pending_.front().publish_time <= sim_t + 1e-9)
@@ -156,6 +233,8 @@ void SimRos::tickCb(const ros::WallTimerEvent&)
   const ros::WallTime now = ros::WallTime::now();
   if (!started_)
   {
+    if (!readyToStart(now))
+      return;
     started_ = true;
     wall_start_ = now;
     sim_start_ = sim_->time();

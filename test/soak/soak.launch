@@ -23,6 +23,7 @@
     <arg name="scripted" value="true"/>
     <arg name="publish_clock" value="true"/>
     <arg name="rate" value="$(arg rate)"/>
+    <arg name="wait_for" value="joint_states camera/image_raw /odom /vision/lamps"/>
   </include>
   <node pkg="ceiling_lamp_nav" type="soak_monitor.py" name="soak_monitor" output="screen" required="true"
         args="--manager $(arg manager) --out $(arg out) --sim-seconds $(arg sim_seconds) --period $(arg period)"/>

@@ -26,6 +26,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace ceiling_lamp_nav
 {
@@ -47,6 +48,11 @@ private:
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   ros::Time toRos(double sim_t) const;
   void publishDue(double sim_t);
+  //! @brief True once every ~wait_for_subscribers topic has a subscriber (the sim's own topics:
+  //! a connected one; others: one registered at the master); else names those without in `missing`.
+  bool subscribersReady(std::string* missing) const;
+  //! @brief Before the start: true to start now (ready, or waited ~wait_timeout); logs the wait.
+  bool readyToStart(const ros::WallTime& now);
 
   ros::NodeHandle nh_, pnh_;
   SimNames names_;
@@ -77,6 +83,9 @@ private:
   double cmd_timeout_ = 0.5;    //!< (s) a stale cmd_vel stops the base
   double last_cmd_t_ = -1e300;
   bool started_ = false;
+  std::vector<std::string> wait_for_;  //!< resolved topics that need a subscriber before the start
+  double wait_timeout_ = 30.0;         //!< (wall s) then the simulation starts anyway
+  ros::WallTime wait_start_, last_wait_check_;
   ros::WallTime wall_start_;
   ros::Time ros_start_;
   double sim_start_ = 0.0;
