@@ -37,18 +37,7 @@ SimRos::SimRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("package_root", package_root, std::string());
   int seed = -1;
   pnh_.param("seed", seed, -1);
-  std::string wait_for;
-  pnh_.param("wait_for_subscribers", wait_for, std::string());
-  std::replace(wait_for.begin(), wait_for.end(), ',', ' ');
-  std::istringstream topics(wait_for);
-  for (std::string topic; topics >> topic;)
-    wait_for_.push_back(nh_.resolveName(topic));
-  pnh_.param("wait_timeout", wait_timeout_, 30.0);
-  if (!(wait_timeout_ >= 0.0) || !std::isfinite(wait_timeout_))
-  {
-    ROS_ERROR("sim: ~wait_timeout must be >= 0 (wall s), got %g; using 30", wait_timeout_);
-    wait_timeout_ = 30.0;
-  }
+  readWaitParams();
   if (!(rate_ > 0.0) || !std::isfinite(rate_))
   {
     ROS_ERROR("sim: ~rate must be > 0 (sim seconds per wall second), got %g; using 1", rate_);
@@ -150,6 +139,22 @@ bool SimRos::setResolutionCb(SetResolution::Request& req, SetResolution::Respons
   ROS_INFO("sim: camera/set_resolution '%s': %s (%ux%u at %.1f fps)", req.mode.c_str(), res.message.c_str(),
            res.width, res.height, res.frame_rate);
   return true;
+}
+
+void SimRos::readWaitParams()
+{
+  std::string wait_for;
+  pnh_.param("wait_for_subscribers", wait_for, std::string());
+  std::replace(wait_for.begin(), wait_for.end(), ',', ' ');
+  std::istringstream topics(wait_for);
+  for (std::string topic; topics >> topic;)
+    wait_for_.push_back(nh_.resolveName(topic));
+  pnh_.param("wait_timeout", wait_timeout_, 30.0);
+  if (!(wait_timeout_ >= 0.0) || !std::isfinite(wait_timeout_))
+  {
+    ROS_ERROR("sim: ~wait_timeout must be >= 0 (wall s), got %g; using 30", wait_timeout_);
+    wait_timeout_ = 30.0;
+  }
 }
 
 bool SimRos::subscribersReady(std::string* missing) const

@@ -48,6 +48,8 @@ private:
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   ros::Time toRos(double sim_t) const;
   void publishDue(double sim_t);
+  //! @brief ~wait_for_subscribers (space- or comma-separated topics) and ~wait_timeout.
+  void readWaitParams();
   //! @brief True once every ~wait_for_subscribers topic has a subscriber (the sim's own topics:
   //! a connected one; others: one registered at the master); else names those without in `missing`.
   bool subscribersReady(std::string* missing) const;
