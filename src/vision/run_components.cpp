@@ -20,14 +20,18 @@ void RunLabeler::reserve(int width, int height)
   height_ = height;
   // worst case: every other pixel bright
   const size_t max_runs = static_cast<size_t>(height) * static_cast<size_t>((width + 1) / 2);
-  runs_.reserve(max_runs);
+  runs_.resize(max_runs);  // label() writes runs into it without a size check
   parent_.resize(max_runs);
   comp_of_root_.resize(max_runs);
   components_.reserve(max_runs);
 }
 
-int32_t RunLabeler::find(int32_t i)
+inline int32_t RunLabeler::find(int32_t i)
 {
+  // the common case: i's parent is its root (runs are made pointing at their root)
+  const int32_t up = parent_[i];
+  if (parent_[up] == up)
+    return up;
   while (parent_[i] != i)
   {
     parent_[i] = parent_[parent_[i]];  // path halving
@@ -38,11 +42,21 @@ int32_t RunLabeler::find(int32_t i)
 
 namespace
 {
+//! Writes the run x0 .. x1-1 of row y at `out` and moves `out` on (its component and next are
+//! set by label()'s last pass).
+inline void addRun(PixelRun*& out, int y, int x0, int x1)
+{
+  out->y = y;
+  out->x0 = x0;
+  out->x1 = x1;
+  ++out;
+}
+
 #if CLN_VISION_SSE2
-//! Appends the runs that bits 0 .. Bits-1 of m (bit k: pixel x + k is bright) end or start to
-//! `runs`; in_run and start carry a run across calls (it may go on past bit Bits-1).
+//! Writes the runs that bits 0 .. Bits-1 of m (bit k: pixel x + k is bright) end or start at
+//! `out`; in_run and start carry a run across calls (it may go on past bit Bits-1).
 template <int Bits>
-inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, std::vector<PixelRun>& runs)
+inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, PixelRun*& out)
 {
   constexpr uint64_t full = Bits == 64 ? ~uint64_t{ 0 } : (uint64_t{ 1 } << Bits) - 1;
   for (;;)
@@ -53,11 +67,7 @@ inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, std::ve
       if (z == 0)
         return;
       const int b = __builtin_ctzll(z);
-      PixelRun r;
-      r.y = y;
-      r.x0 = start;
-      r.x1 = x + b;
-      runs.push_back(r);
+      addRun(out, y, start, x + b);
       in_run = false;
       m &= full << b;
     }
@@ -70,11 +80,39 @@ inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, std::ve
   }
 }
 
-//! The SSE2 part of extractRow(): 64 bytes at a time (a block entirely dark outside a run, or
-//! entirely bright inside one, is passed over with one test), then 16 at a time; returns where
-//! it stopped (the scalar code does the rest of the row).
+//! Writes the runs that bits 0 .. bits-1 of m end or start (as emitRuns, the width known only at
+//! run time; 0 < bits < 64, bits of m at and above `bits` clear).
+inline void emitRunsTail(uint64_t m, int bits, int x, int y, bool& in_run, int& start, PixelRun*& out)
+{
+  const uint64_t full = (uint64_t{ 1 } << bits) - 1;
+  for (;;)
+  {
+    if (in_run)
+    {
+      const uint64_t z = ~m & full;
+      if (z == 0)
+        return;
+      const int b = __builtin_ctzll(z);
+      addRun(out, y, start, x + b);
+      in_run = false;
+      m &= full << b;
+    }
+    if (m == 0)
+      return;
+    const int b = __builtin_ctzll(m);
+    start = x + b;
+    in_run = true;
+    m |= (uint64_t{ 1 } << b) - 1;
+  }
+}
+
+//! The SSE2 part of extractRow(): 128 bytes at a time (outside a run, 128 dark bytes are passed
+//! over with one test; otherwise each 64-byte half as in scanBlock64), then one more 64-byte
+//! block, and the row's last width % 64 bytes as one 64-byte block ending at the row's end (the
+//! bytes already scanned shifted out). Rows narrower than 64 bytes go 16 at a time; returns
+//! where it stopped (the scalar code does the rest of such a row).
 inline int extractRowSse2(const uint8_t* p, int width, int y, int threshold, bool& in_run, int& start,
-                          std::vector<PixelRun>& runs)
+                          PixelRun*& out)
 {
   // v > t  <=>  max(v, t+1) == v ; threshold < 255 here
   const __m128i t1 = _mm_set1_epi8(static_cast<char>(threshold + 1));
@@ -82,35 +120,63 @@ inline int extractRowSse2(const uint8_t* p, int width, int y, int threshold, boo
   auto bright = [t1](__m128i v) {
     return static_cast<uint64_t>(static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t1), v))));
   };
+  // One 64-byte block at x: passed over when dark outside a run or bright inside one.
+  auto block64 = [&](__m128i v0, __m128i v1, __m128i v2, __m128i v3, int x) {
+    if (!in_run && bright(_mm_max_epu8(_mm_max_epu8(v0, v1), _mm_max_epu8(v2, v3))) == 0)
+      return;
+    if (in_run && bright(_mm_min_epu8(_mm_min_epu8(v0, v1), _mm_min_epu8(v2, v3))) == 0xFFFFu)
+      return;  // inside a lamp
+    emitRuns<64>(bright(v0) | bright(v1) << 16 | bright(v2) << 32 | bright(v3) << 48, x, y, in_run, start, out);
+  };
   int x = 0;
-  for (; x + 64 <= width; x += 64)
+  if (width < 64)
+  {
+    for (; x + 16 <= width; x += 16)
+    {
+      const uint64_t m = bright(load(x));
+      if ((!in_run && m == 0) || (in_run && m == 0xFFFFu))
+        continue;
+      emitRuns<16>(m, x, y, in_run, start, out);
+    }
+    return x;
+  }
+  for (; x + 128 <= width; x += 128)
   {
     const __m128i v0 = load(x), v1 = load(x + 16), v2 = load(x + 32), v3 = load(x + 48);
-    if (!in_run && bright(_mm_max_epu8(_mm_max_epu8(v0, v1), _mm_max_epu8(v2, v3))) == 0)
-      continue;  // 64 dark bytes: the common case
-    if (in_run && bright(_mm_min_epu8(_mm_min_epu8(v0, v1), _mm_min_epu8(v2, v3))) == 0xFFFFu)
-      continue;  // inside a lamp
-    emitRuns<64>(bright(v0) | bright(v1) << 16 | bright(v2) << 32 | bright(v3) << 48, x, y, in_run, start, runs);
+    const __m128i v4 = load(x + 64), v5 = load(x + 80), v6 = load(x + 96), v7 = load(x + 112);
+    if (!in_run && bright(_mm_max_epu8(_mm_max_epu8(_mm_max_epu8(v0, v1), _mm_max_epu8(v2, v3)),
+                                       _mm_max_epu8(_mm_max_epu8(v4, v5), _mm_max_epu8(v6, v7)))) == 0)
+      continue;  // 128 dark bytes: the common case
+    block64(v0, v1, v2, v3, x);
+    block64(v4, v5, v6, v7, x + 64);
   }
-  for (; x + 16 <= width; x += 16)
+  if (x + 64 <= width)
   {
-    const uint64_t m = bright(load(x));
-    if ((!in_run && m == 0) || (in_run && m == 0xFFFFu))
-      continue;
-    emitRuns<16>(m, x, y, in_run, start, runs);
+    block64(load(x), load(x + 16), load(x + 32), load(x + 48), x);
+    x += 64;
   }
-  return x;
+  if (x < width)
+  {
+    // the last bits = width - x < 64 bytes: the top bits of the 64-byte block ending at width
+    const int bits = width - x, at = width - 64;
+    const uint64_t m = (bright(load(at)) | bright(load(at + 16)) << 16 | bright(load(at + 32)) << 32 |
+                        bright(load(at + 48)) << 48) >>
+                       (64 - bits);
+    if (in_run ? m != (uint64_t{ 1 } << bits) - 1 : m != 0)
+      emitRunsTail(m, bits, x, y, in_run, start, out);
+  }
+  return width;
 }
 #endif
 
-//! Appends the runs of one row (values > threshold) to `runs`.
-inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::vector<PixelRun>& runs)
+//! Writes the runs of one row (values > threshold) at `out` (at most (width + 1) / 2 of them).
+inline void extractRow(const uint8_t* p, int width, int y, int threshold, PixelRun*& out)
 {
   bool in_run = false;
   int start = 0;
   int x = 0;
 #if CLN_VISION_SSE2
-  x = extractRowSse2(p, width, y, threshold, in_run, start, runs);
+  x = extractRowSse2(p, width, y, threshold, in_run, start, out);
 #endif
   // the scalar fallback, and the tail of the row
   for (; x < width; ++x)
@@ -123,21 +189,13 @@ inline void extractRow(const uint8_t* p, int width, int y, int threshold, std::v
     }
     else if (!bright && in_run)
     {
-      PixelRun r;
-      r.y = y;
-      r.x0 = start;
-      r.x1 = x;
-      runs.push_back(r);
+      addRun(out, y, start, x);
       in_run = false;
     }
   }
   if (in_run)
   {
-    PixelRun r;
-    r.y = y;
-    r.x0 = start;
-    r.x1 = width;
-    runs.push_back(r);
+    addRun(out, y, start, width);
   }
 }
 }  // namespace
@@ -148,7 +206,7 @@ void RunLabeler::label(const GrayView& image, int threshold)
     throw std::invalid_argument("RunLabeler::label: image " + std::to_string(image.width) + "x" +
                                 std::to_string(image.height) + " larger than reserved " + std::to_string(width_) +
                                 "x" + std::to_string(height_));
-  runs_.clear();
+  n_runs_ = 0;
   components_.clear();
   if (threshold >= 255)
     return;
@@ -156,41 +214,46 @@ void RunLabeler::label(const GrayView& image, int threshold)
   size_t prev_begin = 0, prev_end = 0;
   for (int y = 0; y < image.height; ++y)
   {
-    const size_t cur_begin = runs_.size();
-    extractRow(image.row(y), image.width, y, threshold, runs_);
-    const size_t cur_end = runs_.size();
-    size_t j = prev_begin;
+    const size_t cur_begin = n_runs_;
+    PixelRun* out = runs_.data() + cur_begin;
+    extractRow(image.row(y), image.width, y, threshold, out);
+    const size_t cur_end = static_cast<size_t>(out - runs_.data());
+    n_runs_ = cur_end;
+    size_t k = prev_begin;
     for (size_t i = cur_begin; i < cur_end; ++i)
     {
-      parent_[i] = static_cast<int32_t>(i);
-      const PixelRun& r = runs_[i];
-      // 8-connected: a previous-row run touches [x0-1, x1] (x1 exclusive => pixel x1 is the diagonal)
-      while (j < prev_end && runs_[j].x1 < r.x0)
-        ++j;
+      // 8-connected: a previous-row run touches [x0-1, x1] (x1 exclusive => pixel x1 is the
+      // diagonal). Both rows' runs are sorted and disjoint: one walk over the two lists.
+      const int32_t x0 = runs_[i].x0, x1 = runs_[i].x1;
+      while (k < prev_end && runs_[k].x1 < x0)
+        ++k;
       int32_t a = static_cast<int32_t>(i);  // the root of run i's set (only this loop joins it)
-      for (size_t k = j; k < prev_end && runs_[k].x0 <= r.x1; ++k)
+      while (k < prev_end && runs_[k].x0 <= x1)
       {
         const int32_t b = find(static_cast<int32_t>(k));
-        if (a != b)
+        // the earlier run stays root, so that a root is the first run of its component
+        if (a < b)
+          parent_[b] = a;
+        else if (b < a)
         {
-          // the earlier run stays root so that roots are the first run of their component
-          if (a < b)
-            parent_[b] = a;
-          else
-          {
+          if (a != static_cast<int32_t>(i))
             parent_[a] = b;
-            a = b;
-          }
+          a = b;
         }
+        if (runs_[k].x1 > x1)
+          break;  // run k reaches past run i: it may touch the next run of this row too
+        ++k;
       }
+      parent_[i] = a;
     }
     prev_begin = cur_begin;
     prev_end = cur_end;
   }
   // Components in order of their first run (top to bottom), with their run lists.
-  for (size_t i = 0; i < runs_.size(); ++i)
+  for (size_t i = 0; i < n_runs_; ++i)
   {
     PixelRun& r = runs_[i];
+    r.next = -1;  // until the component's next run, if any, links itself here
     // A run's parent is an earlier run (joins keep the earlier root), already pointing at its
     // root: one look-up per run, and every run points at its root afterwards.
     const int32_t up = parent_[i];
@@ -216,7 +279,7 @@ void RunLabeler::label(const GrayView& image, int threshold)
       comp.last_run = static_cast<int32_t>(i);
       comp.x_min = std::min(comp.x_min, r.x0);
       comp.x_max = std::max(comp.x_max, r.x1 - 1);
-      comp.y_max = std::max(comp.y_max, r.y);
+      comp.y_max = r.y;  // runs in row order
     }
     r.component = c;
     components_[c].area += static_cast<uint32_t>(r.x1 - r.x0);

@@ -9,6 +9,7 @@
 
 #include "ceiling_lamp_nav/capture/pixel_format.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -38,6 +39,24 @@ struct RunComponent
   int32_t last_run = -1;
 };
 
+//! @brief The runs of the last RunLabeler::label() call, in row order (top to bottom, left to
+//! right within a row): a view into the labeler's buffer, valid until its next label() or
+//! reserve().
+class PixelRuns
+{
+public:
+  PixelRuns(const PixelRun* data, std::size_t size) : data_(data), size_(size) {}
+  const PixelRun* begin() const { return data_; }
+  const PixelRun* end() const { return data_ + size_; }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const PixelRun& operator[](std::size_t i) const { return data_[i]; }
+
+private:
+  const PixelRun* data_;
+  std::size_t size_;
+};
+
 class RunLabeler
 {
 public:
@@ -45,12 +64,13 @@ public:
   void reserve(int width, int height);
   //! @brief Labels the pixels of `image` whose value is > threshold. Image must fit reserve().
   void label(const GrayView& image, int threshold);
-  const std::vector<PixelRun>& runs() const { return runs_; }
+  PixelRuns runs() const { return PixelRuns(runs_.data(), n_runs_); }
   const std::vector<RunComponent>& components() const { return components_; }
 
 private:
   int32_t find(int32_t i);
-  std::vector<PixelRun> runs_;
+  std::vector<PixelRun> runs_;  //!< sized for the most runs a reserved frame can have
+  std::size_t n_runs_ = 0;      //!< runs of the last label()
   std::vector<int32_t> parent_;
   std::vector<int32_t> comp_of_root_;
   std::vector<RunComponent> components_;
