@@ -516,14 +516,20 @@ int chooseThreshold(const GrayView& img, const LampDetectorParams& params, uint3
   // Background brightness: median of a sparse grid of ~2000 samples; costs ~2 us.
   std::fill(histogram, histogram + 256, 0u);
   const int step = std::max(1, static_cast<int>(std::sqrt(double(img.width) * img.height / 2048.0)));
-  uint32_t n = 0;
-  for (int y = step / 2; y < img.height; y += step)
+  // columns step / 2, step / 2 + step, ... < width of rows step / 2, ... < height
+  const int first = step / 2;
+  const int cols = first < img.width ? (img.width - 1 - first) / step + 1 : 0;
+  const int rows = first < img.height ? (img.height - 1 - first) / step + 1 : 0;
+  const uint32_t n = static_cast<uint32_t>(cols) * static_cast<uint32_t>(rows);
+  for (int y = first; cols > 0 && y < img.height; y += step)
   {
-    const uint8_t* row = img.row(y);
-    for (int x = step / 2; x < img.width; x += step)
+    const uint8_t* p = img.row(y) + first;
+    const uint8_t* const last = p + static_cast<size_t>(cols - 1) * static_cast<size_t>(step);
+    for (;; p += step)
     {
-      ++histogram[row[x]];
-      ++n;
+      ++histogram[*p];
+      if (p == last)
+        break;
     }
   }
   uint32_t acc = 0;
