@@ -7,6 +7,8 @@
 #include "ceiling_lamp_nav/eval/run_score.h"
 #include "ceiling_lamp_nav/sim/scenario.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -43,6 +45,9 @@ const char* kUsage =
     "  --report                   also print the full score report of every run ('[score] ' lines)\n"
     "                             and every localization state change with its reason ('[state] ')\n"
     "  --json F                   write the score of the (last) run as JSON to F (run_score.h toJson)\n"
+    "  --trace F                  write every estimate of the (last) run as CSV to F: stamp, the error\n"
+    "                             along / across the true heading and in yaw, their 1-sigma from the\n"
+    "                             covariance, the position and yaw NEES, lamps labelled, state\n"
     "  --help                     this text\n"
     "Per run one line: position RMSE and max error (mm), yaw max (deg), right / wrong labels, average\n"
     "NEES (3 dof) and its two-sided 95 % chi-square bounds for the number of samples, localization\n"
@@ -110,7 +115,7 @@ std::string findPackageDir(const std::string& scenario)
 
 struct Arguments
 {
-  std::string scenario_path, package_dir, localization_path, vision_path, json_path;
+  std::string scenario_path, package_dir, localization_path, vision_path, json_path, trace_path;
   long long seed = -1, seeds = 1;
   double duration = 0.0;
   bool report = false, at_capture = false;
@@ -151,6 +156,8 @@ Arguments parseArguments(int argc, char** argv)
       a.vision_sets.push_back(parseAssignment(o, value()));
     else if (o == "--json")
       a.json_path = value();
+    else if (o == "--trace")
+      a.trace_path = value();
     else if (o == "--report")
       a.report = true;
     else if (o == "--at-capture")
@@ -263,6 +270,46 @@ bool writeJson(const std::string& path, const RunScore& score)
   return ok;
 }
 
+//! Every estimate against the interpolated truth, in the true robot frame (along, across its
+//! heading), with the covariance rotated into the same frame: where a run's NEES comes from.
+bool writeTrace(const std::string& path, const RunData& data)
+{
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f)
+  {
+    std::cerr << "localize_scenario: cannot write " << path << "\n";
+    return false;
+  }
+  std::fprintf(f, "t,e_along_m,e_cross_m,e_yaw_rad,sigma_along_m,sigma_cross_m,sigma_yaw_rad,nees_xy,nees_yaw,"
+                  "lamps_labelled,state\n");
+  const double t0 = data.truth.empty() ? 0.0 : data.truth.front().t;
+  for (std::size_t i = 0; i < data.estimate.size(); ++i)
+  {
+    const StampedPose2d& e = data.estimate[i];
+    StampedPose2d truth;
+    if (!e.has_covariance || !interpolatePose(data.truth, e.t, ScoreOptions().max_truth_gap, truth))
+      continue;
+    const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
+    Eigen::Matrix2d R;
+    R << c, s, -s, c;  // map -> true robot frame
+    const Eigen::Vector2d d = R * Eigen::Vector2d(e.x - truth.x, e.y - truth.y);
+    const Eigen::Matrix2d P = R * e.covariance.topLeftCorner<2, 2>() * R.transpose();
+    const double dyaw = std::remainder(e.yaw - truth.yaw, 2.0 * M_PI);
+    std::size_t labelled = 0;
+    if (i < data.lamps.size())
+      for (const ImageLamp& l : data.lamps[i].lamps)
+        labelled += l.id.empty() ? 0 : 1;
+    const std::string state = i < data.states.size() ? data.states[i].state : std::string();
+    std::fprintf(f, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%zu,%s\n", e.t - t0, d.x(), d.y(), dyaw,
+                 std::sqrt(P(0, 0)), std::sqrt(P(1, 1)), std::sqrt(e.covariance(2, 2)), d.dot(P.ldlt().solve(d)),
+                 dyaw * dyaw / e.covariance(2, 2), labelled, state.c_str());
+  }
+  const bool ok = std::fclose(f) == 0;
+  if (!ok)
+    std::cerr << "localize_scenario: cannot write " << path << "\n";
+  return ok;
+}
+
 void printAggregate(const std::string& name, long long first_seed, long long seeds, const Aggregate& g)
 {
   const double nees_mean = g.nees_samples > 0 ? g.nees_weighted / static_cast<double>(g.nees_samples)
@@ -338,6 +385,8 @@ int main(int argc, char** argv)
         std::cout << "[state] " << change << "\n";
     }
     if (!a.json_path.empty() && !writeJson(a.json_path, score))
+      return 1;
+    if (!a.trace_path.empty() && !writeTrace(a.trace_path, run.data))
       return 1;
     aggregate.add(score);
   }
