@@ -551,6 +551,27 @@ constexpr std::size_t kMaxPairedComponents = 64;
 //! kMaxPairedComponents.
 constexpr double kMinTubeArea = 0.1;
 
+//! The opening after the trim to the midpoint removes every part of the outline thinner than
+//! 2r + 1 px: the tips of a thin tube, and of each tube of a two-tube lamp at its short sides.
+//! Those tips are lamp, and the coverage band D1 \ E1 (one pixel beyond the outline) did not
+//! reach them, so that the lamp lost them from its moments. Under vignetting and a halo they
+//! are not alike at the two ends: the dim end (away from the image centre) has thinner tips
+//! above the midpoint than the bright end, which its glow widens, so the lamp came out short at
+//! its outer end and its centre moved toward the image centre (random_world seed 11, two tubes
+//! 7 px wide: -0.97 px at 60-80 % of the image radius, 2 px short; +0.06 px without
+//! vignetting). The band is widened to cover, beside the outline, the row spans of the
+//! detection mask trimmed to the final midpoint that lie within this many px of the outline
+//! (halo speckle farther out stays outside); their pixels weigh their coverage, as every band
+//! pixel does. The levels are fitted again on rings outside the widened band: the background
+//! ring of the outline lay on the tips.
+constexpr int kBandReach = 8;
+//! Steps of one px by which the widened outline then grows into the adjacent pixels above the
+//! midpoint: the tips beyond the detection mask (below the global threshold at the dim end).
+constexpr int kGrowSteps = 3;
+//! kBandReach of a glaring lamp (trimGlare), without growth: its outline was trimmed, pass by
+//! pass, off glow brighter than its first midpoint, which is to stay outside the band.
+constexpr int kGlareBandReach = 2;
+
 class LampDetectorImpl
 {
 public:
@@ -701,6 +722,9 @@ private:
   //! the first background by more than kGlowOnOutline of the contrast.
   bool glowOnOutline(const Levels& first, const Levels& levels) const;
   void fitLevelsNearOutline(const GrayView& img, const Window& win, Levels& levels);
+  //! d1 = the coverage band widened to the lamp's pixels above the final midpoint that the
+  //! opening took off the outline (see kBandReach); the levels refitted on rings outside it.
+  void widenBand(const GrayView& img, const Window& win, Levels& levels, int reach, int grow_steps);
   //! glare_cut = the pixels of `refined` on the image border or the valid edge (raw px).
   void collectGlareCut(const Window& win);
   //! A glaring lamp cut by the border whose glare trims pulled its outline off the border:
@@ -813,6 +837,10 @@ bool LampDetectorImpl::measure(const GrayView& img, const RunComponent& comp, La
     if (!trimGlare(img, win, levels))
       return false;
   }
+  if (trim_glare)
+    widenBand(img, win, levels, kGlareBandReach, 0);
+  else
+    widenBand(img, win, levels, kBandReach, kGrowSteps);
 
   // 4. Coverage and moments in the rectified frame, and the paper's eq. 6 (luminance-weighted
   //    CoG) over the detection mask.
@@ -1176,6 +1204,45 @@ void LampDetectorImpl::fitLevelsNearOutline(const GrayView& img, const Window& w
   erodeSpans(refined, e1, 1, win.lo, win.hi);
   erodeSpans(e1, e3, 2, win.lo, win.hi);
   dilateSpans(refined, d1, 1, win.lo, win.hi, img.width);
+  dilateSpans(d1, d2, 1, win.lo, win.hi, img.width);
+  fitLevels(img, e1, e3, d2, d1, win, levels, 3, ringStride(win));
+}
+
+namespace
+{
+//! dst = per row the hull of the spans of a and b (dst may be a); whether it differs from a.
+bool uniteSpans(const SpanRows& a, const SpanRows& b, SpanRows& dst, const Window& win)
+{
+  bool differs = false;
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    const Span r = a[y], t = b[y];
+    const Span u{ std::min(r.a, t.a), std::max(r.b, t.b) };  // Span() is neutral for both
+    differs = differs || u.a != r.a || u.b != r.b;
+    dst.set(y, u);
+  }
+  return differs;
+}
+}  // namespace
+
+void LampDetectorImpl::widenBand(const GrayView& img, const Window& win, Levels& levels, int reach, int grow_steps)
+{
+  trimToMidpoint(img, win, levels, hull);  // tmp: the detection mask trimmed to the final levels
+  dilateSpans(refined, e2, reach, win.lo, win.hi, img.width);
+  intersectSpans(e2, tmp, win.lo, win.hi);
+  bool widened = uniteSpans(refined, tmp, e4, win);
+  for (int k = 0; k < grow_steps; ++k)
+  {
+    dilateSpans(e4, e2, 1, win.lo, win.hi, img.width);
+    trimToMidpoint(img, win, levels, e2);  // tmp: one px around e4, trimmed to the midpoint
+    if (!uniteSpans(e4, tmp, e4, win))
+      break;
+    widened = true;
+  }
+  if (!widened)
+    return;  // d1 and the levels stay those of the outline
+  dilateSpans(e4, d1, 1, win.lo, win.hi, img.width);
+  // The background ring D2 \ D1 of the outline lay on the tips: fitted again outside them.
   dilateSpans(d1, d2, 1, win.lo, win.hi, img.width);
   fitLevels(img, e1, e3, d2, d1, win, levels, 3, ringStride(win));
 }
