@@ -296,3 +296,8 @@ cln_scalar_test(test_sim_vision_detector EXTRA ${PROJECT_NAME}_sim)
 cln_scalar_test(test_sim_vision_accuracy EXTRA ${PROJECT_NAME}_sim ${PROJECT_NAME}_opencv_baselines)
 # the structural check of bag files before rosbag reads them (the replayer refuses damaged bags)
 cln_unit_test(test_bag_file_check LINK bag ROS)
+
+# detector_bias on a few seconds of a shipped scenario: whole lamps measured (n > 0 on the "all" line)
+add_test(NAME detector_bias_smoke COMMAND detector_bias --package-dir ${PROJECT_SOURCE_DIR} --duration 3 --every 1
+  ${PROJECT_SOURCE_DIR}/test/regression/l_corridor_fast_low.yaml)
+set_tests_properties(detector_bias_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\n  all +[1-9][0-9]* ")
