@@ -53,12 +53,11 @@ inline void addRun(PixelRun*& out, int y, int x0, int x1)
 }
 
 #if CLN_VISION_SSE2
-//! Writes the runs that bits 0 .. Bits-1 of m (bit k: pixel x + k is bright) end or start at
-//! `out`; in_run and start carry a run across calls (it may go on past bit Bits-1).
-template <int Bits>
-inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, PixelRun*& out)
+//! Writes the runs that the bits of m under the mask `full` (bit k: pixel x + k is bright; the
+//! bits of m above it clear) end or start at `out`; in_run and start carry a run across calls (it
+//! may go on past the mask's last bit).
+inline void emitRunsMasked(uint64_t m, uint64_t full, int x, int y, bool& in_run, int& start, PixelRun*& out)
 {
-  constexpr uint64_t full = Bits == 64 ? ~uint64_t{ 0 } : (uint64_t{ 1 } << Bits) - 1;
   for (;;)
   {
     if (in_run)
@@ -80,30 +79,18 @@ inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, PixelRu
   }
 }
 
-//! Writes the runs that bits 0 .. bits-1 of m end or start (as emitRuns, the width known only at
-//! run time; 0 < bits < 64, bits of m at and above `bits` clear).
+//! emitRunsMasked over bits 0 .. Bits-1 (the mask a constant: the loop is specialized for it).
+template <int Bits>
+inline void emitRuns(uint64_t m, int x, int y, bool& in_run, int& start, PixelRun*& out)
+{
+  constexpr uint64_t full = Bits == 64 ? ~uint64_t{ 0 } : (uint64_t{ 1 } << Bits) - 1;
+  emitRunsMasked(m, full, x, y, in_run, start, out);
+}
+
+//! emitRunsMasked over bits 0 .. bits-1, the width known only at run time (0 < bits < 64).
 inline void emitRunsTail(uint64_t m, int bits, int x, int y, bool& in_run, int& start, PixelRun*& out)
 {
-  const uint64_t full = (uint64_t{ 1 } << bits) - 1;
-  for (;;)
-  {
-    if (in_run)
-    {
-      const uint64_t z = ~m & full;
-      if (z == 0)
-        return;
-      const int b = __builtin_ctzll(z);
-      addRun(out, y, start, x + b);
-      in_run = false;
-      m &= full << b;
-    }
-    if (m == 0)
-      return;
-    const int b = __builtin_ctzll(m);
-    start = x + b;
-    in_run = true;
-    m |= (uint64_t{ 1 } << b) - 1;
-  }
+  emitRunsMasked(m, (uint64_t{ 1 } << bits) - 1, x, y, in_run, start, out);
 }
 
 //! The SSE2 part of extractRow(): 128 bytes at a time (outside a run, 128 dark bytes are passed
