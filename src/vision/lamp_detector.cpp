@@ -577,6 +577,11 @@ constexpr int kGrowSteps = 3;
 //! kBandReach of a glaring lamp (trimGlare), without growth: its outline was trimmed, pass by
 //! pass, off glow brighter than its first midpoint, which is to stay outside the band.
 constexpr int kGlareBandReach = 2;
+//! The levels are refitted outside the widened band only when it added at least this share of
+//! the outline's row edges in pixels: a few tip pixels on a large lamp (352x288 and up: 1-5 % of
+//! its row edges) hardly move the robust planes of its ring, while on a thin vignetted tube
+//! (176x144) the tips are 20-100 % of them and the background ring lay on them.
+constexpr double kRefitMinShare = 0.05;
 
 class LampDetectorImpl
 {
@@ -1229,6 +1234,28 @@ bool uniteSpans(const SpanRows& a, const SpanRows& b, SpanRows& dst, const Windo
   }
   return differs;
 }
+
+//! Pixels of `wide` beyond `narrow` (per row, the hull of wide contains that of narrow).
+long addedPixels(const SpanRows& narrow, const SpanRows& wide, const Window& win)
+{
+  long n = 0;
+  for (int y = win.lo; y <= win.hi; ++y)
+  {
+    const Span r = narrow[y], w = wide[y];
+    if (!w.empty())
+      n += (w.b - w.a + 1) - (r.empty() ? 0 : r.b - r.a + 1);
+  }
+  return n;
+}
+
+//! The left and right edges of the rows of `spans` (two per non-empty row).
+long rowEdges(const SpanRows& spans, const Window& win)
+{
+  long n = 0;
+  for (int y = win.lo; y <= win.hi; ++y)
+    n += spans[y].empty() ? 0 : 2;
+  return n;
+}
 }  // namespace
 
 void LampDetectorImpl::widenBand(const GrayView& img, const Window& win, Levels& levels, int reach, int grow_steps)
@@ -1248,6 +1275,8 @@ void LampDetectorImpl::widenBand(const GrayView& img, const Window& win, Levels&
   if (!widened)
     return;  // d1 and the levels stay those of the outline
   dilateSpans(e4, d1, 1, win.lo, win.hi, img.width);
+  if (addedPixels(refined, e4, win) < kRefitMinShare * rowEdges(refined, win))
+    return;  // a few tip pixels: the ring's robust planes stay as they are
   // The background ring D2 \ D1 of the outline lay on the tips: fitted again outside them.
   dilateSpans(d1, d2, 1, win.lo, win.hi, img.width);
   fitLevels(img, e1, e3, d2, d1, win, levels, 3, ringStride(win));
