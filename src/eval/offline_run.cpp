@@ -92,11 +92,7 @@ public:
                            Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal());
     front_end_.setSink([this](const LampImage& image, const FrontEndOutput& out) { record(image, out); });
 
-    pipeline_.setDetectorParams(options.vision.detector);
-    pipeline_.setTrackerParams(options.vision.tracker);
-    pipeline_.setTrackerBackend(options.vision.tracker_backend);
-    pipeline_.setPlausibleLamps(options.vision.plausible);
-    pipeline_.setFallbackShape(options.vision.lamp_length, options.vision.lamp_width, options.vision.lamp_distance);
+    configurePipeline(options.vision, pipeline_);
     const MapLampSizes sizes = mapLampSizes(scenario_.map);
     pipeline_.setMapLampSizes(sizes.sizes, sizes.plane_height);
   }

@@ -81,9 +81,57 @@ bool parseNumber(const std::string& s, double& out)
   return end != s.c_str() && *end == '\0' && std::isfinite(out);
 }
 
-const char* const kKeys[] = { "vignetting", "halo_strength", "halo_radius", "noise_sigma", "shot_noise",
-                              "brightness", "contrast",   "supersample",   "soft_edge",  "fixed_exposure", "texture_variation",
-                              "tile_size",  "louvre_bars", "tubes",        "blur_scale" };
+//! The render effects --set changes, each with how it changes a scenario.
+struct RenderSet
+{
+  const char* key;
+  void (*apply)(Scenario& sc, double v);
+};
+
+void setEveryLamp(Scenario& sc, int CeilingLamp::*field, double v)
+{
+  for (CeilingLamp& l : sc.camera.scene.lamps)
+    l.*field = static_cast<int>(v);
+}
+
+const RenderSet kRenderSets[] = {
+  { "vignetting", [](Scenario& sc, double v) { sc.camera.render.vignetting = v; } },
+  { "halo_strength", [](Scenario& sc, double v) { sc.camera.render.halo_strength = v; } },
+  { "halo_radius", [](Scenario& sc, double v) { sc.camera.render.halo_radius = v; } },
+  { "noise_sigma", [](Scenario& sc, double v) { sc.camera.render.noise_sigma = v; } },
+  { "shot_noise", [](Scenario& sc, double v) { sc.camera.render.shot_noise = v; } },
+  { "brightness", [](Scenario& sc, double v) { sc.camera.render.brightness = v; } },
+  { "contrast", [](Scenario& sc, double v) { sc.camera.render.contrast = v; } },
+  { "supersample", [](Scenario& sc, double v) { sc.camera.render.supersample = static_cast<int>(v); } },
+  { "soft_edge",
+    [](Scenario& sc, double v) {
+      for (CeilingLamp& l : sc.camera.scene.lamps)
+        l.soft_edge = v;
+    } },
+  { "fixed_exposure",
+    [](Scenario& sc, double v) {
+      sc.camera.exposure.automatic = false;
+      sc.camera.exposure.time = v * sc.camera.exposure.reference_time;
+    } },
+  { "texture_variation", [](Scenario& sc, double v) { sc.camera.scene.texture_variation = v; } },
+  { "tile_size", [](Scenario& sc, double v) { sc.camera.scene.tile_size = v; } },
+  { "louvre_bars", [](Scenario& sc, double v) { setEveryLamp(sc, &CeilingLamp::louvre_bars, v); } },
+  { "tubes", [](Scenario& sc, double v) { setEveryLamp(sc, &CeilingLamp::tubes, v); } },
+  { "blur_scale",
+    [](Scenario& sc, double v) {
+      ExposureParams& e = sc.camera.exposure;
+      for (double* t : { &e.time, &e.reference_time, &e.min_time, &e.max_time })
+        *t *= v;
+    } },
+};
+
+const RenderSet* findRenderSet(const std::string& key)
+{
+  for (const RenderSet& r : kRenderSets)
+    if (key == r.key)
+      return &r;
+  return nullptr;
+}
 
 bool parseSet(const std::string& text, Arguments& a, int& status)
 {
@@ -92,7 +140,7 @@ bool parseSet(const std::string& text, Arguments& a, int& status)
   if (eq == std::string::npos || !parseNumber(text.substr(eq + 1), v))
     return (status = usageError("--set: '" + text + "' is not KEY=NUMBER")), false;
   const std::string key = text.substr(0, eq);
-  if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys))
+  if (!findRenderSet(key))
     return (status = usageError("--set: unknown key '" + key + "'")), false;
   a.sets.emplace_back(key, v);
   return true;
@@ -140,51 +188,6 @@ bool parseArguments(int argc, char** argv, Arguments& a, int& status)
   if (a.scenarios.empty())
     return (status = usageError("expected at least one SCENARIO.yaml")), false;
   return true;
-}
-
-void applySets(const Arguments& a, Scenario& sc)
-{
-  RenderOptions& r = sc.camera.render;
-  for (const auto& [key, v] : a.sets)
-  {
-    if (key == "vignetting")
-      r.vignetting = v;
-    else if (key == "halo_strength")
-      r.halo_strength = v;
-    else if (key == "halo_radius")
-      r.halo_radius = v;
-    else if (key == "noise_sigma")
-      r.noise_sigma = v;
-    else if (key == "shot_noise")
-      r.shot_noise = v;
-    else if (key == "brightness")
-      r.brightness = v;
-    else if (key == "contrast")
-      r.contrast = v;
-    else if (key == "supersample")
-      r.supersample = static_cast<int>(v);
-    else if (key == "soft_edge")
-      for (CeilingLamp& l : sc.camera.scene.lamps)
-        l.soft_edge = v;
-    else if (key == "texture_variation")
-      sc.camera.scene.texture_variation = v;
-    else if (key == "tile_size")
-      sc.camera.scene.tile_size = v;
-    else if (key == "louvre_bars" || key == "tubes")
-      for (CeilingLamp& l : sc.camera.scene.lamps)
-        (key == "tubes" ? l.tubes : l.louvre_bars) = static_cast<int>(v);
-    else if (key == "blur_scale")
-    {
-      ExposureParams& e = sc.camera.exposure;
-      for (double* t : { &e.time, &e.reference_time, &e.min_time, &e.max_time })
-        *t *= v;
-    }
-    else if (key == "fixed_exposure")
-    {
-      sc.camera.exposure.automatic = false;
-      sc.camera.exposure.time = v * sc.camera.exposure.reference_time;
-    }
-  }
 }
 
 //! Sums of the errors of the detections in one radius bin.
@@ -304,16 +307,14 @@ void score(const FrameInfo& f, const CameraModel& cam, const std::vector<LampDet
 Table runScenario(const Arguments& a, const std::string& path, const VisionNodeParams& vision)
 {
   Scenario sc = loadScenario(path, { a.package_dir });
-  applySets(a, sc);
+  for (const auto& [key, v] : a.sets)
+    findRenderSet(key)->apply(sc, v);
   if (a.duration > 0.0)
     sc.duration = a.duration;
   Simulator sim(sc);
   sim.setScripted(true);
   LampPipeline pipeline;
-  pipeline.setDetectorParams(vision.detector);
-  pipeline.setTrackerParams(vision.tracker);
-  pipeline.setPlausibleLamps(vision.plausible);
-  pipeline.setFallbackShape(vision.lamp_length, vision.lamp_width, vision.lamp_distance);
+  configurePipeline(vision, pipeline);
   const MapLampSizes sizes = mapLampSizes(sc.map);
   pipeline.setMapLampSizes(sizes.sizes, sizes.plane_height);
   Table t(a.bins);

@@ -1235,26 +1235,19 @@ bool uniteSpans(const SpanRows& a, const SpanRows& b, SpanRows& dst, const Windo
   return differs;
 }
 
-//! Pixels of `wide` beyond `narrow` (per row, the hull of wide contains that of narrow).
-long addedPixels(const SpanRows& narrow, const SpanRows& wide, const Window& win)
+//! The pixels of `wide` beyond `narrow` (per row, wide's span contains narrow's) over the left
+//! and right edges of narrow's rows (two per non-empty row); 0 when nothing was added.
+double addedShare(const SpanRows& narrow, const SpanRows& wide, const Window& win)
 {
-  long n = 0;
+  long added = 0, edges = 0;
   for (int y = win.lo; y <= win.hi; ++y)
   {
     const Span r = narrow[y], w = wide[y];
-    if (!w.empty())
-      n += (w.b - w.a + 1) - (r.empty() ? 0 : r.b - r.a + 1);
+    const long inner = r.empty() ? 0 : r.b - r.a + 1;
+    added += w.empty() ? 0 : (w.b - w.a + 1) - inner;
+    edges += r.empty() ? 0 : 2;
   }
-  return n;
-}
-
-//! The left and right edges of the rows of `spans` (two per non-empty row).
-long rowEdges(const SpanRows& spans, const Window& win)
-{
-  long n = 0;
-  for (int y = win.lo; y <= win.hi; ++y)
-    n += spans[y].empty() ? 0 : 2;
-  return n;
+  return added == 0 ? 0.0 : static_cast<double>(added) / static_cast<double>(std::max(1L, edges));
 }
 }  // namespace
 
@@ -1263,19 +1256,19 @@ void LampDetectorImpl::widenBand(const GrayView& img, const Window& win, Levels&
   trimToMidpoint(img, win, levels, hull);  // tmp: the detection mask trimmed to the final levels
   dilateSpans(refined, e2, reach, win.lo, win.hi, img.width);
   intersectSpans(e2, tmp, win.lo, win.hi);
-  bool widened = uniteSpans(refined, tmp, e4, win);
+  uniteSpans(refined, tmp, e4, win);
   for (int k = 0; k < grow_steps; ++k)
   {
     dilateSpans(e4, e2, 1, win.lo, win.hi, img.width);
     trimToMidpoint(img, win, levels, e2);  // tmp: one px around e4, trimmed to the midpoint
     if (!uniteSpans(e4, tmp, e4, win))
       break;
-    widened = true;
   }
-  if (!widened)
+  const double share = addedShare(refined, e4, win);
+  if (share == 0.0)
     return;  // d1 and the levels stay those of the outline
   dilateSpans(e4, d1, 1, win.lo, win.hi, img.width);
-  if (addedPixels(refined, e4, win) < kRefitMinShare * rowEdges(refined, win))
+  if (share < kRefitMinShare)
     return;  // a few tip pixels: the ring's robust planes stay as they are
   // The background ring D2 \ D1 of the outline lay on the tips: fitted again outside them.
   dilateSpans(d1, d2, 1, win.lo, win.hi, img.width);

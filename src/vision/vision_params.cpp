@@ -153,4 +153,13 @@ VisionNodeParams loadVisionParams(const std::string& path, YamlProblems& problem
   return p;
 }
 
+void configurePipeline(const VisionNodeParams& p, LampPipeline& pipeline)
+{
+  pipeline.setDetectorParams(p.detector);
+  pipeline.setTrackerParams(p.tracker);
+  pipeline.setTrackerBackend(p.tracker_backend);
+  pipeline.setPlausibleLamps(p.plausible);
+  pipeline.setFallbackShape(p.lamp_length, p.lamp_width, p.lamp_distance);
+}
+
 }  // namespace ceiling_lamp_nav

@@ -53,4 +53,9 @@ LampDetectorParams orderedDetectorParams(LampDetectorParams p);
 //! problem goes to `problems`. An empty file sets nothing.
 VisionNodeParams loadVisionParams(const std::string& path, YamlProblems& problems);
 
+//! @brief Sets what config/vision.yaml gives a pipeline as the offline runs use it: detector and
+//! tracker parameters, tracker back end, plausible ranges and the fallback lamp shape (the map's
+//! lamp sizes, when there is a map, are the caller's: setMapLampSizes).
+void configurePipeline(const VisionNodeParams& p, LampPipeline& pipeline);
+
 }  // namespace ceiling_lamp_nav
