@@ -75,6 +75,8 @@ default_pixel_sigma: 0.5     # (px) lamp-centre 1-sigma when the detector gives 
 default_theta_sigma: 0.01    # (rad) axis 1-sigma when the detector gives no sigma_theta
 min_pixel_sigma: 0.06        # (px) floor on the detector's sigma_u/sigma_v
 min_theta_sigma: 0.0003      # (rad) floor on the detector's sigma_theta
+bias_pixel_sigma: 0.2         # (px) 1-sigma of the part of the lamp-centre error that persists while a lamp is tracked (vignetting, halo, lens residuals; used with bias_states)
+bias_theta_sigma: 0.002       # (rad) the same for the lamp axis
 height_sigma: 0.001           # (m) uncertainty of the lamp plane height above the camera
 tilt_sigma: 0.0002            # (rad) uncertainty of the camera mounting angles
 lamp_position_sigma: 0.0003   # (m) uncertainty of a map lamp's centre
@@ -99,7 +101,11 @@ use_partial_unrecovered: false     # (bool) let partial lamps the detector did n
 min_reliability: 0.2               # (1) lamps less reliable than this (and > 0) are labelled but not used
 iterations: 3                      # (count) iterated-EKF iterations (1 = plain EKF)
 correlation_window: 10.0           # (tracks) forgetting window of the lamp variance factor learnt from lamp tracks whose innovations are correlated (errors persisting over the images a lamp is seen in; 0 = off)
-correlation_max_scale: 400.0       # (1) largest such factor on the lamp measurement variance (20x sigma)
+correlation_max_scale: 400.0       # (1) largest such factor on the lamp measurement variance (20x sigma); with bias_states the factor is on the bias covariance instead
+bias_states: 0                     # (count) lamps whose persisting error (bias_pixel_sigma, bias_theta_sigma) is a filter state while tracked (0 = off: every image's error counts as independent). 6 makes the covariance honest on twice as many randomized worlds (doc/localization.md#lamp-bias-states) but underconfident on the regressions, whose lamps have no persisting error and whose odometry noise is below the configured one
+bias_length: 0.25                  # (1) correlation length of that error as the lamp moves in the image, fraction of the image width
+bias_timeout: 2.0                  # (s) a lamp unseen this long loses its bias state
+bias_min_scale: 0.04               # (1) smallest factor the innovations of lamps associated afresh may scale the bias covariance by (0.2x sigma; the largest is correlation_max_scale)
 pose_floor_sigma_xy: 0.00015        # (m) the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)
 pose_floor_sigma_yaw: 0.0           # (rad) the same for yaw
 reset_reliability: 0.5             # (1) reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)

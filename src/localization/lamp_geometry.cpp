@@ -116,6 +116,8 @@ std::optional<LampInBase> measureLamp(const LampDetection& lamp, const CameraGeo
   sv *= scale;
   st *= scale;
   Eigen::Matrix3d R = J * Eigen::Vector3d(su * su, sv * sv, st * st).asDiagonal() * J.transpose();
+  const double bu = scale * noise.bias_pixel_sigma, bt = scale * noise.bias_theta_sigma;
+  const Eigen::Matrix3d B = J * Eigen::Vector3d(bu * bu, bu * bu, bt * bt).asDiagonal() * J.transpose();
 
   const Eigen::Vector3d o = camera.base_T_camera.translation();
   const Eigen::Vector3d ray = centre - o;
@@ -137,6 +139,7 @@ std::optional<LampInBase> measureLamp(const LampDetection& lamp, const CameraGeo
   out.position = z0.head<2>();
   out.axis = z0.z();
   out.covariance = 0.5 * (R + R.transpose());
+  out.bias_covariance = 0.5 * (B + B.transpose());
   out.range = range;
   const double f = 0.5 * (std::abs(camera.intrinsics.pfx) + std::abs(camera.intrinsics.pfy));
   out.metres_per_pixel = range / f;

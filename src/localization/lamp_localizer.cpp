@@ -116,6 +116,7 @@ void LampLocalizer::startGlobalLocalization(double t)
   P_.topLeftCorner<3, 3>() = mapWideCovariance();
   P_.topRightCorner<3, 3>().setZero();
   P_.bottomLeftCorner<3, 3>().setZero();
+  bias_states_.clear();
   global_active_ = true;
   global_.reset();
   associator_.clearTracks();
@@ -144,6 +145,7 @@ void LampLocalizer::processGlobal(const LampImage& image, const std::vector<Lamp
   P_.topLeftCorner<3, 3>() = g.covariance;
   P_.topRightCorner<3, 3>().setZero();
   P_.bottomLeftCorner<3, 3>().setZero();
+  bias_states_.clear();
   t_ = image.stamp;
   odom_at_t_ = pred.odom;
   map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
@@ -181,6 +183,7 @@ void LampLocalizer::initialize(double t, const Pose2d& pose, const Eigen::Matrix
   else
     P.bottomRightCorner<3, 3>() = P_.bottomRightCorner<3, 3>();
   P_ = P;
+  bias_states_.clear();
   associator_.clearTracks();
   health_.reset(t);
   anchor_pending_ = true;
@@ -244,7 +247,7 @@ LampLocalizer::StateCov LampLocalizer::biasPrior() const
 }
 
 bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1,
-                              StateCov* P1, Pose2d* odom1, double* distance) const
+                              StateCov* P1, Pose2d* odom1, double* distance, StateCov* Ftotal) const
 {
   const auto steps = odom_.stepsBetween(t0, t1, params_.odom_max_extrapolation, force);
   if (steps.empty())
@@ -263,6 +266,8 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
   const double wb = params_.bias_yaw_per_m_walk * params_.bias_yaw_per_m_walk;
   const double ws = params_.bias_scale_walk * params_.bias_scale_walk;
   const double wr = params_.bias_rot_scale_walk * params_.bias_rot_scale_walk;
+  if (Ftotal)
+    Ftotal->setIdentity();
   for (const auto& s : steps)
   {
     const Pose2d d = relativePose(prev, s.pose);
@@ -294,6 +299,8 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
     const double hm = x.yaw + 0.5 * dc.yaw;
     const double ch = std::cos(hm), sh = std::sin(hm);
     P = F * P * F.transpose();
+    if (Ftotal)
+      *Ftotal = F * *Ftotal;
     P(0, 0) += ch * ch * qa + sh * sh * qc;
     P(1, 1) += sh * sh * qa + ch * ch * qc;
     P(0, 1) += ch * sh * (qa - qc);
@@ -342,6 +349,50 @@ Eigen::Matrix3d noiseInverse(const Eigen::Matrix3d& R, int m)
   return W;
 }
 
+//! The covariance of the state with the lamp biases: [P C; Cᵀ Pb].
+Eigen::MatrixXd augmentedCovariance(const Eigen::Matrix<double, 6, 6>& P, const Eigen::MatrixXd& C,
+                                    const Eigen::MatrixXd& Pb)
+{
+  const int nb = static_cast<int>(Pb.rows());
+  Eigen::MatrixXd A(6 + nb, 6 + nb);
+  A.topLeftCorner<6, 6>() = P;
+  if (nb > 0)
+  {
+    A.topRightCorner(6, nb) = C;
+    A.bottomLeftCorner(nb, 6) = C.transpose();
+    A.bottomRightCorner(nb, nb) = Pb;
+  }
+  return A;
+}
+
+//! Adds one lamp's rows to G = Hᵀ R⁻¹ H and g = Hᵀ R⁻¹ r: H is Hi over the pose and, when the lamp
+//! has a bias state at columns c (c >= 0), the identity over it.
+void addLampRows(const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W, const Eigen::Vector3d& r, int c,
+                 Eigen::MatrixXd* G, Eigen::VectorXd* g)
+{
+  const Eigen::Matrix3d HtW = Hi.transpose() * W;
+  G->topLeftCorner<3, 3>() += HtW * Hi;
+  g->head<3>() += HtW * r;
+  if (c < 0)
+    return;
+  G->block<3, 3>(0, c) += HtW;
+  G->block<3, 3>(c, 0) += HtW.transpose();
+  G->block<3, 3>(c, c) += W;
+  g->segment<3>(c) += W * r;
+}
+
+//! H P Hᵀ of one lamp (H as in addLampRows).
+Eigen::Matrix3d predictedBlock(const Eigen::Matrix3d& Hi, const Eigen::MatrixXd& P, int c)
+{
+  Eigen::Matrix3d HPH = Hi * P.topLeftCorner<3, 3>() * Hi.transpose();
+  if (c >= 0)
+  {
+    const Eigen::Matrix3d HC = Hi * P.block<3, 3>(0, c);
+    HPH += HC + HC.transpose() + P.block<3, 3>(c, c);
+  }
+  return HPH;
+}
+
 //! Innovation `nu` of one lamp whitened by its S block (m x m): info->white[i] = L⁻¹ν (S = L Lᵀ).
 template <typename Info>
 void whitenInnovation(const Eigen::Vector3d& nu, const Eigen::Matrix3d& S, int m, std::size_t i, Info* info)
@@ -360,8 +411,9 @@ void whitenInnovation(const Eigen::Vector3d& nu, const Eigen::Matrix3d& S, int m
 }  // namespace
 
 bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
-                                 const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
-                                 UpdateInfo* info) const
+                                 const std::vector<AssociationCandidate>& chosen, const std::vector<int>& slot_of,
+                                 Pose2d* x, Eigen::Vector3d* bias, StateCov* P, LampBiasStates* states,
+                                 Eigen::MatrixXd* cross, UpdateInfo* info) const
 {
   std::vector<std::size_t> used;
   int n = 0;
@@ -375,68 +427,115 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     return false;
   info->white.assign(obs.size(), Eigen::Vector3d::Zero());
   info->rows.assign(obs.size(), 0);
-  // The stacked S = H P Hᵀ + R (n x n) is never formed: all goes through the 6 x 6 G = Hᵀ R⁻¹ H
-  // and X = (I + P G)⁻¹ P (see the header), O(n) instead of O(n³) (100 ms at 50 lamps).
+  // The state: pose, odometry bias (6) and the lamp biases (3 each, LampBiasStates). The stacked
+  // S = H P Hᵀ + R (n x n) is never formed: all goes through the N x N G = Hᵀ R⁻¹ H and
+  // X = (I + P G)⁻¹ P (see the header), O(n) in the lamps instead of O(n³).
+  const int nb = static_cast<int>(states->b.size());
+  const int N = 6 + nb;
+  const Eigen::MatrixXd Pp = augmentedCovariance(*P, *cross, states->cov);
   const Pose2d xp = *x;
   const Eigen::Vector3d bp = *bias;
-  const StateCov Pp = *P;
+  const Eigen::VectorXd sbp = states->b;
   std::vector<Eigen::Matrix3d> W(used.size());  // R_i⁻¹
   for (std::size_t k = 0; k < used.size(); ++k)
     W[k] = noiseInverse(obs[used[k]].z.covariance, chosen[used[k]].use_axis ? 3 : 2);
-  StateCov G = StateCov::Zero(), X = StateCov::Zero();
-  Pose2d xi = xp;
-  Eigen::Vector3d bi = bp;
+  Eigen::MatrixXd G(N, N), X(N, N);
+  Eigen::VectorXd di = Eigen::VectorXd::Zero(N);  // the iterate minus the prior
+  Eigen::VectorXd g(N);                           // Hᵀ R⁻¹ (r + H di), r at the iterate
   for (int it = 0; it < params_.iterations; ++it)
   {
     // Iterated EKF: linearise at the current iterate, keep the prior as the anchor.
-    Eigen::Matrix<double, 6, 1> dxp;
-    dxp << xp.x - xi.x, xp.y - xi.y, wrapAngle(xp.yaw - xi.yaw), bp - bi;
-    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();  // Hᵀ R⁻¹ (r - H dxp)
-    double rWr = 0.0;                                                    // rᵀ R⁻¹ r
+    const Pose2d xi{ xp.x + di(0), xp.y + di(1), wrapAngle(xp.yaw + di(2)) };
+    double rWr = 0.0;  // rᵀ R⁻¹ r
     G.setZero();
+    g.setZero();
     for (std::size_t k = 0; k < used.size(); ++k)
     {
       const std::size_t i = used[k];
+      const int c = slot_of[i] >= 0 ? 6 + 3 * slot_of[i] : -1;  // the lamp's bias columns
       Eigen::Vector3d nu;
-      Eigen::Matrix3d Hi;  // over (x, y, yaw): the bias columns of H are zero
+      Eigen::Matrix3d Hi;  // over (x, y, yaw); over the lamp's bias it is the identity
       lampInnovation(obs[i], map_.lamps[chosen[i].index], xi, chosen[i].use_axis, &nu, &Hi);
-      const Eigen::Matrix3d HtW = Hi.transpose() * W[k];
-      G.topLeftCorner<3, 3>() += HtW * Hi;
-      b.head<3>() += HtW * (nu - Hi * dxp.head<3>());
+      Eigen::Vector3d lin = nu + Hi * di.head<3>();
+      if (c >= 0)
+      {
+        nu -= sbp.segment<3>(c - 6) + di.segment<3>(c);
+        lin -= sbp.segment<3>(c - 6);
+      }
+      addLampRows(Hi, W[k], lin, c, &G, &g);
       if (it == 0)
       {
         rWr += nu.dot(W[k] * nu);
-        const Eigen::Matrix3d HPH = Hi * Pp.topLeftCorner<3, 3>() * Hi.transpose();
+        const Eigen::Matrix3d HPH = predictedBlock(Hi, Pp, c);
         const int m = chosen[i].use_axis ? 3 : 2;
         whitenInnovation(nu, HPH + obs[i].z.covariance, m, i, info);
+        const Eigen::Matrix3d B = c >= 0 ? Eigen::Matrix3d(Pp.block<3, 3>(c, c)) : Eigen::Matrix3d::Zero();
         if (i < info->fresh.size() && info->fresh[i])
-          freshLampStatistics(nu, HPH, obs[i].z.covariance, m, info);
+          freshLampStatistics(nu, HPH, obs[i].z.covariance, B, m, info);
       }
     }
-    X = (StateCov::Identity() + Pp * G).partialPivLu().solve(Pp);
-    const Eigen::Matrix<double, 6, 1> dx = X * b;
+    X = (Eigen::MatrixXd::Identity(N, N) + Pp * G).partialPivLu().solve(Pp);
+    const Eigen::VectorXd dx = X * g;
     if (it == 0)
     {
-      info->nis = rWr - b.dot(dx);
+      info->nis = rWr - g.dot(dx);
       info->dof = n;
       info->predicted = (X * G).trace();
       info->measured = n - info->predicted;
     }
-    Pose2d next{ xp.x + dx(0), xp.y + dx(1), wrapAngle(xp.yaw + dx(2)) };
-    const double change = std::hypot(next.x - xi.x, next.y - xi.y) + std::abs(wrapAngle(next.yaw - xi.yaw));
-    xi = next;
-    bi = bp + dx.tail<3>();
+    const double change = std::hypot(dx(0) - di(0), dx(1) - di(1)) + std::abs(wrapAngle(dx(2) - di(2)));
+    di = dx;
     if (change < 1e-9)
       break;
   }
   // Joseph form keeps P symmetric positive definite with any gain.
-  const StateCov KH = X * G;
-  const StateCov IKH = StateCov::Identity() - KH;
-  StateCov Pn = IKH * Pp * IKH.transpose() + KH * X.transpose();
-  *P = 0.5 * (Pn + Pn.transpose());
-  *x = xi;
-  *bias = bi;
+  const Eigen::MatrixXd KH = X * G;
+  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(N, N) - KH;
+  Eigen::MatrixXd Pn = IKH * Pp * IKH.transpose() + KH * X.transpose();
+  Pn = 0.5 * (Pn + Pn.transpose()).eval();
+  *P = Pn.topLeftCorner<6, 6>();
+  *x = Pose2d{ xp.x + di(0), xp.y + di(1), wrapAngle(xp.yaw + di(2)) };
+  *bias = bp + di.segment<3>(3);
+  if (nb > 0)
+  {
+    *cross = Pn.topRightCorner(6, nb);
+    states->cov = Pn.bottomRightCorner(nb, nb);
+    states->b = sbp + di.tail(nb);
+  }
   return true;
+}
+
+const std::vector<LampObservation>& LampLocalizer::prepareBiasStates(const LampImage& image,
+                                                                     const std::vector<LampObservation>& obs,
+                                                                     const std::vector<LampLabel>& labels,
+                                                                     const std::vector<AssociationCandidate>& chosen,
+                                                                     Prediction* pred, std::vector<int>* slot_of)
+{
+  const std::vector<LampObservation>& scaled = withCorrelationScale(obs, labels);
+  slot_of->assign(obs.size(), -1);
+  if (params_.bias_states <= 0 && bias_states_.empty())
+    return scaled;
+  std::vector<LampBiasStates::Use> uses;
+  std::vector<std::size_t> index;
+  for (std::size_t i = 0; i < obs.size(); ++i)
+    if (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept)
+    {
+      const LampDetection& d = image.lamps[i];
+      uses.push_back({ chosen[i].index, d.u, d.v, d.theta, 0.5 * d.length,
+                       b_scale_ * obs[i].z.bias_covariance });
+      index.push_back(i);
+    }
+  const double length = params_.bias_length * std::max(1, image.camera.intrinsics.width);
+  const std::vector<int> slots =
+      bias_states_.prepare(image.stamp, uses, length, params_.bias_states, params_.bias_timeout, &pred->cross);
+  fused_obs_ = scaled;  // keeps its capacity: no allocation per image once grown
+  for (std::size_t k = 0; k < uses.size(); ++k)
+  {
+    (*slot_of)[index[k]] = slots[k];
+    if (slots[k] < 0)
+      fused_obs_[index[k]].z.covariance += uses[k].B;
+  }
+  return fused_obs_;
 }
 
 bool LampLocalizer::resetUpdate(const LampImage& image, const std::vector<LampObservation>& obs,
@@ -510,7 +609,13 @@ bool LampLocalizer::predictAt(const LampImage& image, bool force, Prediction* pr
 {
   pred->old = image.stamp < t_;
   if (!pred->old)
-    return propagate(t_, x_, P_, image.stamp, force, &pred->x, &pred->P, &pred->odom, &pred->distance);
+  {
+    StateCov F;
+    if (!propagate(t_, x_, P_, image.stamp, force, &pred->x, &pred->P, &pred->odom, &pred->distance, &F))
+      return false;
+    pred->cross = bias_states_.empty() ? Eigen::MatrixXd(6, 0) : Eigen::MatrixXd(F * bias_states_.cross);
+    return true;
+  }
   // Older than the state: label from the pose odometry gives at that stamp, no correction.
   const auto o = odom_.at(image.stamp);
   if (!o)
@@ -617,7 +722,10 @@ bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObserv
       info.fresh[i] = image.lamps[i].track_id != 0
                           ? labels[i].outcome == LabelOutcome::Matched
                           : std::find(last_used_.begin(), last_used_.end(), chosen[i].index) == last_used_.end();
-    corrected = filterUpdate(withCorrelationScale(obs, labels), labels, chosen, &pred->x, &bias_, &pred->P, &info);
+    std::vector<int> slot_of;
+    const std::vector<LampObservation>& fused = prepareBiasStates(image, obs, labels, chosen, pred, &slot_of);
+    corrected = filterUpdate(fused, labels, chosen, slot_of, &pred->x, &bias_, &pred->P, &bias_states_, &pred->cross,
+                             &info);
     learnCorrelation(corrected, labels, chosen, info);
     res->nis = info.nis;
     res->nis_dof = info.dof;
@@ -625,7 +733,11 @@ bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObserv
       adaptNoise(info);
   }
   else
+  {
+    bias_states_.clear();
+    pred->cross.resize(6, 0);
     corrected = resetUpdate(image, obs, labels, chosen, &pred->x, &pred->P);
+  }
   if (!corrected)
     return false;
   ++stats_.corrections;
@@ -688,6 +800,7 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
     counts.used_full = counts.used_partial = 0;
   x_ = pred.x;
   P_ = pred.P;
+  bias_states_.cross = pred.cross;
   const LocalizationState state_before = health_.state();
   updateHealth(image.stamp, pred.distance, res.expected_in_view, counts);
   stats_.state_changes += health_.state() != state_before ? 1 : 0;
@@ -748,7 +861,8 @@ void LampLocalizer::associateWithRetry(const LampImage& image, const std::vector
 }
 
 void LampLocalizer::freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH,
-                                        const Eigen::Matrix3d& R, int m, UpdateInfo* info) const
+                                        const Eigen::Matrix3d& R, const Eigen::Matrix3d& B, int m,
+                                        UpdateInfo* info) const
 {
   // A lamp associated afresh (not used in the previous update) tests the state's covariance: its
   // innovation carries the error the state has accumulated, including what the lamps seen before
@@ -764,6 +878,7 @@ void LampLocalizer::freshLampStatistics(const Eigen::Vector3d& r, const Eigen::M
   info->fresh_nis += ri.dot(Sd.solve(ri));
   info->fresh_predicted += Sd.solve(HPHi).trace();
   info->fresh_measured += Sd.solve(Si - HPHi).trace();
+  info->fresh_bias += Sd.solve(Block(B.topLeftCorner(m, m))).trace();
 }
 
 const std::vector<LampObservation>& LampLocalizer::withCorrelationScale(const std::vector<LampObservation>& obs,
@@ -781,8 +896,13 @@ const std::vector<LampObservation>& LampLocalizer::withCorrelationScale(const st
 void LampLocalizer::learnCorrelation(bool corrected, const std::vector<LampLabel>& labels,
                                      const std::vector<AssociationCandidate>& chosen, const UpdateInfo& info)
 {
-  if (params_.correlation_window <= 0.0)
+  // With lamp bias states the persisting error is modelled (its scale learnt from the lamps
+  // associated afresh, adaptNoise): the variance is not scaled.
+  if (params_.correlation_window <= 0.0 || params_.bias_states > 0)
+  {
+    c_scale_ = 1.0;
     return;
+  }
   constexpr int kMinTrackImages = 5;  // a shorter track says little about its correlation
   const std::size_t n = map_.lamps.size();
   track_run_.resize(n, 0);
@@ -837,7 +957,35 @@ void LampLocalizer::adaptNoise(const UpdateInfo& u)
   // (forgetting over adapt_lamp_window of them), the measurement noise scale from the updates
   // whose S the lamps dominate (forgetting over adapt_window updates).
   const double a = u.predicted, b = u.measured;
-  if (u.fresh_predicted > 0.0 && std::isfinite(u.fresh_nis))
+  if (params_.bias_states > 0 && u.fresh_predicted > 0.0 && std::isfinite(u.fresh_nis))
+  {
+    // With lamp bias states a fresh lamp's S has three parts: the pose's (the process noise,
+    // scale q), its new bias state's (scale b) and its white noise (configured):
+    // E[NIS - tr S^-1 R] = q* tr(S^-1 H P_pose Hᵀ) / q + b* tr(S^-1 B) / b. Least squares over the
+    // fresh lamps (forgetting over adapt_lamp_window), ridged toward the configured noise by one
+    // lamp's worth, gives both: lamps coming after a lamp-free stretch weigh on q, lamps coming
+    // while others are tracked on b.
+    const double fq = 1.0 - 1.0 / std::max(1.0, params_.adapt_lamp_window);
+    const double xq = (u.fresh_predicted - u.fresh_bias) / (q_scale_ * u.inflation);
+    const double xb = u.fresh_bias / b_scale_;
+    const double y = u.fresh_nis - u.fresh_measured;
+    fs_qq_ = fq * fs_qq_ + xq * xq;
+    fs_qb_ = fq * fs_qb_ + xq * xb;
+    fs_bb_ = fq * fs_bb_ + xb * xb;
+    fs_qy_ = fq * fs_qy_ + xq * y;
+    fs_by_ = fq * fs_by_ + xb * y;
+    q_n_ = fq * q_n_ + 1.0;
+    if (q_n_ >= 3.0)
+    {
+      const double lq = 1.0 + fs_qq_ / q_n_, lb = 1.0 + fs_bb_ / q_n_;  // one lamp's worth
+      Eigen::Matrix2d M;
+      M << fs_qq_ + lq, fs_qb_, fs_qb_, fs_bb_ + lb;
+      const Eigen::Vector2d sol = M.ldlt().solve(Eigen::Vector2d(fs_qy_ + lq, fs_by_ + lb));
+      q_scale_ = std::clamp(sol(0), 1.0, params_.adapt_max_process_scale);
+      b_scale_ = std::clamp(sol(1), params_.bias_min_scale, params_.correlation_max_scale);
+    }
+  }
+  else if (u.fresh_predicted > 0.0 && std::isfinite(u.fresh_nis))
   {
     const double fq = 1.0 - 1.0 / std::max(1.0, params_.adapt_lamp_window);
     q_num_ = fq * q_num_ + std::max(0.0, u.fresh_nis - u.fresh_measured);
@@ -880,6 +1028,7 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, const 
   P_(0, 0) = std::max(P_(0, 0), sxy);
   P_(1, 1) = std::max(P_(1, 1), sxy);
   P_(2, 2) = std::max(P_(2, 2), syaw);
+  bias_states_.clear();
   associator_.clearTracks();
   if (params_.global.on_lost)
   {

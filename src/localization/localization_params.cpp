@@ -153,6 +153,10 @@ void addMeasurement(ParamTable<C>& t)
            [](C& c) -> double& { return c.filter.noise.min_pixel_sigma; })
       .add(paramSpec("min_theta_sigma", "rad", "floor on the detector's sigma_theta", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.min_theta_sigma; })
+      .add(paramSpec("bias_pixel_sigma", "px", "1-sigma of the part of the lamp-centre error that persists while a lamp is tracked (vignetting, halo, lens residuals; used with bias_states)", kNonNegative),
+           [](C& c) -> double& { return c.filter.noise.bias_pixel_sigma; })
+      .add(paramSpec("bias_theta_sigma", "rad", "the same for the lamp axis", kNonNegative),
+           [](C& c) -> double& { return c.filter.noise.bias_theta_sigma; })
       .add(paramSpec("height_sigma", "m", "uncertainty of the lamp plane height above the camera", kNonNegative),
            [](C& c) -> double& { return c.filter.noise.height_sigma; })
       .add(paramSpec("tilt_sigma", "rad", "uncertainty of the camera mounting angles", kNonNegative),
@@ -196,8 +200,16 @@ void addAssociation(ParamTable<C>& t)
            [](C& c) -> int& { return c.filter.iterations; })
       .add(paramSpec("correlation_window", "tracks", "forgetting window of the lamp variance factor learnt from the innovations of lamp tracks (errors persisting over a track; 0 = off)", kNonNegative),
            [](C& c) -> double& { return c.filter.correlation_window; })
-      .add(paramSpec("correlation_max_scale", "1", "largest factor on the lamp variance for errors correlated along a track", ParamRange::atLeast(1.0)),
+      .add(paramSpec("correlation_max_scale", "1", "largest factor on the lamp variance for errors correlated along a track (with bias_states: on the bias covariance)", ParamRange::atLeast(1.0)),
            [](C& c) -> double& { return c.filter.correlation_max_scale; })
+      .add(paramSpec("bias_states", "count", "lamps whose persisting measurement error (bias_pixel_sigma, bias_theta_sigma) is a filter state while they are tracked (0 = off: every image's error counts as independent)", ParamRange::closed(0, 32)),
+           [](C& c) -> int& { return c.filter.bias_states; })
+      .add(paramSpec("bias_length", "1", "correlation length of that error as the lamp moves in the image, as a fraction of the image width", kPositive),
+           [](C& c) -> double& { return c.filter.bias_length; })
+      .add(paramSpec("bias_timeout", "s", "a lamp unseen this long loses its bias state", kPositive),
+           [](C& c) -> double& { return c.filter.bias_timeout; })
+      .add(paramSpec("bias_min_scale", "1", "smallest factor the innovations of lamps associated afresh may scale the bias covariance by (the largest is correlation_max_scale)", kPositive),
+           [](C& c) -> double& { return c.filter.bias_min_scale; })
       .add(paramSpec("pose_floor_sigma_xy", "m", "the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)", kNonNegative),
            [](C& c) -> double& { return c.filter.pose_floor_sigma_xy; })
       .add(paramSpec("pose_floor_sigma_yaw", "rad", "the same for yaw", kNonNegative), [](C& c) -> double& { return c.filter.pose_floor_sigma_yaw; })

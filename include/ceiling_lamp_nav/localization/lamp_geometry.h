@@ -42,6 +42,10 @@ struct LampNoiseParams
   double recovered_sigma_scale = 2.0; //!< sigma multiplier for a partial lamp completed by shape
   double partial_sigma_scale = 4.0;   //!< sigma multiplier for a partial lamp not recovered
   double min_reliability = 0.1;       //!< reliability floor for the 1/reliability variance scaling
+  //! The part of the detector's error that persists while a lamp is tracked (LampBiasStates):
+  //! (px) its centre's 1-sigma and (rad) its axis's.
+  double bias_pixel_sigma = 0.0;
+  double bias_theta_sigma = 0.0;
 };
 
 //! @brief A lamp measured in base_link: the measurement z of the filter.
@@ -50,6 +54,9 @@ struct LampInBase
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  //!< lamp centre (m)
   double axis = 0.0;                 //!< long axis angle (rad), in (-pi/2, pi/2]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  //!< of (x, y, axis)
+  //! Of the error that persists while the lamp is tracked (bias_pixel_sigma, bias_theta_sigma
+  //! through the same Jacobian; not part of `covariance`)
+  Eigen::Matrix3d bias_covariance = Eigen::Matrix3d::Zero();
   double range = 0.0;                //!< distance camera -> lamp centre (m)
   double metres_per_pixel = 0.0;     //!< size of one pixel at the lamp (m)
 };

@@ -31,6 +31,7 @@
 #include "ceiling_lamp_nav/geometry/pose2d.h"
 #include "ceiling_lamp_nav/localization/global_localizer.h"
 #include "ceiling_lamp_nav/localization/lamp_association.h"
+#include "ceiling_lamp_nav/localization/lamp_bias_states.h"
 #include "ceiling_lamp_nav/localization/lamp_geometry.h"
 #include "ceiling_lamp_nav/localization/localization_health.h"
 #include "ceiling_lamp_nav/localization/odometry_buffer.h"
@@ -105,9 +106,20 @@ struct LocalizerParams
   // sum over the track has variance tau (its integrated autocorrelation time) times the number of
   // rows, 1 when they are white. The lamp variance is scaled by the tau so learnt (covariance
   // matching on tracks, used once white is rejected at 97.5 %, never below 1), so a track counts
-  // as its independent stretches.
+  // as its independent stretches. With bias_states the persisting error is modelled instead
+  // (LampBiasStates, its covariance scaled by what the lamps associated afresh show, adaptNoise)
+  // and the variance is not scaled.
   double correlation_window = 10.0;      //!< (tracks) forgetting window of the scale (0 = model off)
   double correlation_max_scale = 400.0;  //!< (1) largest factor on the lamp variance from it
+  //! Lamp biases as states (LampBiasStates): at most this many lamps have one (0 = off: every
+  //! image's error counts as independent), their correlation length as a fraction of the image
+  //! width, and the time (s) a lamp unseen keeps its state.
+  int bias_states = 0;
+  double bias_length = 0.25;
+  double bias_timeout = 2.0;
+  //! (1) smallest factor the fresh lamps' innovations may scale the bias covariance by (the
+  //! largest is correlation_max_scale)
+  double bias_min_scale = 0.04;
 
   // --- measurements -----------------------------------------------------------------------------
   bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
@@ -214,6 +226,8 @@ public:
   double measurementNoiseScale() const { return r_scale_; }
   //! @brief The learnt factor on the lamp variance for errors correlated along a track (>= 1).
   double correlationScale() const { return c_scale_; }
+  //! Factor on the lamp bias covariance learnt from the lamps associated afresh (bias_states > 0).
+  double biasScale() const { return b_scale_; }
   double stamp() const { return t_; }
   //! @brief map->odom from the last processed image (identity-anchored at initialization).
   const Pose2d& mapToOdom() const { return map_T_odom_; }
@@ -234,6 +248,7 @@ private:
   {
     Pose2d x;
     StateCov P;
+    Eigen::MatrixXd cross;  //!< cov(pose state, lamp biases) at the stamp (LampBiasStates::cross)
     Pose2d odom;            //!< base_link in odom at the stamp
     double distance = 0.0;  //!< (m) driven since the state's stamp
     bool old = false;       //!< the image is older than the state: label only
@@ -255,14 +270,16 @@ private:
     double inflation = 1.0;  //!< factor the prediction's pose covariance was inflated by (gate retry)
     //! The same for the lamps associated afresh (not used in the previous update) only.
     double fresh_nis = 0.0, fresh_predicted = 0.0, fresh_measured = 0.0;
+    double fresh_bias = 0.0;  //!< the part of fresh_predicted from the lamps' bias states (tr S⁻¹ B)
     std::vector<char> fresh;  //!< input: per observation, whether it was associated afresh
     //! Per observation used: its innovation whitened by its own S block (L⁻¹ν, S = L Lᵀ) and rows.
     std::vector<Eigen::Vector3d> white;
     std::vector<int> rows;
   };
 
+  //! `F` (optional): the Jacobian of the whole propagation (the product of the steps').
   bool propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1, StateCov* P1,
-                 Pose2d* odom1, double* distance) const;
+                 Pose2d* odom1, double* distance, StateCov* F = nullptr) const;
   bool predictAt(const LampImage& image, bool force, Prediction* pred) const;
   std::vector<LampObservation> observe(const LampImage& image, bool old, double plane_z) const;
   void remeasureAtLampHeight(const LampImage& image, const std::vector<AssociationCandidate>& chosen, double plane_z,
@@ -279,13 +296,23 @@ private:
   //! K H = X G, K R Kᵀ = X G Xᵀ, νᵀ S⁻¹ ν = νᵀ R⁻¹ ν - (Hᵀ R⁻¹ ν)ᵀ X (Hᵀ R⁻¹ ν), tr S⁻¹ H P Hᵀ = tr X G,
   //! tr S⁻¹ R = n - tr X G. I + P G is invertible for any P >= 0, a zero bias block included (its
   //! eigenvalues are those of I + G^½ P G^½).
+  //! With lamp bias states (`slot_of[i]` >= 0: observation i's bias is state slot_of[i] of
+  //! `states`) the same over the 6 + 3n augmented state; `cross` is cov(pose state, biases).
   bool filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
-                    const std::vector<AssociationCandidate>& chosen, Pose2d* x, Eigen::Vector3d* bias, StateCov* P,
+                    const std::vector<AssociationCandidate>& chosen, const std::vector<int>& slot_of, Pose2d* x,
+                    Eigen::Vector3d* bias, StateCov* P, LampBiasStates* states, Eigen::MatrixXd* cross,
                     UpdateInfo* info) const;
+  //! @brief The observations to fuse and, per observation, its bias state (-1: none): the used
+  //! lamps get their states (LampBiasStates::prepare); a used lamp without one counts its bias as
+  //! white (bias covariance added), and the correlation scale applies (withCorrelationScale).
+  const std::vector<LampObservation>& prepareBiasStates(const LampImage& image, const std::vector<LampObservation>& obs,
+                                                        const std::vector<LampLabel>& labels,
+                                                        const std::vector<AssociationCandidate>& chosen,
+                                                        Prediction* pred, std::vector<int>* slot_of);
   //! @brief Adds one lamp associated afresh to info's fresh_* sums: its innovation r, H_i P H_iᵀ
   //! and R_i (the top-left m x m of each, m = 3 with an axis, 2 without).
-  void freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH, const Eigen::Matrix3d& R, int m,
-                           UpdateInfo* info) const;
+  void freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH, const Eigen::Matrix3d& R,
+                           const Eigen::Matrix3d& B, int m, UpdateInfo* info) const;
   //! @brief The observations to fuse: `obs` itself while correlationScale() is 1, else a copy
   //! (scaled_obs_) with the used lamps' covariance times it.
   const std::vector<LampObservation>& withCorrelationScale(const std::vector<LampObservation>& obs,
@@ -343,11 +370,15 @@ private:
   double q_scale_ = 1.0, r_scale_ = 1.0;  // adapted noise factors
   std::vector<int> last_used_;            // map lamps of the last update (the others are fresh)
   double c_scale_ = 1.0, c_num_ = 0.0, c_den_ = 0.0;  // correlation scale and its forgetting sums
+  double b_scale_ = 1.0;  // factor on the lamp bias covariance (bias states on)
+  double fs_qq_ = 0.0, fs_qb_ = 0.0, fs_bb_ = 0.0, fs_qy_ = 0.0, fs_by_ = 0.0;  // fresh lamps' least squares (bias states)
   std::vector<uint16_t> track_run_;          // per map lamp: consecutive updates it was used in
   std::vector<Eigen::Vector3d> track_white_;  // per map lamp: sum of its whitened innovations
   std::vector<int> track_rows_;               // per map lamp: their rows
   std::vector<int> tracks_, tracks_now_;      // map lamps with a running track (before / after this update)
   std::vector<LampObservation> scaled_obs_;   // scratch of withCorrelationScale()
+  std::vector<LampObservation> fused_obs_;    // scratch of prepareBiasStates()
+  LampBiasStates bias_states_;                // lamp biases (bias_states > 0); cross at t_
   double q_num_ = 0.0, q_den_ = 0.0, q_n_ = 0.0, r_num_ = 0.0, r_den_ = 0.0, r_n_ = 0.0;  // their forgetting sums
   Pose2d odom_at_t_;
   Pose2d map_T_odom_;
