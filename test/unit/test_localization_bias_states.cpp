@@ -153,37 +153,47 @@ RunScore persistentErrorRun(int bias_states, double sigma_px, double* scale = nu
     *scale = loc.biasScale();
   return sc;
 }
+
+//! The same drive without and with bias states, printed.
+struct OffOn
+{
+  RunScore off, on;
+  double nees_off = 0.0, nees_on = 0.0, scale = 0.0;
+};
+
+OffOn offAndOn(double sigma_px)
+{
+  OffOn r;
+  r.off = persistentErrorRun(0, sigma_px);
+  r.on = persistentErrorRun(6, sigma_px, &r.scale);
+  r.nees_off = r.off.nees_sum / r.off.n;
+  r.nees_on = r.on.nees_sum / r.on.n;
+  std::cout << "persistent error " << sigma_px << " px: bias states off NEES " << r.nees_off << " RMSE "
+            << r.off.rmse * 1e3 << " mm; on NEES " << r.nees_on << " RMSE " << r.on.rmse * 1e3 << " mm, bias scale "
+            << r.scale << "\n";
+  return r;
+}
 }  // namespace
 
 TEST(LampBiasStates, PersistentDetectorErrorKeepsTheCovarianceHonest)
 {
-  double scale = 0.0;
   // 0.2 px: about the detector's own bias under vignetting (doc/vision.md).
-  const RunScore off = persistentErrorRun(0, 0.2);
-  const RunScore on = persistentErrorRun(6, 0.2, &scale);
-  const double nees_off = off.nees_sum / off.n, nees_on = on.nees_sum / on.n;
-  std::cout << "persistent error 0.2 px: bias states off NEES " << nees_off << " RMSE " << off.rmse * 1e3
-            << " mm; on NEES " << nees_on << " RMSE " << on.rmse * 1e3 << " mm, bias scale " << scale << "\n";
-  EXPECT_EQ(on.wrong, 0);
-  EXPECT_LT(nees_on, 0.5 * nees_off) << "the persisting error no longer shrinks the covariance";
-  EXPECT_LT(nees_on, 6.0);
-  EXPECT_GT(nees_on, 1.0);
-  EXPECT_LT(on.rmse, 1.3 * off.rmse) << "at no real cost in accuracy";
-  EXPECT_GT(scale, 0.5) << "the bias covariance configured is the true one: its scale stays near 1";
-  EXPECT_LT(scale, 2.0);
+  const OffOn r = offAndOn(0.2);
+  EXPECT_EQ(r.on.wrong, 0);
+  EXPECT_LT(r.nees_on, 0.5 * r.nees_off) << "the persisting error no longer shrinks the covariance";
+  EXPECT_LT(r.nees_on, 6.0);
+  EXPECT_GT(r.nees_on, 1.0);
+  EXPECT_LT(r.on.rmse, 1.3 * r.off.rmse) << "at no real cost in accuracy";
+  EXPECT_GT(r.scale, 0.5) << "the bias covariance configured is the true one: its scale stays near 1";
+  EXPECT_LT(r.scale, 2.0);
 }
 
 TEST(LampBiasStates, FreshLampsRaiseABiasCovarianceThatIsTooSmall)
 {
   // The lamps' persisting error is 0.6 px, three times the configured 0.2 px: the lamps coming
   // into view while others are tracked show it, and the bias covariance grows.
-  double scale = 0.0;
-  const RunScore off = persistentErrorRun(0, 0.6);
-  const RunScore on = persistentErrorRun(6, 0.6, &scale);
-  const double nees_off = off.nees_sum / off.n, nees_on = on.nees_sum / on.n;
-  std::cout << "persistent error 0.6 px: bias states off NEES " << nees_off << " RMSE " << off.rmse * 1e3
-            << " mm; on NEES " << nees_on << " RMSE " << on.rmse * 1e3 << " mm, bias scale " << scale << "\n";
-  EXPECT_EQ(on.wrong, 0);
-  EXPECT_GT(scale, 2.0);
-  EXPECT_LT(nees_on, 0.5 * nees_off);
+  const OffOn r = offAndOn(0.6);
+  EXPECT_EQ(r.on.wrong, 0);
+  EXPECT_GT(r.scale, 2.0);
+  EXPECT_LT(r.nees_on, 0.5 * r.nees_off);
 }
