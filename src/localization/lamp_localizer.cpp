@@ -852,6 +852,7 @@ void LampLocalizer::associateWithRetry(const LampImage& image, const std::vector
     if (l.outcome == LabelOutcome::Matched || l.outcome == LabelOutcome::TrackKept)
     {
       pred->P = P;
+      pred->cross.topRows(3) *= r;  // the lamp biases' cross covariance too: the whole is D P D
       *labels = std::move(l2);
       *chosen = std::move(c2);
       *inflation = k;
