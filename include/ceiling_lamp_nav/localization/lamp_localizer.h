@@ -309,8 +309,9 @@ private:
                                                         const std::vector<LampLabel>& labels,
                                                         const std::vector<AssociationCandidate>& chosen,
                                                         Prediction* pred, std::vector<int>* slot_of);
-  //! @brief Adds one lamp associated afresh to info's fresh_* sums: its innovation r, H_i P H_iᵀ
-  //! and R_i (the top-left m x m of each, m = 3 with an axis, 2 without).
+  //! @brief Adds one lamp associated afresh to info's fresh_* sums: its innovation r, H_i P H_iᵀ,
+  //! R_i and its bias state's covariance B (zero without one; the top-left m x m of each, m = 3
+  //! with an axis, 2 without).
   void freshLampStatistics(const Eigen::Vector3d& r, const Eigen::Matrix3d& HPH, const Eigen::Matrix3d& R,
                            const Eigen::Matrix3d& B, int m, UpdateInfo* info) const;
   //! @brief The observations to fuse: `obs` itself while correlationScale() is 1, else a copy
