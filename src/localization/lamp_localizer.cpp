@@ -469,9 +469,9 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
         const Eigen::Matrix3d HPH = predictedBlock(Hi, Pp, c);
         const int m = chosen[i].use_axis ? 3 : 2;
         whitenInnovation(nu, HPH + obs[i].z.covariance, m, i, info);
-        const Eigen::Matrix3d B = c >= 0 ? Eigen::Matrix3d(Pp.block<3, 3>(c, c)) : Eigen::Matrix3d::Zero();
         if (i < info->fresh.size() && info->fresh[i])
-          freshLampStatistics(nu, HPH, obs[i].z.covariance, B, m, info);
+          freshLampStatistics(nu, HPH, obs[i].z.covariance,
+                              c >= 0 ? Eigen::Matrix3d(Pp.block<3, 3>(c, c)) : Eigen::Matrix3d::Zero(), m, info);
       }
     }
     X = (Eigen::MatrixXd::Identity(N, N) + Pp * G).partialPivLu().solve(Pp);
@@ -528,13 +528,14 @@ const std::vector<LampObservation>& LampLocalizer::prepareBiasStates(const LampI
   const double length = params_.bias_length * std::max(1, image.camera.intrinsics.width);
   const std::vector<int> slots =
       bias_states_.prepare(image.stamp, uses, length, params_.bias_states, params_.bias_timeout, &pred->cross);
+  for (std::size_t k = 0; k < uses.size(); ++k)
+    (*slot_of)[index[k]] = slots[k];
+  if (std::find(slots.begin(), slots.end(), -1) == slots.end())
+    return scaled;
   fused_obs_ = scaled;  // keeps its capacity: no allocation per image once grown
   for (std::size_t k = 0; k < uses.size(); ++k)
-  {
-    (*slot_of)[index[k]] = slots[k];
     if (slots[k] < 0)
       fused_obs_[index[k]].z.covariance += uses[k].B;
-  }
   return fused_obs_;
 }
 
@@ -610,10 +611,13 @@ bool LampLocalizer::predictAt(const LampImage& image, bool force, Prediction* pr
   pred->old = image.stamp < t_;
   if (!pred->old)
   {
+    // The Jacobian of the propagation only carries the lamp biases' cross covariance along.
     StateCov F;
-    if (!propagate(t_, x_, P_, image.stamp, force, &pred->x, &pred->P, &pred->odom, &pred->distance, &F))
+    const bool biases = !bias_states_.empty();
+    if (!propagate(t_, x_, P_, image.stamp, force, &pred->x, &pred->P, &pred->odom, &pred->distance,
+                   biases ? &F : nullptr))
       return false;
-    pred->cross = bias_states_.empty() ? Eigen::MatrixXd(6, 0) : Eigen::MatrixXd(F * bias_states_.cross);
+    pred->cross = biases ? Eigen::MatrixXd(F * bias_states_.cross) : Eigen::MatrixXd(6, 0);
     return true;
   }
   // Older than the state: label from the pose odometry gives at that stamp, no correction.

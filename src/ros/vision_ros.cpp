@@ -135,12 +135,10 @@ VisionRos::VisionRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string&
   loadErrorMaps();
   if (!errors_.empty())
     return;  // the nodelet logs every problem (NODELET_FATAL); nothing is subscribed
-  pipeline_.setTrackerParams(params_.tracker);
-  pipeline_.setTrackerBackend(params_.tracker_backend);
-  // The configured lamp size narrows the detector's bounds only with lamp_distance (a default
-  // size is no knowledge of this ceiling); the plausible ranges cover the rest.
-  pipeline_.setFallbackShape(params_.lamp_length, params_.lamp_width, params_.lamp_distance);
-  pipeline_.setPlausibleLamps(params_.plausible);
+  // Tracker, fallback shape (the configured lamp size narrows the detector's bounds only with
+  // lamp_distance: a default size is no knowledge of this ceiling), plausible ranges; the detector
+  // tunables are the dynamic_reconfigure server's below.
+  configurePipeline(params_, pipeline_);
   if (!params_.map_file.empty())
     loadMapShape(params_.map_file);
   if (!pipeline_.shapeFromMap() && (params_.lamp_length <= 0.0 || params_.lamp_width <= 0.0))
