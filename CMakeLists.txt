@@ -172,7 +172,7 @@ cln_library(navigation
   LINK geometry config map control)
 cln_library(localization
   SOURCES src/localization/chi_square.cpp src/localization/global_localizer.cpp src/localization/lamp_association.cpp
-          src/localization/lamp_bias_states.cpp src/localization/lamp_geometry.cpp src/localization/lamp_localizer.cpp
+          src/localization/error_budget.cpp src/localization/lamp_bias_states.cpp src/localization/lamp_geometry.cpp src/localization/lamp_localizer.cpp
           src/localization/localization_front_end.cpp src/localization/localization_health.cpp
           src/localization/localization_params.cpp src/localization/odometry_buffer.cpp
           src/localization/input_checks.cpp

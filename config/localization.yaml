@@ -106,6 +106,12 @@ bias_states: 0                     # (count) lamps whose persisting error (bias_
 bias_length: 0.25                  # (1) correlation length of that error as the lamp moves in the image, fraction of the image width
 bias_timeout: 2.0                  # (s) a lamp unseen this long loses its bias state
 bias_min_scale: 0.04               # (1) smallest factor the innovations of lamps associated afresh may scale the bias covariance by (0.2x sigma; the largest is correlation_max_scale)
+error_budget: false                # (bool) publish the error budget's covariance: the error the filter's gains leave, per noise source (odometry, lamp bias, lamp white noise), each source's size fitted to the lamps' innovations (needs bias_states; doc/localization.md#error-budget)
+budget_window: 1000.0              # (lamps) forgetting window of that fit
+budget_prior_weight: 1.0           # (lamps) the fit is ridged toward the configured noise sizes by this many lamps' worth
+budget_min_scale: 0.01             # (1) smallest fitted factor on a noise source's configured variance
+budget_max_scale: 400.0            # (1) largest one
+budget_min_lamps: 20.0             # (lamps) evidence before the budget's covariance is published (the filter's until then)
 pose_floor_sigma_xy: 0.00015        # (m) the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)
 pose_floor_sigma_yaw: 0.0           # (rad) the same for yaw
 reset_reliability: 0.5             # (1) reset mode: reset only with a lamp at least this reliable (0 = not given counts as 1)

@@ -26,6 +26,17 @@ void removeCols(Eigen::MatrixXd* m, int c, int n)
 }
 }  // namespace
 
+Eigen::Matrix3d lampCovarianceBlock(const Eigen::Matrix3d& Hi, const Eigen::MatrixXd& M, int c)
+{
+  Eigen::Matrix3d B = Hi * M.topLeftCorner<3, 3>() * Hi.transpose();
+  if (c >= 0)
+  {
+    const Eigen::Matrix3d HC = Hi * M.block<3, 3>(0, c);
+    B += HC + HC.transpose() + M.block<3, 3>(c, c);
+  }
+  return B;
+}
+
 void LampBiasStates::clear()
 {
   slots_.clear();
@@ -42,8 +53,10 @@ int LampBiasStates::find(int lamp) const
   return -1;
 }
 
-void LampBiasStates::remove(int k, Eigen::MatrixXd* cross_now)
+void LampBiasStates::remove(int k, Eigen::MatrixXd* cross_now, ErrorBudget* budget)
 {
+  if (budget)
+    budget->removeSlot(k);
   const int r = 3 * k;
   const int tail = static_cast<int>(b.size()) - r - 3;
   if (tail > 0)
@@ -55,8 +68,10 @@ void LampBiasStates::remove(int k, Eigen::MatrixXd* cross_now)
   slots_.erase(slots_.begin() + k);
 }
 
-void LampBiasStates::append(const Use& u, double t, Eigen::MatrixXd* cross_now)
+void LampBiasStates::append(const Use& u, double t, Eigen::MatrixXd* cross_now, ErrorBudget* budget)
 {
+  if (budget)
+    budget->appendSlot(u.B_unit);
   const int n = static_cast<int>(b.size());
   b.conservativeResize(n + 3);
   b.tail<3>().setZero();
@@ -70,13 +85,13 @@ void LampBiasStates::append(const Use& u, double t, Eigen::MatrixXd* cross_now)
 }
 
 std::vector<int> LampBiasStates::prepare(double t, const std::vector<Use>& uses, double length, int capacity,
-                                         double timeout, Eigen::MatrixXd* cross_now)
+                                         double timeout, Eigen::MatrixXd* cross_now, ErrorBudget* budget)
 {
   if (cross_now->rows() != 6 || cross_now->cols() != b.size())
     cross_now->setZero(6, b.size());
   for (int k = size() - 1; k >= 0; --k)
     if (t - slots_[k].t > timeout || capacity <= 0)
-      remove(k, cross_now);
+      remove(k, cross_now, budget);
   std::vector<char> used_now(slots_.size(), 0);
   // The lamps with a state: their bias moves with the lamp in the image.
   for (const Use& u : uses)
@@ -95,6 +110,8 @@ std::vector<int> LampBiasStates::prepare(double t, const std::vector<Use>& uses,
     cov.middleCols<3>(r) *= rho;
     cov.block<3, 3>(r, r) += (1.0 - rho * rho) * u.B;
     cross_now->middleCols<3>(r) *= rho;
+    if (budget)
+      budget->decaySlot(k, rho, u.B_unit);
     s.u = u.u;
     s.v = u.v;
     s.theta = u.theta;
@@ -113,10 +130,10 @@ std::vector<int> LampBiasStates::prepare(double t, const std::vector<Use>& uses,
           oldest = k;
       if (oldest < 0)
         continue;  // every state is in use in this image: this lamp's bias counts as white
-      remove(oldest, cross_now);
+      remove(oldest, cross_now, budget);
       used_now.erase(used_now.begin() + oldest);
     }
-    append(u, t, cross_now);
+    append(u, t, cross_now, budget);
     used_now.push_back(1);
   }
   std::vector<int> slot_of(uses.size(), -1);

@@ -40,6 +40,9 @@ LampLocalizer::LampLocalizer(const MapQueries& queries, const LocalizerParams& p
 void LampLocalizer::setParams(const LocalizerParams& p)
 {
   params_ = p;
+  budget_.setParams(p.budget);
+  if (!p.error_budget)
+    budget_.clear();
   associator_.setParams(p.association);
   health_.setParams(p.health);
   GlobalLocalizer::OdometryNoise n;
@@ -117,6 +120,7 @@ void LampLocalizer::startGlobalLocalization(double t)
   P_.topRightCorner<3, 3>().setZero();
   P_.bottomLeftCorner<3, 3>().setZero();
   bias_states_.clear();
+  resetBudget();
   global_active_ = true;
   global_.reset();
   associator_.clearTracks();
@@ -146,6 +150,7 @@ void LampLocalizer::processGlobal(const LampImage& image, const std::vector<Lamp
   P_.topRightCorner<3, 3>().setZero();
   P_.bottomLeftCorner<3, 3>().setZero();
   bias_states_.clear();
+  resetBudget();
   t_ = image.stamp;
   odom_at_t_ = pred.odom;
   map_T_odom_ = composePose(x_, invertPose(odom_at_t_));
@@ -184,6 +189,7 @@ void LampLocalizer::initialize(double t, const Pose2d& pose, const Eigen::Matrix
     P.bottomRightCorner<3, 3>() = P_.bottomRightCorner<3, 3>();
   P_ = P;
   bias_states_.clear();
+  resetBudget();
   associator_.clearTracks();
   health_.reset(t);
   anchor_pending_ = true;
@@ -247,7 +253,8 @@ LampLocalizer::StateCov LampLocalizer::biasPrior() const
 }
 
 bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1,
-                              StateCov* P1, Pose2d* odom1, double* distance, StateCov* Ftotal) const
+                              StateCov* P1, Pose2d* odom1, double* distance, StateCov* Ftotal,
+                              StateCov* Q_unit) const
 {
   const auto steps = odom_.stepsBetween(t0, t1, params_.odom_max_extrapolation, force);
   if (steps.empty())
@@ -268,6 +275,8 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
   const double wr = params_.bias_rot_scale_walk * params_.bias_rot_scale_walk;
   if (Ftotal)
     Ftotal->setIdentity();
+  if (Q_unit)
+    Q_unit->setZero();
   for (const auto& s : steps)
   {
     const Pose2d d = relativePose(prev, s.pose);
@@ -301,16 +310,24 @@ bool LampLocalizer::propagate(double t0, const Pose2d& x0, const StateCov& P0, d
     P = F * P * F.transpose();
     if (Ftotal)
       *Ftotal = F * *Ftotal;
-    P(0, 0) += ch * ch * qa + sh * sh * qc;
-    P(1, 1) += sh * sh * qa + ch * ch * qc;
-    P(0, 1) += ch * sh * (qa - qc);
-    P(1, 0) += ch * sh * (qa - qc);
-    P(2, 2) += qyaw;
+    StateCov Q = StateCov::Zero();
+    Q(0, 0) = ch * ch * qa + sh * sh * qc;
+    Q(1, 1) = sh * sh * qa + ch * ch * qc;
+    Q(0, 1) = Q(1, 0) = ch * sh * (qa - qc);
+    Q(2, 2) = qyaw;
     if (bias)
     {
-      P(3, 3) += wb * ds;
-      P(4, 4) += ws * ds;
-      P(5, 5) += wr * std::abs(d.yaw);
+      Q(3, 3) = wb * ds;
+      Q(4, 4) = ws * ds;
+      Q(5, 5) = wr * std::abs(d.yaw);
+    }
+    P += Q;
+    if (Q_unit)
+    {
+      // At the configured size: the adapted factor taken out of the odometry noise (the bias
+      // random walk is not scaled by it).
+      Q.topLeftCorner<3, 3>() /= q_scale_;
+      *Q_unit = F * *Q_unit * F.transpose() + Q;
     }
     x = composePose(x, dc);
     dist += ds;
@@ -330,10 +347,10 @@ bool LampLocalizer::predict(double t, Pose2d* pose, Eigen::Matrix3d* cov) const
     return false;
   Pose2d o;
   double d;
-  StateCov P;
-  if (!propagate(t_, x_, P_, t, false, pose, &P, &o, &d))
+  StateCov P, F, Q;
+  if (!propagate(t_, x_, P_, t, false, pose, &P, &o, &d, &F, &Q))
     return false;
-  *cov = P.topLeftCorner<3, 3>();
+  *cov = budgetPublished() ? budget_.predictedPoseCovariance(F, Q) : Eigen::Matrix3d(P.topLeftCorner<3, 3>());
   return true;
 }
 
@@ -381,18 +398,6 @@ void addLampRows(const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W, const Eige
   g->segment<3>(c) += W * r;
 }
 
-//! H P Hᵀ of one lamp (H as in addLampRows).
-Eigen::Matrix3d predictedBlock(const Eigen::Matrix3d& Hi, const Eigen::MatrixXd& P, int c)
-{
-  Eigen::Matrix3d HPH = Hi * P.topLeftCorner<3, 3>() * Hi.transpose();
-  if (c >= 0)
-  {
-    const Eigen::Matrix3d HC = Hi * P.block<3, 3>(0, c);
-    HPH += HC + HC.transpose() + P.block<3, 3>(c, c);
-  }
-  return HPH;
-}
-
 //! Innovation `nu` of one lamp whitened by its S block (m x m): info->white[i] = L⁻¹ν (S = L Lᵀ).
 template <typename Info>
 void whitenInnovation(const Eigen::Vector3d& nu, const Eigen::Matrix3d& S, int m, std::size_t i, Info* info)
@@ -413,7 +418,7 @@ void whitenInnovation(const Eigen::Vector3d& nu, const Eigen::Matrix3d& S, int m
 bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                                  const std::vector<AssociationCandidate>& chosen, const std::vector<int>& slot_of,
                                  Pose2d* x, Eigen::Vector3d* bias, StateCov* P, LampBiasStates* states,
-                                 Eigen::MatrixXd* cross, UpdateInfo* info) const
+                                 Eigen::MatrixXd* cross, UpdateInfo* info, ErrorBudget* budget) const
 {
   std::vector<std::size_t> used;
   int n = 0;
@@ -442,6 +447,12 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
   Eigen::MatrixXd G(N, N), X(N, N);
   Eigen::VectorXd di = Eigen::VectorXd::Zero(N);  // the iterate minus the prior
   Eigen::VectorXd g(N);                           // Hᵀ R⁻¹ (r + H di), r at the iterate
+  // The error budget: H' W R W H of the white noise and of the bias counted as white, at their
+  // configured sizes (the budget's pieces follow this update's gain).
+  Eigen::MatrixXd Mw, Mb;
+  Eigen::VectorXd unused;
+  if (budget && budget->dimension() != N)
+    budget->reset(Pp);  // out of step with the state (cannot happen; restart rather than mislead)
   for (int it = 0; it < params_.iterations; ++it)
   {
     // Iterated EKF: linearise at the current iterate, keep the prior as the anchor.
@@ -449,6 +460,12 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     double rWr = 0.0;  // rᵀ R⁻¹ r
     G.setZero();
     g.setZero();
+    if (budget)
+    {
+      Mw.setZero(N, N);
+      Mb.setZero(N, N);
+      unused.setZero(N);
+    }
     for (std::size_t k = 0; k < used.size(); ++k)
     {
       const std::size_t i = used[k];
@@ -463,10 +480,13 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
         lin -= sbp.segment<3>(c - 6);
       }
       addLampRows(Hi, W[k], lin, c, &G, &g);
+      if (budget)
+        budgetRows(obs[i], c, Hi, W[k], i < info->bias_added.size() && info->bias_added[i], &Mw, &Mb, &unused,
+                   it == 0 ? budget : nullptr, nu, Pp, chosen[i].use_axis ? 3 : 2);
       if (it == 0)
       {
         rWr += nu.dot(W[k] * nu);
-        const Eigen::Matrix3d HPH = predictedBlock(Hi, Pp, c);
+        const Eigen::Matrix3d HPH = lampCovarianceBlock(Hi, Pp, c);
         const int m = chosen[i].use_axis ? 3 : 2;
         whitenInnovation(nu, HPH + obs[i].z.covariance, m, i, info);
         if (i < info->fresh.size() && info->fresh[i])
@@ -488,6 +508,8 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     if (change < 1e-9)
       break;
   }
+  if (budget)
+    budget->update(X, G, Mw, Mb);
   // Joseph form keeps P symmetric positive definite with any gain.
   const Eigen::MatrixXd KH = X * G;
   const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(N, N) - KH;
@@ -503,6 +525,21 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     states->b = sbp + di.tail(nb);
   }
   return true;
+}
+
+void LampLocalizer::budgetRows(const LampObservation& o, int c, const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W,
+                               bool bias_added, Eigen::MatrixXd* Mw, Eigen::MatrixXd* Mb, Eigen::VectorXd* unused,
+                               ErrorBudget* sample, const Eigen::Vector3d& nu, const Eigen::MatrixXd& Pp, int m) const
+{
+  // The filter's R of this lamp is r c R_white (+ b B when its bias has no state): the white part
+  // and the bias part at their configured sizes.
+  const Eigen::Matrix3d B_unit = bias_added ? o.z.bias_covariance : Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d R_unit = (o.z.covariance - b_scale_ * B_unit) / (r_scale_ * c_scale_);
+  addLampRows(Hi, W * R_unit * W, Eigen::Vector3d::Zero(), c, Mw, unused);
+  if (bias_added)
+    addLampRows(Hi, W * B_unit * W, Eigen::Vector3d::Zero(), c, Mb, unused);
+  if (sample)
+    sample->addInnovation(nu, lampCovarianceBlock(Hi, Pp, c) + o.z.covariance, m, Hi, c, R_unit, B_unit);
 }
 
 const std::vector<LampObservation>& LampLocalizer::prepareBiasStates(const LampImage& image,
@@ -522,12 +559,13 @@ const std::vector<LampObservation>& LampLocalizer::prepareBiasStates(const LampI
     {
       const LampDetection& d = image.lamps[i];
       uses.push_back({ chosen[i].index, d.u, d.v, d.theta, 0.5 * d.length,
-                       b_scale_ * obs[i].z.bias_covariance });
+                       b_scale_ * obs[i].z.bias_covariance, obs[i].z.bias_covariance });
       index.push_back(i);
     }
   const double length = params_.bias_length * std::max(1, image.camera.intrinsics.width);
   const std::vector<int> slots =
-      bias_states_.prepare(image.stamp, uses, length, params_.bias_states, params_.bias_timeout, &pred->cross);
+      bias_states_.prepare(image.stamp, uses, length, params_.bias_states, params_.bias_timeout, &pred->cross,
+                           budget_.active() ? &budget_ : nullptr);
   for (std::size_t k = 0; k < uses.size(); ++k)
     (*slot_of)[index[k]] = slots[k];
   if (std::find(slots.begin(), slots.end(), -1) == slots.end())
@@ -612,12 +650,13 @@ bool LampLocalizer::predictAt(const LampImage& image, bool force, Prediction* pr
   if (!pred->old)
   {
     // The Jacobian of the propagation only carries the lamp biases' cross covariance along.
-    StateCov F;
+    // The error budget follows the same propagation.
     const bool biases = !bias_states_.empty();
+    const bool budget = budget_.active();
     if (!propagate(t_, x_, P_, image.stamp, force, &pred->x, &pred->P, &pred->odom, &pred->distance,
-                   biases ? &F : nullptr))
+                   biases || budget ? &pred->F : nullptr, budget ? &pred->Q_unit : nullptr))
       return false;
-    pred->cross = biases ? Eigen::MatrixXd(F * bias_states_.cross) : Eigen::MatrixXd(6, 0);
+    pred->cross = biases ? Eigen::MatrixXd(pred->F * bias_states_.cross) : Eigen::MatrixXd(6, 0);
     return true;
   }
   // Older than the state: label from the pose odometry gives at that stamp, no correction.
@@ -727,9 +766,14 @@ bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObserv
                           ? labels[i].outcome == LabelOutcome::Matched
                           : std::find(last_used_.begin(), last_used_.end(), chosen[i].index) == last_used_.end();
     std::vector<int> slot_of;
+    const bool biases = params_.bias_states > 0 || !bias_states_.empty();  // else no bias is added to R
     const std::vector<LampObservation>& fused = prepareBiasStates(image, obs, labels, chosen, pred, &slot_of);
+    info.bias_added.assign(labels.size(), 0);
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      info.bias_added[i] = biases && slot_of[i] < 0 &&
+                           (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept);
     corrected = filterUpdate(fused, labels, chosen, slot_of, &pred->x, &bias_, &pred->P, &bias_states_, &pred->cross,
-                             &info);
+                             &info, budget_.active() ? &budget_ : nullptr);
     learnCorrelation(corrected, labels, chosen, info);
     res->nis = info.nis;
     res->nis_dof = info.dof;
@@ -741,6 +785,8 @@ bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObserv
     bias_states_.clear();
     pred->cross.resize(6, 0);
     corrected = resetUpdate(image, obs, labels, chosen, &pred->x, &pred->P);
+    if (corrected && budget_.active())
+      budget_.reset(Eigen::MatrixXd(pred->P));
   }
   if (!corrected)
     return false;
@@ -771,6 +817,10 @@ bool LampLocalizer::processImage(const LampImage& image, LocalizationResult* out
   Prediction pred;
   if (!predictAt(image, force, &pred))
     return false;
+  if (params_.error_budget && !budget_.active())
+    resetBudget();  // switched on while running (setParams)
+  if (!pred.old && !global_active_)
+    budget_.predict(pred.F, pred.Q_unit);
 
   std::vector<LampObservation> obs = observe(image, pred.old, plane_z_default);
   if (global_active_)
@@ -1050,6 +1100,7 @@ void LampLocalizer::updateHealth(double t, double distance, int expected, const 
     P_.bottomLeftCorner<3, 3>().setZero();
     ++stats_.global_starts;
   }
+  resetBudget();
 }
 
 void LampLocalizer::applyPoseFloor(StateCov* P) const
@@ -1070,11 +1121,30 @@ void LampLocalizer::applyPoseFloor(StateCov* P) const
     (*P)(2, 2) = fyaw;
 }
 
+void LampLocalizer::resetBudget()
+{
+  if (params_.error_budget)
+    budget_.reset(Eigen::MatrixXd(P_));
+  else
+    budget_.clear();
+}
+
+Eigen::Matrix3d LampLocalizer::covariance() const
+{
+  if (!budgetPublished())
+    return P_.topLeftCorner<3, 3>();
+  StateCov C = budget_.covariance().topLeftCorner<6, 6>();
+  applyPoseFloor(&C);
+  return C.topLeftCorner<3, 3>();
+}
+
 void LampLocalizer::finishResult(const Pose2d& pose, const StateCov& P, const Pose2d& odom_pose,
                                  LocalizationResult* res) const
 {
   res->pose = pose;
-  res->covariance = P.topLeftCorner<3, 3>();
+  // The state's own covariance is published as the error budget has it (an image older than the
+  // state gets its prediction's).
+  res->covariance = &P == &P_ ? covariance() : Eigen::Matrix3d(P.topLeftCorner<3, 3>());
   res->odom_pose = odom_pose;
   res->map_T_odom = map_T_odom_;
   res->state = health_.state();

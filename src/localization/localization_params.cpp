@@ -210,6 +210,18 @@ void addAssociation(ParamTable<C>& t)
            [](C& c) -> double& { return c.filter.bias_timeout; })
       .add(paramSpec("bias_min_scale", "1", "smallest factor the innovations of lamps associated afresh may scale the bias covariance by (the largest is correlation_max_scale)", kPositive),
            [](C& c) -> double& { return c.filter.bias_min_scale; })
+      .add(paramSpec("error_budget", "bool", "publish the error budget's covariance: the error the filter's gains leave, per noise source (odometry, lamp bias, lamp white noise), each source's size fitted to the lamps' innovations (needs bias_states)"),
+           [](C& c) -> bool& { return c.filter.error_budget; })
+      .add(paramSpec("budget_window", "lamps", "forgetting window of the error budget's fit of the noise sizes", ParamRange::atLeast(1.0)),
+           [](C& c) -> double& { return c.filter.budget.window; })
+      .add(paramSpec("budget_prior_weight", "lamps", "the fit is ridged toward the configured noise sizes by this many lamps' worth", kNonNegative),
+           [](C& c) -> double& { return c.filter.budget.prior_weight; })
+      .add(paramSpec("budget_min_scale", "1", "smallest fitted factor on a noise source's configured variance", kPositive),
+           [](C& c) -> double& { return c.filter.budget.min_scale; })
+      .add(paramSpec("budget_max_scale", "1", "largest fitted factor on a noise source's configured variance", kPositive),
+           [](C& c) -> double& { return c.filter.budget.max_scale; })
+      .add(paramSpec("budget_min_lamps", "lamps", "lamps of evidence before the error budget's covariance is published (the filter's until then)", kNonNegative),
+           [](C& c) -> double& { return c.filter.budget.min_lamps; })
       .add(paramSpec("pose_floor_sigma_xy", "m", "the posterior position 1-sigma is kept at least this: the lamp map's own error is the same at every sighting (0 = none)", kNonNegative),
            [](C& c) -> double& { return c.filter.pose_floor_sigma_xy; })
       .add(paramSpec("pose_floor_sigma_yaw", "rad", "the same for yaw", kNonNegative), [](C& c) -> double& { return c.filter.pose_floor_sigma_yaw; })

@@ -47,7 +47,8 @@ const char* kUsage =
     "  --json F                   write the score of the (last) run as JSON to F (run_score.h toJson)\n"
     "  --trace F                  write every estimate of the (last) run as CSV to F: stamp, the error\n"
     "                             along / across the true heading and in yaw, their 1-sigma from the\n"
-    "                             covariance, the position and yaw NEES, lamps labelled, state\n"
+    "                             covariance, the position and yaw NEES, lamps labelled, state, then\n"
+    "                             the absolute stamp and the error in map axes (x, y, yaw)\n"
     "  --help                     this text\n"
     "Per run one line: position RMSE and max error (mm), yaw max (deg), right / wrong labels, average\n"
     "NEES (3 dof) and its two-sided 95 % chi-square bounds for the number of samples, localization\n"
@@ -281,7 +282,7 @@ bool writeTrace(const std::string& path, const RunData& data)
     return false;
   }
   std::fprintf(f, "t,e_along_m,e_cross_m,e_yaw_rad,sigma_along_m,sigma_cross_m,sigma_yaw_rad,nees_xy,nees_yaw,"
-                  "lamps_labelled,state\n");
+                  "lamps_labelled,state,t_abs,ex,ey,eyaw\n");
   const double t0 = data.truth.empty() ? 0.0 : data.truth.front().t;
   for (std::size_t i = 0; i < data.estimate.size(); ++i)
   {
@@ -300,9 +301,9 @@ bool writeTrace(const std::string& path, const RunData& data)
       for (const ImageLamp& l : data.lamps[i].lamps)
         labelled += l.id.empty() ? 0 : 1;
     const std::string state = i < data.states.size() ? data.states[i].state : std::string();
-    std::fprintf(f, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%zu,%s\n", e.t - t0, d.x(), d.y(), dyaw,
+    std::fprintf(f, "%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%zu,%s,%.6f,%.9g,%.9g,%.9g\n", e.t - t0, d.x(), d.y(), dyaw,
                  std::sqrt(P(0, 0)), std::sqrt(P(1, 1)), std::sqrt(e.covariance(2, 2)), d.dot(P.ldlt().solve(d)),
-                 dyaw * dyaw / e.covariance(2, 2), labelled, state.c_str());
+                 dyaw * dyaw / e.covariance(2, 2), labelled, state.c_str(), e.t, e.x - truth.x, e.y - truth.y, dyaw);
   }
   const bool ok = std::fclose(f) == 0;
   if (!ok)

@@ -1082,9 +1082,10 @@ bool LampDetectorImpl::trimGlare(const GrayView& img, const Window& win, Levels&
 void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, const Levels& levels,
                                       const SpanRows& from)
 {
-  const Eigen::Vector3d& plane_l = levels.lamp;
-  const Eigen::Vector3d& plane_b = levels.background;
-  const double xc = win.xc, yc = win.yc;
+  // The midpoint of the two planes is linear along a row: mid(x) = m0 + mx x, from the row's
+  // offset once per row.
+  const Eigen::Vector3d m = 0.5 * (levels.lamp + levels.background);
+  const double mx = m(1);
   for (int y = win.lo; y <= win.hi; ++y)
   {
     Span r;
@@ -1092,15 +1093,11 @@ void LampDetectorImpl::trimToMidpoint(const GrayView& img, const Window& win, co
     if (!s0.empty())
     {
       const uint8_t* row = img.row(y);
-      const double yy = y - yc;
-      auto mid = [&](int x) {
-        const double xx = x - xc;
-        return 0.5 * (plane_l(0) + plane_l(1) * xx + plane_l(2) * yy + plane_b(0) + plane_b(1) * xx + plane_b(2) * yy);
-      };
+      const double m0 = m(0) + m(2) * (y - win.yc) - mx * win.xc;
       int a = s0.a, b = s0.b;
-      while (a <= b && row[a] <= mid(a))
+      while (a <= b && row[a] <= m0 + mx * a)
         ++a;
-      while (b >= a && row[b] <= mid(b))
+      while (b >= a && row[b] <= m0 + mx * b)
         --b;
       if (a <= b)
         r = Span{ a, b };

@@ -54,6 +54,7 @@ struct TraceRow
   double t = 0, e_along = 0, e_cross = 0, e_yaw = 0, s_along = 0, s_cross = 0, s_yaw = 0, nees_xy = 0, nees_yaw = 0;
   int lamps = 0;
   std::string state;
+  double t_abs = 0, ex = 0, ey = 0, eyaw = 0;  // the stamp and the error in map axes
 };
 
 std::vector<TraceRow> readTrace(const std::string& path, std::string* header)
@@ -68,7 +69,7 @@ std::vector<TraceRow> readTrace(const std::string& path, std::string* header)
     std::istringstream s(line);
     TraceRow r;
     s >> r.t >> r.e_along >> r.e_cross >> r.e_yaw >> r.s_along >> r.s_cross >> r.s_yaw >> r.nees_xy >> r.nees_yaw >>
-        r.lamps >> r.state;
+        r.lamps >> r.state >> r.t_abs >> r.ex >> r.ey >> r.eyaw;
     if (s.fail())
       ADD_FAILURE() << "unreadable trace row: " << line;
     else
@@ -105,7 +106,7 @@ TEST_F(LocalizeScenarioTrace, RowsAreTheRunsEstimatesAndTheirNeesMatchesTheRunLi
   std::string header;
   const std::vector<TraceRow> rows = readTrace(trace, &header);
   EXPECT_EQ(header, "t,e_along_m,e_cross_m,e_yaw_rad,sigma_along_m,sigma_cross_m,sigma_yaw_rad,nees_xy,nees_yaw,"
-                    "lamps_labelled,state");
+                    "lamps_labelled,state,t_abs,ex,ey,eyaw");
   ASSERT_GT(rows.size(), 50u) << "12 s at the scenario's frame rate";
   double nees_sum = 0.0, t_prev = -1.0;
   int labelled = 0;
@@ -121,6 +122,10 @@ TEST_F(LocalizeScenarioTrace, RowsAreTheRunsEstimatesAndTheirNeesMatchesTheRunLi
     EXPECT_GE(r.nees_yaw, 0.0);
     EXPECT_TRUE(r.state == "OK" || r.state == "DEGRADED" || r.state == "LOST")
         << r.state;
+    // The same error in map axes: rotated, so of the same length; the yaw error is the same.
+    EXPECT_NEAR(std::hypot(r.ex, r.ey), std::hypot(r.e_along, r.e_cross), 1e-6);
+    EXPECT_NEAR(r.eyaw, r.e_yaw, 1e-6);
+    EXPECT_NEAR(r.t_abs - rows.front().t_abs, r.t - rows.front().t, 1e-3);
     labelled += r.lamps > 0 ? 1 : 0;
     nees_sum += r.nees_xy + r.nees_yaw;
   }

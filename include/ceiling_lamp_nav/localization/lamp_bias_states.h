@@ -19,12 +19,19 @@
 //! The states live beside the 6-state pose filter: `cross` is cov(pose state, b) (6 x 3n),
 //! `cov` is cov(b) (3n x 3n), in slot order.
 
+#include "ceiling_lamp_nav/localization/error_budget.h"
+
 #include <Eigen/Core>
 
 #include <vector>
 
 namespace ceiling_lamp_nav
 {
+
+//! @brief H M Hᵀ of one lamp's measurement over a covariance M of the augmented state (6 pose and
+//! odometry-bias states, then 3 per lamp bias): Hi over (x, y, yaw) and, when the lamp has a bias
+//! state at columns c (c >= 0), the identity over it.
+Eigen::Matrix3d lampCovarianceBlock(const Eigen::Matrix3d& Hi, const Eigen::MatrixXd& M, int c);
 
 class LampBiasStates
 {
@@ -37,12 +44,13 @@ public:
     double u = 0.0, v = 0.0, theta = 0.0, t = 0.0;
   };
   //! One lamp used in an update: map lamp, image centre (px), axis (rad) and half its length
-  //! (px), bias covariance B (3 x 3).
+  //! (px), bias covariance B (3 x 3) the filter uses and its configured size B_unit (ErrorBudget).
   struct Use
   {
     int lamp = -1;
     double u = 0.0, v = 0.0, theta = 0.0, half_length = 0.0;
     Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d B_unit = Eigen::Matrix3d::Zero();
   };
 
   void clear();
@@ -54,9 +62,10 @@ public:
   //! moves each used lamp's bias to its new image position (Gauss-Markov, correlation length
   //! `length` px) or gives it a new state (evicting the longest unseen lamp not used now when
   //! `capacity` lamps already have one), and returns per use its slot (-1: no state, count its
-  //! bias as white). `cross` is the pose-state cross covariance, already propagated to t.
+  //! bias as white). `cross` is the pose-state cross covariance, already propagated to t;
+  //! `budget` (optional) gets the same slot operations.
   std::vector<int> prepare(double t, const std::vector<Use>& uses, double length, int capacity, double timeout,
-                           Eigen::MatrixXd* cross);
+                           Eigen::MatrixXd* cross, ErrorBudget* budget = nullptr);
 
   //! Bias estimates (3 per slot), their covariance and their cross covariance with the pose state.
   Eigen::VectorXd b;
@@ -66,8 +75,8 @@ public:
 private:
   int find(int lamp) const;
   //! Marginalises slot k out (its rows and columns removed from b, cov and cross).
-  void remove(int k, Eigen::MatrixXd* cross);
-  void append(const Use& u, double t, Eigen::MatrixXd* cross);
+  void remove(int k, Eigen::MatrixXd* cross, ErrorBudget* budget);
+  void append(const Use& u, double t, Eigen::MatrixXd* cross, ErrorBudget* budget);
 
   std::vector<Slot> slots_;
 };

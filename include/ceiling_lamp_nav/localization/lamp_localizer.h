@@ -120,6 +120,11 @@ struct LocalizerParams
   //! (1) smallest factor the fresh lamps' innovations may scale the bias covariance by (the
   //! largest is correlation_max_scale)
   double bias_min_scale = 0.04;
+  //! The published covariance from the error budget (ErrorBudget: the error the filter's gains
+  //! leave, per noise source, each source's size fitted to the innovations) instead of the
+  //! filter's own covariance; the estimate, the gate and the health are unchanged.
+  bool error_budget = false;
+  ErrorBudget::Params budget;
 
   // --- measurements -----------------------------------------------------------------------------
   bool use_partial_unrecovered = false;  //!< partial lamps not completed by the detector: label only (paper)
@@ -216,7 +221,12 @@ public:
 
   //! @brief Current estimate at the last processed stamp.
   const Pose2d& pose() const { return x_; }
-  Eigen::Matrix3d covariance() const { return P_.topLeftCorner<3, 3>(); }
+  //! @brief The published pose covariance (the error budget's when on and fitted, else the
+  //! filter's) and the filter's own.
+  Eigen::Matrix3d covariance() const;
+  Eigen::Matrix3d filterCovariance() const { return P_.topLeftCorner<3, 3>(); }
+  //! @brief The error budget (ErrorBudget; active only with error_budget on).
+  const ErrorBudget& errorBudget() const { return budget_; }
   //! @brief Estimated odometry errors: heading drift (rad/m), distance scale, rotation scale.
   const Eigen::Vector3d& odometryBias() const { return bias_; }
   //! @brief Their covariance.
@@ -252,6 +262,8 @@ private:
     Pose2d odom;            //!< base_link in odom at the stamp
     double distance = 0.0;  //!< (m) driven since the state's stamp
     bool old = false;       //!< the image is older than the state: label only
+    //! The propagation's Jacobian and its process noise at configured size (error budget on)
+    StateCov F = StateCov::Identity(), Q_unit = StateCov::Zero();
   };
   //! Outcome counts of one image's labels.
   struct LabelCounts
@@ -272,6 +284,8 @@ private:
     double fresh_nis = 0.0, fresh_predicted = 0.0, fresh_measured = 0.0;
     double fresh_bias = 0.0;  //!< the part of fresh_predicted from the lamps' bias states (tr S⁻¹ B)
     std::vector<char> fresh;  //!< input: per observation, whether it was associated afresh
+    //! input: per observation, whether its bias covariance was added to its R (no bias state)
+    std::vector<char> bias_added;
     //! Per observation used: its innovation whitened by its own S block (L⁻¹ν, S = L Lᵀ) and rows.
     std::vector<Eigen::Vector3d> white;
     std::vector<int> rows;
@@ -279,7 +293,7 @@ private:
 
   //! `F` (optional): the Jacobian of the whole propagation (the product of the steps').
   bool propagate(double t0, const Pose2d& x0, const StateCov& P0, double t1, bool force, Pose2d* x1, StateCov* P1,
-                 Pose2d* odom1, double* distance, StateCov* F = nullptr) const;
+                 Pose2d* odom1, double* distance, StateCov* F = nullptr, StateCov* Q_unit = nullptr) const;
   bool predictAt(const LampImage& image, bool force, Prediction* pred) const;
   std::vector<LampObservation> observe(const LampImage& image, bool old, double plane_z) const;
   void remeasureAtLampHeight(const LampImage& image, const std::vector<AssociationCandidate>& chosen, double plane_z,
@@ -301,7 +315,7 @@ private:
   bool filterUpdate(const std::vector<LampObservation>& obs, const std::vector<LampLabel>& labels,
                     const std::vector<AssociationCandidate>& chosen, const std::vector<int>& slot_of, Pose2d* x,
                     Eigen::Vector3d* bias, StateCov* P, LampBiasStates* states, Eigen::MatrixXd* cross,
-                    UpdateInfo* info) const;
+                    UpdateInfo* info, ErrorBudget* budget) const;
   //! @brief The observations to fuse and, per observation, its bias state (-1: none): the used
   //! lamps get their states (LampBiasStates::prepare); a used lamp without one counts its bias as
   //! white (bias covariance added), and the correlation scale applies (withCorrelationScale).
@@ -335,6 +349,16 @@ private:
   StateCov biasPrior() const;
   //! @brief Fills the pose, covariance, frames and health of a result (both processing paths).
   void finishResult(const Pose2d& pose, const StateCov& P, const Pose2d& odom_pose, LocalizationResult* res) const;
+  //! @brief The error budget restarts from the filter's covariance (pose reset, global, lost).
+  void resetBudget();
+  //! @brief Whether the published covariance is the error budget's (on and fitted).
+  bool budgetPublished() const { return params_.error_budget && budget_.ready(); }
+  //! @brief One used lamp's part of the error budget's update: adds H' W R W H of its white noise
+  //! to Mw and of its bias counted as white to Mb (configured sizes, W the filter's R⁻¹, bias
+  //! columns c) and, with `sample`, its innovation nu at the prediction (covariance Pp).
+  void budgetRows(const LampObservation& o, int c, const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W,
+                  bool bias_added, Eigen::MatrixXd* Mw, Eigen::MatrixXd* Mb, Eigen::VectorXd* unused,
+                  ErrorBudget* sample, const Eigen::Vector3d& nu, const Eigen::MatrixXd& Pp, int m) const;
   int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
   //! @brief Health from this image; on entering LOST the covariance is inflated and tracks forgotten.
   void updateHealth(double t, double distance, int expected, const LabelCounts& counts);
@@ -380,6 +404,7 @@ private:
   std::vector<LampObservation> scaled_obs_;   // scratch of withCorrelationScale()
   std::vector<LampObservation> fused_obs_;    // scratch of prepareBiasStates()
   LampBiasStates bias_states_;                // lamp biases (bias_states > 0); cross at t_
+  ErrorBudget budget_;                        // the published covariance (error_budget), at t_
   double q_num_ = 0.0, q_den_ = 0.0, q_n_ = 0.0, r_num_ = 0.0, r_den_ = 0.0, r_n_ = 0.0;  // their forgetting sums
   Pose2d odom_at_t_;
   Pose2d map_T_odom_;
