@@ -348,9 +348,10 @@ bool LampLocalizer::predict(double t, Pose2d* pose, Eigen::Matrix3d* cov) const
   Pose2d o;
   double d;
   StateCov P, F, Q;
-  if (!propagate(t_, x_, P_, t, false, pose, &P, &o, &d, &F, &Q))
+  const bool budget = budgetPublished();
+  if (!propagate(t_, x_, P_, t, false, pose, &P, &o, &d, budget ? &F : nullptr, budget ? &Q : nullptr))
     return false;
-  *cov = budgetPublished() ? budget_.predictedPoseCovariance(F, Q) : Eigen::Matrix3d(P.topLeftCorner<3, 3>());
+  *cov = budget ? budget_.predictedPoseCovariance(F, Q) : Eigen::Matrix3d(P.topLeftCorner<3, 3>());
   return true;
 }
 
@@ -382,20 +383,22 @@ Eigen::MatrixXd augmentedCovariance(const Eigen::Matrix<double, 6, 6>& P, const 
   return A;
 }
 
-//! Adds one lamp's rows to G = Hᵀ R⁻¹ H and g = Hᵀ R⁻¹ r: H is Hi over the pose and, when the lamp
-//! has a bias state at columns c (c >= 0), the identity over it.
+//! Adds one lamp's rows to G = Hᵀ R⁻¹ H and (when given) g = Hᵀ R⁻¹ r: H is Hi over the pose and,
+//! when the lamp has a bias state at columns c (c >= 0), the identity over it.
 void addLampRows(const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W, const Eigen::Vector3d& r, int c,
                  Eigen::MatrixXd* G, Eigen::VectorXd* g)
 {
   const Eigen::Matrix3d HtW = Hi.transpose() * W;
   G->topLeftCorner<3, 3>() += HtW * Hi;
-  g->head<3>() += HtW * r;
+  if (g)
+    g->head<3>() += HtW * r;
   if (c < 0)
     return;
   G->block<3, 3>(0, c) += HtW;
   G->block<3, 3>(c, 0) += HtW.transpose();
   G->block<3, 3>(c, c) += W;
-  g->segment<3>(c) += W * r;
+  if (g)
+    g->segment<3>(c) += W * r;
 }
 
 //! Innovation `nu` of one lamp whitened by its S block (m x m): info->white[i] = L⁻¹ν (S = L Lᵀ).
@@ -450,7 +453,6 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
   // The error budget: H' W R W H of the white noise and of the bias counted as white, at their
   // configured sizes (the budget's pieces follow this update's gain).
   Eigen::MatrixXd Mw, Mb;
-  Eigen::VectorXd unused;
   if (budget && budget->dimension() != N)
     budget->reset(Pp);  // out of step with the state (cannot happen; restart rather than mislead)
   for (int it = 0; it < params_.iterations; ++it)
@@ -464,7 +466,6 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
     {
       Mw.setZero(N, N);
       Mb.setZero(N, N);
-      unused.setZero(N);
     }
     for (std::size_t k = 0; k < used.size(); ++k)
     {
@@ -481,8 +482,8 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
       }
       addLampRows(Hi, W[k], lin, c, &G, &g);
       if (budget)
-        budgetRows(obs[i], c, Hi, W[k], i < info->bias_added.size() && info->bias_added[i], &Mw, &Mb, &unused,
-                   it == 0 ? budget : nullptr, nu, Pp, chosen[i].use_axis ? 3 : 2);
+        budgetRows(obs[i], c, Hi, W[k], slot_of[i] == kBiasCountedWhite, &Mw, &Mb, it == 0 ? budget : nullptr, nu,
+                   Pp, chosen[i].use_axis ? 3 : 2);
       if (it == 0)
       {
         rWr += nu.dot(W[k] * nu);
@@ -528,16 +529,16 @@ bool LampLocalizer::filterUpdate(const std::vector<LampObservation>& obs, const 
 }
 
 void LampLocalizer::budgetRows(const LampObservation& o, int c, const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W,
-                               bool bias_added, Eigen::MatrixXd* Mw, Eigen::MatrixXd* Mb, Eigen::VectorXd* unused,
-                               ErrorBudget* sample, const Eigen::Vector3d& nu, const Eigen::MatrixXd& Pp, int m) const
+                               bool bias_added, Eigen::MatrixXd* Mw, Eigen::MatrixXd* Mb, ErrorBudget* sample,
+                               const Eigen::Vector3d& nu, const Eigen::MatrixXd& Pp, int m) const
 {
   // The filter's R of this lamp is r c R_white (+ b B when its bias has no state): the white part
   // and the bias part at their configured sizes.
   const Eigen::Matrix3d B_unit = bias_added ? o.z.bias_covariance : Eigen::Matrix3d::Zero();
   const Eigen::Matrix3d R_unit = (o.z.covariance - b_scale_ * B_unit) / (r_scale_ * c_scale_);
-  addLampRows(Hi, W * R_unit * W, Eigen::Vector3d::Zero(), c, Mw, unused);
+  addLampRows(Hi, W * R_unit * W, Eigen::Vector3d::Zero(), c, Mw, nullptr);
   if (bias_added)
-    addLampRows(Hi, W * B_unit * W, Eigen::Vector3d::Zero(), c, Mb, unused);
+    addLampRows(Hi, W * B_unit * W, Eigen::Vector3d::Zero(), c, Mb, nullptr);
   if (sample)
     sample->addInnovation(nu, lampCovarianceBlock(Hi, Pp, c) + o.z.covariance, m, Hi, c, R_unit, B_unit);
 }
@@ -573,7 +574,10 @@ const std::vector<LampObservation>& LampLocalizer::prepareBiasStates(const LampI
   fused_obs_ = scaled;  // keeps its capacity: no allocation per image once grown
   for (std::size_t k = 0; k < uses.size(); ++k)
     if (slots[k] < 0)
+    {
       fused_obs_[index[k]].z.covariance += uses[k].B;
+      (*slot_of)[index[k]] = kBiasCountedWhite;
+    }
   return fused_obs_;
 }
 
@@ -766,12 +770,7 @@ bool LampLocalizer::correct(const LampImage& image, const std::vector<LampObserv
                           ? labels[i].outcome == LabelOutcome::Matched
                           : std::find(last_used_.begin(), last_used_.end(), chosen[i].index) == last_used_.end();
     std::vector<int> slot_of;
-    const bool biases = params_.bias_states > 0 || !bias_states_.empty();  // else no bias is added to R
     const std::vector<LampObservation>& fused = prepareBiasStates(image, obs, labels, chosen, pred, &slot_of);
-    info.bias_added.assign(labels.size(), 0);
-    for (std::size_t i = 0; i < labels.size(); ++i)
-      info.bias_added[i] = biases && slot_of[i] < 0 &&
-                           (labels[i].outcome == LabelOutcome::Matched || labels[i].outcome == LabelOutcome::TrackKept);
     corrected = filterUpdate(fused, labels, chosen, slot_of, &pred->x, &bias_, &pred->P, &bias_states_, &pred->cross,
                              &info, budget_.active() ? &budget_ : nullptr);
     learnCorrelation(corrected, labels, chosen, info);

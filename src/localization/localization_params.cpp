@@ -278,6 +278,9 @@ ParamTable<C> makeTable()
       out.push_back({ "lost_sigma", "must not be below degraded_sigma (" + formatParamValue(c.filter.health.degraded_sigma) + ")" });
     if (c.filter.health.lost_distance < c.filter.health.degraded_distance)
       out.push_back({ "lost_distance", "must not be below degraded_distance (" + formatParamValue(c.filter.health.degraded_distance) + ")" });
+    if (c.filter.budget.min_scale > c.filter.budget.max_scale)
+      out.push_back({ "budget_min_scale", "must not be above budget_max_scale (" +
+                                              formatParamValue(c.filter.budget.max_scale) + ")" });
     if (c.filter.global.prune_margin < c.filter.global.commit_margin)
       out.push_back({ "global_prune_margin", "must not be below global_commit_margin (" +
                                                  formatParamValue(c.filter.global.commit_margin) + ")" });

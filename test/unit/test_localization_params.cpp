@@ -100,11 +100,13 @@ TEST(LocalizationParams, ValidateNamesTheParametersOfTheConfigFile)
   p.health.lost_distance = -1.0;
   p.noise.min_reliability = 0.0;
   p.health.lost_gate_failures = 0;
+  p.budget.min_scale = 500.0;
   const std::vector<std::string> e = LampLocalizer::validate(p);
   const std::vector<std::string> expected = {
     "reliability_floor: must be > 0, got 0", "gate_probability: must be in (0.5, 1), got 0.3",
     "lost_distance: must be > 0, got -1", "lost_gate_failures: must be >= 1, got 0",
     "lost_distance: must not be below degraded_distance (3)",
+    "budget_min_scale: must not be above budget_max_scale (400)",
     "lost_gate_failures: must be >= degraded_gate_failures (3)",
   };
   EXPECT_EQ(e, expected);

@@ -10,9 +10,9 @@
 //! its configured size leaves in the state, carried through the same predictions and updates
 //! (the same gains) as the filter's own, and A_0 what is left of the prior. The sources are the
 //! odometry process noise, the lamps' persisting bias (the lamp bias states' B) and the lamps'
-//! white noise. Every lamp's innovation nu then tests them: for any S,
-//! E[nu' S^-1 nu] = tr(S^-1 H A_0 H') + sum_s theta_s tr(S^-1 (H A_s H' + R_s)),
-//! so a least-squares fit of theta over the lamps' innovations (forgetting, ridged toward the
+//! white noise. Every lamp's innovation nu then tests them: whitened by any S = L Lᵀ,
+//! E[L⁻¹ nu nuᵀ L⁻ᵀ] = L⁻¹ (H A_0 Hᵀ + sum_s theta_s (H A_s Hᵀ + R_s)) L⁻ᵀ, so a least-squares fit
+//! of theta to every entry of the whitened nu nuᵀ over the lamps (forgetting, ridged toward the
 //! configured size) estimates the sizes, and A_0 + sum theta_s A_s is the covariance to publish.
 //! It does not change the estimate: the filter keeps its own gains.
 //!
@@ -47,7 +47,6 @@ public:
   };
 
   void setParams(const Params& p) { p_ = p; }
-  const Params& params() const { return p_; }
 
   //! @brief Everything forgotten (a new run): no pieces, sizes back to 1.
   void clear();
@@ -85,12 +84,6 @@ public:
   Eigen::Matrix3d predictedPoseCovariance(const Eigen::Matrix<double, 6, 6>& F,
                                           const Eigen::Matrix<double, 6, 6>& Q_unit) const;
   double scale(Source s) const { return theta_[s]; }
-  //! @brief Pose block (x, y, yaw) of piece s (-1: the prior's).
-  Eigen::Matrix3d poseBlock(int s) const
-  {
-    return s < 0 ? Eigen::Matrix3d(prior_.topLeftCorner<3, 3>()) : Eigen::Matrix3d(piece_[s].topLeftCorner<3, 3>());
-  }
-  double lamps() const { return n_; }
 
 private:
   void solve();

@@ -284,8 +284,6 @@ private:
     double fresh_nis = 0.0, fresh_predicted = 0.0, fresh_measured = 0.0;
     double fresh_bias = 0.0;  //!< the part of fresh_predicted from the lamps' bias states (tr S⁻¹ B)
     std::vector<char> fresh;  //!< input: per observation, whether it was associated afresh
-    //! input: per observation, whether its bias covariance was added to its R (no bias state)
-    std::vector<char> bias_added;
     //! Per observation used: its innovation whitened by its own S block (L⁻¹ν, S = L Lᵀ) and rows.
     std::vector<Eigen::Vector3d> white;
     std::vector<int> rows;
@@ -316,9 +314,11 @@ private:
                     const std::vector<AssociationCandidate>& chosen, const std::vector<int>& slot_of, Pose2d* x,
                     Eigen::Vector3d* bias, StateCov* P, LampBiasStates* states, Eigen::MatrixXd* cross,
                     UpdateInfo* info, ErrorBudget* budget) const;
-  //! @brief The observations to fuse and, per observation, its bias state (-1: none): the used
-  //! lamps get their states (LampBiasStates::prepare); a used lamp without one counts its bias as
-  //! white (bias covariance added), and the correlation scale applies (withCorrelationScale).
+  //! @brief The observations to fuse and, per observation, its bias state (-1: none,
+  //! kBiasCountedWhite: none and its bias covariance added to its R): the used lamps get their
+  //! states (LampBiasStates::prepare); a used lamp without one counts its bias as white, and the
+  //! correlation scale applies (withCorrelationScale).
+  static constexpr int kBiasCountedWhite = -2;
   const std::vector<LampObservation>& prepareBiasStates(const LampImage& image, const std::vector<LampObservation>& obs,
                                                         const std::vector<LampLabel>& labels,
                                                         const std::vector<AssociationCandidate>& chosen,
@@ -357,8 +357,8 @@ private:
   //! to Mw and of its bias counted as white to Mb (configured sizes, W the filter's R⁻¹, bias
   //! columns c) and, with `sample`, its innovation nu at the prediction (covariance Pp).
   void budgetRows(const LampObservation& o, int c, const Eigen::Matrix3d& Hi, const Eigen::Matrix3d& W,
-                  bool bias_added, Eigen::MatrixXd* Mw, Eigen::MatrixXd* Mb, Eigen::VectorXd* unused,
-                  ErrorBudget* sample, const Eigen::Vector3d& nu, const Eigen::MatrixXd& Pp, int m) const;
+                  bool bias_added, Eigen::MatrixXd* Mw, Eigen::MatrixXd* Mb, ErrorBudget* sample,
+                  const Eigen::Vector3d& nu, const Eigen::MatrixXd& Pp, int m) const;
   int expectedInView(const CameraGeometry& cam, const Pose2d& x) const;
   //! @brief Health from this image; on entering LOST the covariance is inflated and tracks forgotten.
   void updateHealth(double t, double distance, int expected, const LabelCounts& counts);
